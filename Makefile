@@ -1,0 +1,35 @@
+# The two commands a newcomer needs: `make demo` and `make test`. Everything else is
+# for developers. Each target runs the setup script first, so a fresh Debian 12
+# machine needs nothing but this repository.
+SHELL := /bin/bash
+# Debian's python3 has catkin_pkg and rospkg; a pyenv python3 earlier on PATH has not.
+export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
+export ROS_HOME ?= $(CURDIR)/build/ros_home
+
+BUILD_DIR ?= build/ws
+JOBS ?= 2
+CMAKE_ARGS ?= -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=RelWithDebInfo
+
+.PHONY: setup configure build test demo clean
+
+setup:
+	@./scripts/setup.sh
+
+configure: setup
+	@mkdir -p build && touch build/CATKIN_IGNORE
+	@cmake -S . -B $(BUILD_DIR) $(CMAKE_ARGS) > build/configure.log 2>&1 || { cat build/configure.log; exit 1; }
+
+build: configure
+	@$(MAKE) --no-print-directory -C $(BUILD_DIR) -j$(JOBS)
+
+# Every test: gtests of the ROS-free cores, rostests of the nodes. Ends with
+# "N passed, M failed" and fails when anything failed.
+test: build
+	@./scripts/run_tests.sh $(BUILD_DIR)
+
+# The stack on the virtual board: a simulated flight, recorded and summarised.
+demo: build
+	@./scripts/demo.sh $(BUILD_DIR)
+
+clean:
+	rm -rf build demo_output bench_output

@@ -1,0 +1,20 @@
+cmake_minimum_required(VERSION 3.16)
+project(baro_altitude)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+add_compile_options(-Wall -Wextra)
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp std_msgs sensor_msgs diagnostic_updater message_generation)
+
+include(cmake/messages.cmake OPTIONAL)   # add_message_files + generate_messages
+
+catkin_package(
+  INCLUDE_DIRS include
+  CATKIN_DEPENDS roscpp std_msgs sensor_msgs diagnostic_updater message_runtime)
+
+set(IMU_STACK_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "real sensor data for tests")
+include_directories(include ${catkin_INCLUDE_DIRS})
+
+include(cmake/targets.cmake OPTIONAL)

@@ -1,0 +1,18 @@
+cmake_minimum_required(VERSION 3.16)
+project(gps_nmea_bridge)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+add_compile_options(-Wall -Wextra)
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp std_msgs sensor_msgs geometry_msgs diagnostic_updater imu_board_driver)
+
+catkin_package(
+  INCLUDE_DIRS include
+  CATKIN_DEPENDS roscpp std_msgs sensor_msgs geometry_msgs diagnostic_updater imu_board_driver)
+
+set(IMU_STACK_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "real sensor data for tests")
+include_directories(include ${catkin_INCLUDE_DIRS})
+
+include(cmake/targets.cmake OPTIONAL)

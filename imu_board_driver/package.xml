@@ -1,0 +1,19 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>imu_board_driver</name>
+  <version>0.1.0</version>
+  <description>Serial driver for the RC-aircraft inertial board: decodes its ASCII frames, applies calibration, publishes REP 145 IMU topics; includes a virtual board on a pseudo-terminal.</description>
+  <maintainer email="imu-stack@example.org">RC IMU stack developers</maintainer>
+  <license>BSD-3-Clause</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <depend>roscpp</depend>
+  <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>message_generation</depend>
+  <depend>message_runtime</depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>rosbag</test_depend>
+</package>

@@ -1,0 +1,24 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>imu_fusion</name>
+  <version>0.1.0</version>
+  <description>Portable orientation (Mahony, Madgwick, complementary, Kalman), calibration and INS/GPS/baro navigation core, with the AHRS and navigation nodes.</description>
+  <maintainer email="imu-stack@example.org">RC IMU stack developers</maintainer>
+  <license>BSD-3-Clause</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <depend>roscpp</depend>
+  <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>nav_msgs</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
+  <depend>tf2_geometry_msgs</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>dynamic_reconfigure</depend>
+  <depend>imu_board_driver</depend>
+  <depend>baro_altitude</depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>rosbag</test_depend>
+</package>

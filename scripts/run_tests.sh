@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Builds and runs every test of the workspace (gtests and rostests), then prints the
+# failures and a closing line "N passed, M failed". Exits non-zero on any failure:
+# catkin's run_tests target itself exits 0 even when tests fail, so the verdict comes
+# from the JUnit results, cross-checked with catkin_test_results.
+set -uo pipefail
+build_dir=${1:-build/ws}
+here=$(cd "$(dirname "$0")" && pwd)
+results="$build_dir/test_results"
+rm -rf "$results"
+
+if ! make --no-print-directory -C "$build_dir" -j"${JOBS:-2}" tests > "$build_dir/tests_build.log" 2>&1; then
+  tail -n 60 "$build_dir/tests_build.log"
+  echo "test build failed (full log: $build_dir/tests_build.log)"
+  echo "0 passed, 1 failed"
+  exit 1
+fi
+# One test at a time: rostests start their own master and nodes on a 2-core machine.
+make --no-print-directory -C "$build_dir" -j1 run_tests 2>&1 | tee "$build_dir/run_tests.log" \
+  | grep -E '^\[ *(RUN|FAILED|SKIPPED|  PASSED|==========) |^(SUMMARY|FAILURE|ERROR|\[ROSUNIT\])|Skipping' || true
+
+/usr/bin/python3 "$here/test_summary.py" "$results"
+summary_rc=$?
+catkin_test_results "$results" > /dev/null 2>&1
+catkin_rc=$?
+[ $summary_rc -eq 0 ] && [ $catkin_rc -eq 0 ]
