@@ -1,0 +1,92 @@
+// Maps the board clock ts (uint32 microseconds, wraps at 2^32) onto host time.
+//
+// Method. Each sample k gives a pair (board time b_k, host receive time h_k) with
+//   h_k = o + (1 + d) * b_k + delay_k,   delay_k >= 0 (serial / USB / scheduler buffering),
+// so the offset h_k - b_k plotted against b_k lies ABOVE the line o + d * b_k, and its
+// lower envelope is that line. The mapper keeps, for blocks of block_s of board time,
+// the sample with the smallest h - b (the least-delayed one), and fits the line through
+// the last max_blocks block minima by least squares: that gives the offset o and the
+// drift d (the board crystal's error, in ppm) without the delays showing up.
+// Before two blocks exist the running minimum of h - b is used with d = 0.
+//
+// Output stamps follow b_k + applied offset. The applied offset moves with the fitted
+// drift plus a bounded correction of at most max_slew (a fraction of elapsed board
+// time, default 1%) towards the fitted line, so a new fit or the first second of
+// convergence never shows as a jump in the sample spacing (at 400 Hz a correction
+// changes one spacing by at most 25 us). Stamps are strictly increasing (>= 1 ns apart).
+//
+// ts is unwrapped to 64 bits; a forward step is taken modulo 2^32 and, when the host
+// saw a long gap, the number of wraps is chosen to match the host's elapsed time.
+// A board reset is detected when ts goes back by more than reset_backward_s, or when
+// board and host elapsed times disagree by more than reset_mismatch_s: the estimator
+// starts over (stamps still never go backwards) and the call reports it.
+#pragma once
+
+#include <cstdint>
+
+namespace imu_board {
+
+struct StampMapperConfig {
+  double block_s = 0.5;            // board time per lower-envelope block
+  int max_blocks = 60;             // fit window: 60 * 0.5 s = 30 s
+  double max_slew = 0.01;          // max offset correction per second of board time
+  double max_step_s = 0.5;         // larger offset error: jump instead of slewing
+  double reset_backward_s = 0.001; // ts going back more than this: board reset
+  double reset_mismatch_s = 2.0;   // board vs host elapsed disagreeing more: reset
+};
+
+class StampMapper {
+ public:
+  explicit StampMapper(const StampMapperConfig& config = StampMapperConfig());
+
+  // Host stamp (s) for a sample with board time ts_us received at host_receive_s.
+  double map(uint32_t ts_us, double host_receive_s);
+
+  // True if the last map() call detected a board reset (or was the first call).
+  bool lastWasReset() const { return last_reset_; }
+  uint64_t resetCount() const { return resets_; }  // first sample not counted
+  double driftPpm() const { return drift_ * 1e6; }
+  // Current fitted offset: host = offset + (1 + drift) * board_s at board time 0.
+  double offsetS() const { return fit_offset_; }
+  // Unwrapped board time of the last sample, seconds since the board start.
+  double boardTimeS() const { return static_cast<double>(last_board_us_) * 1e-6; }
+  void reset();  // forget everything (next sample starts over, not counted as reset)
+
+ private:
+  struct Block {
+    double board_s;
+    double offset_s;  // min of h - b in the block
+  };
+  void restart(double board_s, double host_s);
+  void addToEnvelope(double board_s, double offset_s);
+  void refit();
+  double targetOffset(double board_s) const;
+
+  StampMapperConfig config_;
+  bool initialised_ = false;
+  bool last_reset_ = false;
+  uint64_t resets_ = 0;
+  uint32_t last_ts_ = 0;
+  uint64_t last_board_us_ = 0;
+  double last_host_s_ = 0;
+  double last_stamp_s_ = 0;
+  bool have_stamp_ = false;
+  double applied_offset_s_ = 0;  // stamp = board_s + applied offset
+  double last_board_s_ = 0;
+
+  // Lower envelope: ring of block minima plus the block being filled.
+  static constexpr int kMaxBlocks = 256;
+  Block blocks_[kMaxBlocks];
+  int block_count_ = 0;
+  int block_head_ = 0;  // index of the oldest block
+  bool current_valid_ = false;
+  Block current_{};
+  double current_start_s_ = 0;
+  double running_min_offset_s_ = 0;
+
+  double fit_offset_ = 0;  // o
+  double drift_ = 0;       // d
+  bool fitted_ = false;
+};
+
+}  // namespace imu_board

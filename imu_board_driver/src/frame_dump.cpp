@@ -1,0 +1,128 @@
+// frame_dump FILE|-: decodes a raw capture of the board's serial line and prints one
+// JSON line per frame, then {"counters": {...}}. Data frames list their known fields
+// (integers as integers), other frames their payload as "text".
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "imu_board_driver/frame_decoder.h"
+
+namespace {
+
+void appendJsonString(std::string& out, std::string_view s) {
+  out += '"';
+  for (const char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u >= 0x7F) {  // never in a decoded frame; kept safe anyway
+      char esc[8];
+      std::snprintf(esc, sizeof(esc), "\\u%04x", u);
+      out += esc;
+    } else {
+      out += c;
+    }
+  }
+  out += '"';
+}
+
+void appendNumber(std::string& out, double v, bool integral) {
+  char tmp[40];
+  std::to_chars_result r;
+  if (integral) {
+    r = std::to_chars(tmp, tmp + sizeof(tmp), static_cast<long long>(v));
+  } else {
+    r = std::to_chars(tmp, tmp + sizeof(tmp), v);  // shortest round-trip form
+  }
+  out.append(tmp, r.ptr);
+}
+
+void appendFrame(std::string& out, imu_board::FrameDecoder& decoder, const imu_board::Frame& f,
+                 imu_board::DataFields& fields) {
+  out += "{\"dst\": ";
+  appendJsonString(out, std::string_view(&f.dst, 1));
+  out += ", \"src\": ";
+  appendJsonString(out, std::string_view(&f.src, 1));
+  out += ", \"code\": ";
+  appendJsonString(out, std::string_view(&f.code, 1));
+  if (decoder.parseData(f, fields)) {
+    out += ", \"fields\": {";
+    bool first = true;
+    for (int i = 0; i < imu_board::kFieldCount; ++i) {
+      const auto id = static_cast<imu_board::FieldId>(i);
+      if (!fields.has(id)) continue;
+      if (!first) out += ", ";
+      first = false;
+      appendJsonString(out, imu_board::fieldName(id));
+      out += ": ";
+      appendNumber(out, fields.get(id), fields.isIntegral(id));
+    }
+    out += '}';
+  } else {
+    out += ", \"text\": ";
+    appendJsonString(out, f.payload_view());
+  }
+  out += "}\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2 || std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0) {
+    std::fprintf(stderr,
+                 "usage: frame_dump FILE|-\n"
+                 "Decodes a raw capture of the board's serial line (board-protocol.md) and\n"
+                 "prints one JSON line per frame, then a line {\"counters\": {...}}.\n");
+    return argc == 2 ? 0 : 2;
+  }
+  std::FILE* in = stdin;
+  const bool from_stdin = std::strcmp(argv[1], "-") == 0;
+  if (!from_stdin) {
+    in = std::fopen(argv[1], "rb");
+    if (in == nullptr) {
+      std::fprintf(stderr, "frame_dump: cannot open %s: %s\n", argv[1], std::strerror(errno));
+      return 1;
+    }
+  }
+  imu_board::DecoderConfig config;
+  config.accept_dst = '\0';  // a capture may hold both directions: show everything
+  imu_board::FrameDecoder decoder(config);
+  std::vector<imu_board::Frame> frames;
+  frames.reserve(1024);
+  imu_board::DataFields fields;
+  std::vector<char> chunk(1 << 16);
+  std::string out;
+  out.reserve(1 << 20);
+  bool read_error = false;
+  for (;;) {
+    const size_t n = std::fread(chunk.data(), 1, chunk.size(), in);
+    if (n > 0) decoder.feed(chunk.data(), n, frames);
+    if (n < chunk.size()) {
+      read_error = std::ferror(in) != 0;
+      if (read_error || std::feof(in)) break;
+    }
+    for (const auto& f : frames) appendFrame(out, decoder, f, fields);
+    frames.clear();
+    if (out.size() > (1 << 19)) {
+      std::fwrite(out.data(), 1, out.size(), stdout);
+      out.clear();
+    }
+  }
+  decoder.finish(frames);
+  for (const auto& f : frames) appendFrame(out, decoder, f, fields);
+  out += "{\"counters\": ";
+  out += decoder.countersJson();
+  out += "}\n";
+  std::fwrite(out.data(), 1, out.size(), stdout);
+  std::fflush(stdout);
+  if (!from_stdin) std::fclose(in);
+  if (read_error) {
+    std::fprintf(stderr, "frame_dump: read error on %s\n", argv[1]);
+    return 1;
+  }
+  return 0;
+}
