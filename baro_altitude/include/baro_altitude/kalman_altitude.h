@@ -1,0 +1,212 @@
+// Kalman filter for altitude from barometer, GPS and (optionally) vertical acceleration.
+//
+// State x = [h, v, b, d]:
+//   h  altitude above mean sea level, m (positive up)
+//   v  vertical speed, m/s
+//   b  barometer bias, m: what the barometer altitude reads above the truth
+//      (weather: 1 hPa is about 8.3 m; the sensor's heating drift)
+//   d  rate of the barometer bias, m/s (a weather front or a warming board
+//      drifts steadily for minutes; carrying the rate lets the filter bridge a
+//      GPS outage without letting the trend through)
+// Process (continuous white noise, discretised exactly for the constant-velocity
+// and constant-rate blocks):
+//   h' = v,  v' = a + w_a,  b' = d + w_b,  d' = w_d
+// where a is the measured vertical acceleration (IMU, ENU, gravity removed) when
+// given, else 0 and w_a is the manoeuvre noise. Spectral densities: q_a = s_a^2
+// (m^2/s^3), q_b = s_b^2 (m^2/s), q_d = s_d^2 (m^2/s^3).
+// Measurements (scalar, sequential):
+//   barometer: z = h + b,  R = s_baro^2
+//   GPS:       z = h,      R from the fix (VDOP-based covariance), gated by the
+//              normalised innovation squared y^2/S against a chi-square bound
+//              (1 DOF). When the caller decides that the GPS has disagreed for
+//              too long (AltitudeEstimator: gps_reacquire_after_s of rejections
+//              in a row) it passes force_accept: the filter concludes that it,
+//              not the GPS, is wrong, inflates the altitude and bias variances
+//              by y^2 and takes the fix.
+// Fixed-size state, no heap, no exceptions: builds for the Cortex-M4F.
+#ifndef BARO_ALTITUDE_KALMAN_ALTITUDE_H
+#define BARO_ALTITUDE_KALMAN_ALTITUDE_H
+
+#include "baro_altitude/scalar_math.h"
+
+namespace baro_altitude {
+
+template <typename Scalar>
+struct KalmanAltitudeConfig {
+  Scalar accel_noise_density = Scalar(1.0);       // s_a without IMU, m/s^2/sqrt(Hz)
+  Scalar imu_accel_noise_density = Scalar(0.35);  // s_a with IMU acceleration input, m/s^2/sqrt(Hz)
+  Scalar bias_noise_density = Scalar(0.02);       // s_b, m/sqrt(s)
+  Scalar bias_rate_noise_density = Scalar(0.0005);  // s_d, m/s/sqrt(s)
+  Scalar baro_stddev_m = Scalar(0.5);             // s_baro, m
+  Scalar initial_altitude_stddev_m = Scalar(1.0);
+  Scalar initial_speed_stddev_mps = Scalar(1.0);
+  Scalar initial_bias_stddev_m = Scalar(10.0);
+  Scalar initial_bias_rate_stddev_mps = Scalar(0.02);
+  Scalar gps_gate_chi2 = Scalar(9.0);             // y^2/S above this rejects a fix (3 sigma)
+  Scalar max_bias_m = Scalar(500.0);              // hard bound on |b| (sanity)
+};
+
+enum class GpsUpdateResult : unsigned char { kAccepted, kRejected, kReacquired, kInvalid };
+
+template <typename Scalar>
+class KalmanAltitude {
+ public:
+  static constexpr int kN = 4;
+  enum Index { kH = 0, kV = 1, kB = 2, kD = 3 };
+
+  explicit KalmanAltitude(const KalmanAltitudeConfig<Scalar>& config = KalmanAltitudeConfig<Scalar>())
+      : config_(config) { reset(); }
+
+  void setConfig(const KalmanAltitudeConfig<Scalar>& config) { config_ = config; }
+  const KalmanAltitudeConfig<Scalar>& config() const { return config_; }
+
+  void reset() {
+    for (int i = 0; i < kN; ++i) {
+      x_[i] = Scalar(0);
+      for (int j = 0; j < kN; ++j) P_[i][j] = Scalar(0);
+    }
+    initialized_ = false;
+    consecutive_rejections_ = 0;
+    rejected_count_ = 0;
+  }
+
+  // Start at altitude h (with its variance), speed 0 and bias 0. The bias starts
+  // "closed" (no uncertainty): until a second, absolute source is there it is not
+  // observable, and an open bias would let a climb be read as barometer drift.
+  void initialize(Scalar altitude_m, Scalar altitude_variance_m2) {
+    reset();
+    x_[kH] = altitude_m;
+    P_[kH][kH] = altitude_variance_m2;
+    P_[kV][kV] = config_.initial_speed_stddev_mps * config_.initial_speed_stddev_mps;
+    initialized_ = true;
+  }
+
+  // Give the bias and its rate their initial uncertainty: called once the
+  // barometer and the GPS are both in use, so that the GPS can pull the bias.
+  void openBias() {
+    P_[kB][kB] += config_.initial_bias_stddev_m * config_.initial_bias_stddev_m;
+    P_[kD][kD] += config_.initial_bias_rate_stddev_mps * config_.initial_bias_rate_stddev_mps;
+  }
+
+  bool initialized() const { return initialized_; }
+
+  // Propagate by dt seconds. accel_up_mps2 is the vertical acceleration input
+  // (gravity removed); pass have_accel=false when there is none.
+  void predict(Scalar dt_s, Scalar accel_up_mps2, bool have_accel) {
+    if (!initialized_ || !(dt_s > Scalar(0))) return;
+    const Scalar dt = dt_s, dt2 = dt * dt, dt3 = dt2 * dt;
+    const Scalar a = have_accel ? accel_up_mps2 : Scalar(0);
+    x_[kH] += x_[kV] * dt + Scalar(0.5) * a * dt2;
+    x_[kV] += a * dt;
+    x_[kB] += x_[kD] * dt;
+
+    // P <- F P F^T with F = blockdiag([[1, dt], [0, 1]], [[1, dt], [0, 1]]).
+    // Apply F on the left (rows) and then on the right (columns).
+    for (int j = 0; j < kN; ++j) {
+      P_[kH][j] += dt * P_[kV][j];
+      P_[kB][j] += dt * P_[kD][j];
+    }
+    for (int i = 0; i < kN; ++i) {
+      P_[i][kH] += dt * P_[i][kV];
+      P_[i][kB] += dt * P_[i][kD];
+    }
+    // Exact discretisation of white-noise acceleration / bias rate.
+    const Scalar sa = have_accel ? config_.imu_accel_noise_density : config_.accel_noise_density;
+    const Scalar qa = sa * sa;
+    const Scalar qd = config_.bias_rate_noise_density * config_.bias_rate_noise_density;
+    const Scalar qb = config_.bias_noise_density * config_.bias_noise_density;
+    P_[kH][kH] += qa * dt3 / Scalar(3);
+    P_[kH][kV] += qa * dt2 / Scalar(2);
+    P_[kV][kH] += qa * dt2 / Scalar(2);
+    P_[kV][kV] += qa * dt;
+    P_[kB][kB] += qd * dt3 / Scalar(3) + qb * dt;
+    P_[kB][kD] += qd * dt2 / Scalar(2);
+    P_[kD][kB] += qd * dt2 / Scalar(2);
+    P_[kD][kD] += qd * dt;
+  }
+
+  // Barometer altitude (MSL, through its reference), variance from the config.
+  void updateBaro(Scalar baro_altitude_m) {
+    if (!initialized_) return;
+    const Scalar r = config_.baro_stddev_m * config_.baro_stddev_m;
+    const Scalar y = baro_altitude_m - (x_[kH] + x_[kB]);
+    Scalar ph[kN];
+    for (int i = 0; i < kN; ++i) ph[i] = P_[i][kH] + P_[i][kB];  // P H^T, H = [1 0 1 0]
+    const Scalar s = ph[kH] + ph[kB] + r;
+    applyUpdate(ph, s, y);
+    const Scalar mb = config_.max_bias_m;
+    if (x_[kB] > mb) x_[kB] = mb;
+    if (x_[kB] < -mb) x_[kB] = -mb;
+  }
+
+  // GPS altitude MSL with its variance. The fix is gated by the innovation
+  // unless force_accept (re-acquisition after a long disagreement).
+  GpsUpdateResult updateGps(Scalar gps_altitude_m, Scalar variance_m2, bool force_accept = false) {
+    if (!initialized_ || !(variance_m2 > Scalar(0))) return GpsUpdateResult::kInvalid;
+    const Scalar y = gps_altitude_m - x_[kH];
+    Scalar ph[kN];
+    for (int i = 0; i < kN; ++i) ph[i] = P_[i][kH];  // H = [1 0 0 0]
+    Scalar s = ph[kH] + variance_m2;
+    GpsUpdateResult result = GpsUpdateResult::kAccepted;
+    last_gps_nis_ = y * y / s;
+    if (last_gps_nis_ > config_.gps_gate_chi2) {
+      ++rejected_count_;
+      ++consecutive_rejections_;
+      if (!force_accept) return GpsUpdateResult::kRejected;
+      // The GPS has disagreed for long enough: it is the filter that is off
+      // (e.g. a wrong start altitude). Open up altitude and bias and take it.
+      --rejected_count_;
+      P_[kH][kH] += y * y;
+      P_[kB][kB] += y * y;
+      for (int i = 0; i < kN; ++i) ph[i] = P_[i][kH];
+      s = ph[kH] + variance_m2;
+      result = GpsUpdateResult::kReacquired;
+    }
+    consecutive_rejections_ = 0;
+    applyUpdate(ph, s, y);
+    return result;
+  }
+
+  // Accessors (SI units).
+  Scalar altitude() const { return x_[kH]; }
+  Scalar verticalSpeed() const { return x_[kV]; }
+  Scalar baroBias() const { return x_[kB]; }
+  Scalar baroBiasRate() const { return x_[kD]; }
+  Scalar variance(int i) const { return P_[i][i]; }
+  Scalar covariance(int i, int j) const { return P_[i][j]; }
+  unsigned rejectedCount() const { return rejected_count_; }
+  unsigned consecutiveRejections() const { return consecutive_rejections_; }
+  Scalar lastGpsNis() const { return last_gps_nis_; }
+
+ private:
+  // x += K y, P -= K (H P) with K = P H^T / s; ph = P H^T (= (H P)^T, P symmetric).
+  void applyUpdate(const Scalar (&ph)[kN], Scalar s, Scalar y) {
+    if (!(s > Scalar(0)) || !isFinite(y)) return;
+    Scalar k[kN];
+    for (int i = 0; i < kN; ++i) k[i] = ph[i] / s;
+    for (int i = 0; i < kN; ++i) x_[i] += k[i] * y;
+    for (int i = 0; i < kN; ++i)
+      for (int j = 0; j < kN; ++j) P_[i][j] -= k[i] * ph[j];
+    // Keep P symmetric with a positive diagonal despite rounding (float on the MCU).
+    for (int i = 0; i < kN; ++i) {
+      for (int j = i + 1; j < kN; ++j) {
+        const Scalar m = Scalar(0.5) * (P_[i][j] + P_[j][i]);
+        P_[i][j] = m;
+        P_[j][i] = m;
+      }
+      P_[i][i] = clampMin(P_[i][i], Scalar(1e-9));
+    }
+  }
+
+  KalmanAltitudeConfig<Scalar> config_;
+  Scalar x_[kN];
+  Scalar P_[kN][kN];
+  bool initialized_ = false;
+  unsigned consecutive_rejections_ = 0;
+  unsigned rejected_count_ = 0;
+  Scalar last_gps_nis_ = Scalar(0);
+};
+
+}  // namespace baro_altitude
+
+#endif  // BARO_ALTITUDE_KALMAN_ALTITUDE_H

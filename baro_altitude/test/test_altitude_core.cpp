@@ -1,0 +1,162 @@
+// Unit tests of the altitude core: ISA formula, input rejection, sources, resets.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "baro_altitude/altitude_estimator.h"
+
+using namespace baro_altitude;
+
+TEST(IsaAtmosphere, StandardValues) {
+  // ISA table: 1000 m -> 89874.6 Pa, 5000 m -> 54019.9 Pa (ISO 2533).
+  EXPECT_NEAR(isa::altitudeFromQnh(101325.0, 101325.0), 0.0, 1e-9);
+  EXPECT_NEAR(isa::altitudeFromQnh(89874.6, 101325.0), 1000.0, 0.2);
+  EXPECT_NEAR(isa::altitudeFromQnh(54019.9, 101325.0), 5000.0, 0.5);
+  EXPECT_NEAR(isa::kExponent, 0.190263, 1e-6);
+  for (double h : {-300.0, 0.0, 250.0, 1234.5, 8000.0}) {
+    const double p = isa::pressureFromAltitude(h, 100000.0, 100.0, 285.0);
+    EXPECT_NEAR(isa::altitudeFromPressure(p, 100000.0, 100.0, 285.0), h, 1e-6);
+  }
+}
+
+TEST(IsaAtmosphere, WarmAirStretchesHeights) {
+  const double p = isa::pressureFromAltitude(100.0, 100000.0, 0.0, 288.15);
+  const double warm = isa::altitudeFromPressure(p, 100000.0, 0.0, 288.15 + 10.0);
+  EXPECT_NEAR(warm / 100.0, (288.15 + 10.0) / 288.15, 1e-3);
+}
+
+TEST(IsaAtmosphere, TemperatureCompensation) {
+  EXPECT_DOUBLE_EQ(isa::compensatePressure(100000.0, 35.0, -2.0, 25.0), 100020.0);
+  EXPECT_DOUBLE_EQ(isa::compensatePressure(100000.0, 35.0, 0.0, 25.0), 100000.0);
+}
+
+TEST(InputCheck, BadInputsRejectedWithReason) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(checkPressure(nan), InputError::kNotFinite);
+  EXPECT_EQ(checkPressure(inf), InputError::kNotFinite);
+  EXPECT_EQ(checkPressure(0.0), InputError::kPressureNotPositive);
+  EXPECT_EQ(checkPressure(-5.0), InputError::kPressureNotPositive);
+  EXPECT_EQ(checkPressure(500.0), InputError::kPressureOutOfRange);
+  EXPECT_EQ(checkPressure(2e5), InputError::kPressureOutOfRange);
+  EXPECT_EQ(checkPressure(101325.0), InputError::kNone);
+  EXPECT_EQ(checkTemperature(-61.0), InputError::kTemperatureOutOfRange);
+  EXPECT_EQ(checkTemperature(91.0), InputError::kTemperatureOutOfRange);
+  EXPECT_EQ(checkTemperature(nan), InputError::kNotFinite);
+  EXPECT_EQ(checkTemperature(25.0), InputError::kNone);
+  EXPECT_EQ(checkAltitude(25000.0), InputError::kAltitudeOutOfRange);
+  EXPECT_EQ(checkAltitude(-2000.0), InputError::kAltitudeOutOfRange);
+  EXPECT_EQ(checkAcceleration(200.0f), InputError::kAccelerationOutOfRange);
+  EXPECT_STREQ(describe(InputError::kPressureNotPositive), "pressure is zero or negative");
+  for (int e = 0; e <= static_cast<int>(InputError::kNotReady); ++e)
+    EXPECT_STRNE(describe(static_cast<InputError>(e)), "unknown error");
+}
+
+namespace {
+constexpr int64_t kUs = 1000000;
+
+AltitudeEstimatorConfig<double> quickConfig() {
+  AltitudeEstimatorConfig<double> c;
+  c.reference.averaging_time_s = 1.0;
+  c.reference.reference_altitude_m = 100.0;
+  return c;
+}
+
+// 2 s of a constant pressure at 20 Hz: the reference is set and the filter runs.
+void feedBaro(AltitudeEstimator<double>& est, int64_t from_us, int64_t to_us, double p = 100000.0) {
+  for (int64_t t = from_us; t <= to_us; t += 50000) ASSERT_EQ(est.addPressure(t, p), InputError::kNone);
+}
+}  // namespace
+
+TEST(AltitudeEstimator, BadInputsNeverReachTheOutput) {
+  AltitudeEstimator<double> est(quickConfig());
+  feedBaro(est, 0, 2 * kUs);
+  const auto before = est.solution();
+  ASSERT_TRUE(before.valid);
+  EXPECT_NEAR(before.altitude_msl_m, 100.0, 1e-6);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  int64_t t = 2 * kUs + 10000;
+  EXPECT_EQ(est.addPressure(t, nan), InputError::kNotFinite);
+  EXPECT_EQ(est.addPressure(t, 0.0), InputError::kPressureNotPositive);
+  EXPECT_EQ(est.addPressure(t, -100.0), InputError::kPressureNotPositive);
+  EXPECT_EQ(est.addTemperature(t, 150.0), InputError::kTemperatureOutOfRange);
+  EXPECT_EQ(est.addTemperature(t, -80.0), InputError::kTemperatureOutOfRange);
+  EXPECT_EQ(est.addGps(t, nan, 4.0, 1.0), InputError::kNotFinite);
+  EXPECT_EQ(est.addGps(t, 1e6, 4.0, 1.0), InputError::kAltitudeOutOfRange);
+  EXPECT_EQ(est.addGps(t, 100.0, nan, 1.0), InputError::kVarianceInvalid);
+  // A pressure whose altitude is absurd (about 25 km above the reference).
+  EXPECT_EQ(est.addPressure(t, 2500.0), InputError::kAltitudeOutOfRange);
+  const auto after = est.solution();
+  EXPECT_DOUBLE_EQ(after.altitude_msl_m, before.altitude_msl_m);
+  EXPECT_TRUE(std::isfinite(after.altitude_msl_variance_m2));
+  // Same-stamp and backwards stamps.
+  EXPECT_EQ(est.addPressure(2 * kUs, 100000.0), InputError::kTimeNotMonotonic);
+  EXPECT_EQ(est.addPressure(0, 100000.0), InputError::kTimeJumpedBack);
+}
+
+TEST(AltitudeEstimator, BarometerOnlyIsRelativeToStart) {
+  auto c = quickConfig();
+  c.reference.reference_altitude_m = 0.0;
+  AltitudeEstimator<double> est(c);
+  feedBaro(est, 0, 2 * kUs);
+  EXPECT_EQ(est.solution().source, Source::kBaroOnly);
+  // Climb 10 m (ISA pressure at 10 m above the start level).
+  const double p10 = isa::pressureFromAltitude(10.0, 100000.0, 0.0, isa::standardTemperatureK(0.0));
+  feedBaro(est, 2 * kUs + 50000, 12 * kUs, p10);
+  EXPECT_NEAR(est.solution().altitude_relative_m, 10.0, 0.05);
+  EXPECT_NEAR(est.baroSolution().altitude_relative_m, 10.0, 0.05);
+}
+
+TEST(AltitudeEstimator, GpsOnlyWithoutBarometer) {
+  AltitudeEstimator<double> est(quickConfig());
+  for (int i = 0; i <= 20; ++i)
+    ASSERT_EQ(est.addGps(i * 200000, 321.0, 9.0, 1.0), InputError::kNone);
+  const auto s = est.solution();
+  ASSERT_TRUE(s.valid);
+  EXPECT_EQ(s.source, Source::kGpsOnly);
+  EXPECT_NEAR(s.altitude_msl_m, 321.0, 1e-6);
+  EXPECT_FALSE(est.baroSolution().valid);
+}
+
+TEST(AltitudeEstimator, SourceFollowsTheSensors) {
+  AltitudeEstimator<double> est(quickConfig());
+  int64_t t = 0;
+  for (; t <= 5 * kUs; t += 50000) {
+    est.addPressure(t, 100000.0);
+    if (t % 200000 == 0) est.addGps(t, 100.0, 9.0, 1.0);
+  }
+  EXPECT_EQ(est.solution().source, Source::kBlend);
+  for (; t <= 10 * kUs; t += 50000) est.addPressure(t, 100000.0);  // GPS lost
+  EXPECT_EQ(est.solution().source, Source::kBaroOnly);
+  for (; t <= 15 * kUs; t += 200000) est.addGps(t, 100.0, 9.0, 1.0);  // barometer lost
+  EXPECT_EQ(est.solution().source, Source::kGpsOnly);
+  EXPECT_TRUE(est.solution().valid);
+}
+
+TEST(AltitudeEstimator, GpsReferenceAveragesGoodFixes) {
+  auto c = quickConfig();
+  c.reference.mode = ReferenceMode::kGps;
+  c.reference.gps_reference_time_s = 3.0;
+  AltitudeEstimator<double> est(c);
+  int64_t t = 0;
+  for (; t <= 6 * kUs; t += 50000) {
+    est.addPressure(t, 100000.0);
+    // Alternating +-2 m around 432 m; a bad fix (sigma 50 m) is not averaged.
+    if (t % 200000 == 0) est.addGps(t, 432.0 + ((t / 200000) % 2 ? 2.0 : -2.0), 4.0, 1.0);
+    if (t == 1400000) est.addGps(t + 1, 900.0, 2500.0, 9.0);
+  }
+  ASSERT_TRUE(est.reference().altitudeReady());
+  EXPECT_NEAR(est.reference().referenceAltitudeM(), 432.0, 0.5);
+}
+
+TEST(AltitudeEstimator, QnhReference) {
+  auto c = quickConfig();
+  c.reference.mode = ReferenceMode::kQnh;
+  c.reference.qnh_pa = 102000.0;
+  AltitudeEstimator<double> est(c);
+  const double p = isa::pressureFromAltitude(300.0, 102000.0, 0.0, isa::kSeaLevelTemperatureK);
+  feedBaro(est, 0, 2 * kUs, p);
+  EXPECT_NEAR(est.solution().altitude_msl_m, 300.0, 0.01);
+  EXPECT_NEAR(est.solution().altitude_relative_m, 0.0, 0.01);
+}

@@ -1,0 +1,157 @@
+// The altitude core on a simulated flight with known truth (flight_simulation.h).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "estimator_runner.h"
+
+using namespace baro_altitude_test;
+using baro_altitude::AltitudeEstimatorConfig;
+using baro_altitude::BlendMode;
+using baro_altitude::Source;
+
+namespace {
+constexpr double kSettle_s = 60.0;  // let the bias estimate converge before scoring
+}
+
+TEST(AltitudeSimulation, FusedBeatsBarometerAndGps) {
+  FlightSimulation sim;
+  const RunResult r = runEstimator<double>(sim, simConfigFor<double>(sim.config()));
+  const double fused = rmse(r, false, kSettle_s), baro = rmse(r, true, kSettle_s);
+  std::printf("RMSE after %.0f s: fused %.3f m, baro-only %.3f m, GPS-only %.3f m (%u fixes, %u gated)\n",
+              kSettle_s, fused, baro, r.gps_rmse_m, r.gps_fixes, r.gps_rejected);
+  EXPECT_EQ(r.rejected_inputs, 0u);
+  EXPECT_LT(fused, baro);
+  EXPECT_LT(fused, r.gps_rmse_m);
+  EXPECT_LT(fused, 1.0);
+  // The whole flight including the start transient is still better than the GPS.
+  EXPECT_LT(rmse(r, false), r.gps_rmse_m);
+  for (const auto& o : r.outputs) ASSERT_TRUE(std::isfinite(o.fused_m));
+  EXPECT_EQ(r.outputs.back().source, Source::kBlend);
+}
+
+TEST(AltitudeSimulation, GpsAtOneHertzStillBeatsBoth) {
+  SimConfig sc;
+  sc.gps_rate_hz = 1.0;
+  FlightSimulation sim(sc);
+  const RunResult r = runEstimator<double>(sim, simConfigFor<double>(sc));
+  const double fused = rmse(r, false, kSettle_s), baro = rmse(r, true, kSettle_s);
+  std::printf("1 Hz GPS: fused %.3f m, baro-only %.3f m, GPS-only %.3f m\n", fused, baro, r.gps_rmse_m);
+  EXPECT_LT(fused, baro);
+  EXPECT_LT(fused, r.gps_rmse_m);
+}
+
+TEST(AltitudeSimulation, SixtySecondGpsOutageStaysWithinOneMetre) {
+  SimConfig sc;
+  sc.outage_start_s = 400.0;
+  sc.outage_end_s = 460.0;
+  FlightSimulation sim(sc);
+  const RunResult r = runEstimator<double>(sim, simConfigFor<double>(sc));
+  const double worst = maxAbsError(r, sc.outage_start_s, sc.outage_end_s);
+  std::printf("60 s GPS outage: worst |error| %.3f m\n", worst);
+  EXPECT_LT(worst, 1.0);
+  // It says so: barometer only once the GPS timeout has passed, blend again after.
+  bool saw_baro_only = false;
+  for (const auto& o : r.outputs)
+    if (o.t_s > sc.outage_start_s + 5.0 && o.t_s < sc.outage_end_s) saw_baro_only |= o.source == Source::kBaroOnly;
+  EXPECT_TRUE(saw_baro_only);
+  EXPECT_EQ(r.outputs.back().source, Source::kBlend);
+}
+
+TEST(AltitudeSimulation, GatingRejectsFiftyMetreGpsJump) {
+  SimConfig sc;
+  sc.jump_start_s = 300.0;
+  sc.jump_end_s = 305.0;  // 25 fixes at 5 Hz, 50 m high
+  FlightSimulation sim(sc);
+  const RunResult r = runEstimator<double>(sim, simConfigFor<double>(sc));
+  const double worst = maxAbsError(r, sc.jump_start_s, sc.jump_end_s + 5.0);
+  std::printf("50 m GPS jump: %u fixes gated, worst |error| %.3f m\n", r.gps_rejected, worst);
+  EXPECT_GE(r.gps_rejected, 25u);
+  EXPECT_LT(worst, 1.5);
+
+  // Without the gate (bound beyond reach) the same jump drags the altitude away.
+  auto open = simConfigFor<double>(sc);
+  open.kalman.gps_gate_chi2 = 1e12;
+  const RunResult u = runEstimator<double>(sim, open);
+  EXPECT_GT(maxAbsError(u, sc.jump_start_s, sc.jump_end_s + 5.0), 3.0 * worst);
+}
+
+TEST(AltitudeSimulation, WrongStartAltitudeIsCorrectedByGps) {
+  // The "known" start altitude is 30 m off: the bias state takes it up, after the
+  // first fixes are gated the re-acquisition accepts the GPS.
+  FlightSimulation sim;
+  auto cfg = simConfigFor<double>(sim.config());
+  cfg.reference.reference_altitude_m = sim.config().start_altitude_m + 30.0;
+  const RunResult r = runEstimator<double>(sim, cfg);
+  const double late = rmse(r, false, 200.0);
+  std::printf("start altitude 30 m off: fused RMSE after 200 s %.3f m\n", late);
+  EXPECT_LT(late, 1.5);
+}
+
+TEST(AltitudeSimulation, TemperatureCompensationRemovesHeatingDrift) {
+  SimConfig sc;
+  sc.weather_pa_per_s = 0.0;  // isolate the heating
+  FlightSimulation sim(sc);
+  auto raw = simConfigFor<double>(sc);
+  auto comp = raw;
+  // The calibration coefficient is d(p_measured)/dT: the simulated sensor reads low when warm.
+  comp.temperature_coeff_pa_per_k = -sc.heating_coeff_pa_per_k;
+  comp.temperature_ref_c = 20.0;
+  const double baro_raw = rmse(runEstimator<double>(sim, raw), true);
+  const double baro_comp = rmse(runEstimator<double>(sim, comp), true);
+  std::printf("baro-only RMSE: uncompensated %.3f m, compensated %.3f m\n", baro_raw, baro_comp);
+  EXPECT_GT(baro_raw, 2.0);
+  EXPECT_LT(baro_comp, 0.5);
+}
+
+TEST(AltitudeSimulation, ImuAccelerationImprovesVerticalSpeed) {
+  FlightSimulation sim;
+  auto cfg = simConfigFor<double>(sim.config());
+  const double without = speedRmse(runEstimator<double>(sim, cfg), kSettle_s);
+  cfg.use_imu = true;
+  const RunResult r = runEstimator<double>(sim, cfg);
+  const double with = speedRmse(r, kSettle_s);
+  std::printf("vertical speed RMSE: without IMU %.3f m/s, with IMU %.3f m/s; altitude RMSE with IMU %.3f m\n",
+              without, with, rmse(r, false, kSettle_s));
+  EXPECT_LT(with, without);
+  EXPECT_LT(rmse(r, false, kSettle_s), 1.0);
+}
+
+TEST(AltitudeSimulation, HdopWeightedModeIgnoresGpsAboveThreshold) {
+  FlightSimulation sim;
+  auto cfg = simConfigFor<double>(sim.config());
+  cfg.mode = BlendMode::kHdopWeighted;
+  cfg.hdop.hdop_threshold = 2.5;  // the bursts (HDOP 4) are ignored
+  const RunResult r = runEstimator<double>(sim, cfg);
+  unsigned burst_baro_only = 0, burst = 0, calm_blend = 0, calm = 0;
+  for (const auto& o : r.outputs) {
+    if (o.t_s < 10.0) continue;
+    if (FlightSimulation::hdopAt(o.t_s) > 2.5 && o.t_s > 205.0 && o.t_s < 230.0) {
+      ++burst;
+      burst_baro_only += o.source == Source::kBaroOnly;
+    } else if (o.t_s > 240.0 && o.t_s < 690.0) {
+      ++calm;
+      calm_blend += o.source == Source::kBlend;
+    }
+  }
+  std::printf("hdop_weighted: fused RMSE %.3f m, baro-only %.3f m, GPS %.3f m\n", rmse(r, false, kSettle_s),
+              rmse(r, true, kSettle_s), r.gps_rmse_m);
+  EXPECT_EQ(burst_baro_only, burst);
+  EXPECT_EQ(calm_blend, calm);
+  // A fixed-weight mean of a drifting barometer and the GPS sits between the two
+  // (the Kalman mode's bias state is what removes the drift).
+  EXPECT_LT(rmse(r, false, kSettle_s), rmse(r, true, kSettle_s));
+  EXPECT_GT(rmse(r, false, kSettle_s), rmse(runEstimator<double>(sim, simConfigFor<double>(sim.config())), false, kSettle_s));
+}
+
+TEST(AltitudeSimulation, FloatAgreesWithDouble) {
+  FlightSimulation sim;
+  const RunResult d = runEstimator<double>(sim, simConfigFor<double>(sim.config()));
+  const RunResult f = runEstimator<float>(sim, simConfigFor<float>(sim.config()));
+  ASSERT_EQ(d.outputs.size(), f.outputs.size());
+  double worst = 0.0;
+  for (size_t i = 0; i < d.outputs.size(); ++i)
+    worst = std::fmax(worst, std::fabs(d.outputs[i].fused_m - f.outputs[i].fused_m));
+  std::printf("float vs double: worst altitude difference %.4f m over %zu outputs\n", worst, d.outputs.size());
+  EXPECT_LT(worst, 0.05);
+}
