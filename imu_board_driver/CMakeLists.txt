@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs std_srvs sensor_msgs geometry_msgs diagnostic_updater message_generation)
+  roscpp std_msgs std_srvs sensor_msgs geometry_msgs diagnostic_updater tf2 tf2_ros message_generation)
 find_package(Boost REQUIRED COMPONENTS system)
 
 add_message_files(FILES NmeaSentence.msg RawSample.msg)

@@ -12,6 +12,8 @@
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>diagnostic_updater</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
   <depend>message_generation</depend>
   <depend>message_runtime</depend>
   <test_depend>rostest</test_depend>

@@ -11,7 +11,9 @@ PACKAGES=(
   ros-diagnostic-msgs libdiagnostic-updater-dev
   libdynamic-reconfigure-config-init-mutex-dev
   python3-rostest python3-roslaunch python3-rosbag python3-rospy python3-rosnode python3-rostopic
-  python3-catkin-pkg python3-rospkg catkin rosout python3-rosservice python3-rosparam ros-rosgraph-msgs ros-std-msgs
+  python3-catkin-pkg python3-rospkg catkin rosout
+  python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs python3-nav-msgs
+  python3-diagnostic-msgs python3-tf2-msgs python3-tf2-ros python3-rosgraph-msgs python3-dynamic-reconfigure python3-rosservice python3-rosparam ros-rosgraph-msgs ros-std-msgs
   # libraries
   libeigen3-dev libgeographiclib-dev libboost-dev libboost-system-dev libboost-thread-dev
   libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev

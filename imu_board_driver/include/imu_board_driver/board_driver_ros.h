@@ -1,0 +1,129 @@
+// The driver node's ROS wiring: serial port with reconnect, frame decoding, calibration
+// and stamping (all from the ROS-free core), publishing on REP 145 topics, diagnostics
+// and the command services. The math lives in the core; this class only moves data.
+#pragma once
+
+#include <atomic>
+#include <cmath>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <ros/ros.h>
+#include <std_srvs/SetBool.h>
+
+#include "imu_board_driver/Gather.h"
+#include "imu_board_driver/NmeaSentence.h"
+#include "imu_board_driver/RawSample.h"
+#include "imu_board_driver/SendFrame.h"
+#include "imu_board_driver/calibration.h"
+#include "imu_board_driver/command_parser.h"
+#include "imu_board_driver/frame_decoder.h"
+#include "imu_board_driver/frame_encoder.h"
+#include "imu_board_driver/serial_port.h"
+#include "imu_board_driver/stamp_mapper.h"
+
+namespace imu_board {
+
+// The package's generated messages live in the package's namespace.
+using imu_board_driver::Gather;
+using imu_board_driver::NmeaSentence;
+using imu_board_driver::RawSample;
+using imu_board_driver::SendFrame;
+
+struct DriverParams {
+  std::string port = "/dev/ttyUSB0";
+  int baud = 115200;
+  std::string mode = "stream";           // "stream" (S1) or "poll" (R1 at poll_rate_hz)
+  double poll_rate_hz = 100.0;
+  std::string frame_id = "imu_link";
+  std::string gps_frame_id = "gps";
+  double linear_acceleration_stddev = 0.04;  // m/s^2, ADXL345 noise at 400 Hz
+  double angular_velocity_stddev = 0.007;    // rad/s, ITG-3200 noise at 400 Hz
+  double magnetic_field_stddev = 3e-7;       // T, HMC5883L noise (about 3 mG)
+  double pressure_stddev_pa = 3.0;           // BMP085 in standard mode
+  double temperature_stddev_degc = 0.5;
+  double reconnect_max_interval_s = 1.0;     // back-off cap between reopen attempts
+  double no_data_timeout_s = 1.0;            // connected but silent for this long: warn
+  bool send_checksum = false;                // append *HH to the commands we send
+};
+
+class BoardDriverRos {
+ public:
+  BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+  ~BoardDriverRos();
+
+ private:
+  // --- reader thread -------------------------------------------------------------
+  void readLoop();
+  bool openPort();
+  void onConnected();
+  void handleFrame(const Frame& frame, double host_time_s);
+  void handleData(const DataFields& fields, double host_time_s);
+  ros::Time stampFor(const DataFields& fields, double host_time_s);
+
+  // --- commands ------------------------------------------------------------------
+  bool sendCommand(const Command& command, std::string& sent_or_error);
+  bool onSendFrame(SendFrame::Request& req, SendFrame::Response& res);
+  bool onGather(Gather::Request& req, Gather::Response& res);
+  bool onSetStreaming(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
+
+  // --- diagnostics ---------------------------------------------------------------
+  void diagnoseConnection(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void diagnoseCounters(diagnostic_updater::DiagnosticStatusWrapper& stat);
+
+  void loadParameters();
+
+  ros::NodeHandle nh_, pnh_;
+  DriverParams params_;
+  BoardCalibration calibration_;
+
+  ros::Publisher imu_pub_, mag_pub_, pressure_pub_, temperature_pub_, nmea_pub_,
+      board_imu_pub_, raw_pub_;
+  ros::ServiceServer send_frame_srv_, gather_srv_, streaming_srv_;
+  diagnostic_updater::Updater diagnostics_;
+  ros::Timer diagnostics_timer_;
+
+  // Serial port and everything the reader thread owns.
+  SerialPort port_;
+  std::mutex write_mutex_;           // commands come from service threads too
+  FrameDecoder decoder_;
+  StampMapper stamp_mapper_;
+  std::vector<Frame> frames_;
+  DataFields fields_;
+  // The board reports temperature (0.1 degC) more rarely than pressure: the last one
+  // compensates the pressure of frames that carry only p.
+  double last_temperature_degc_ = NAN;
+  std::thread reader_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> streaming_wanted_{true};
+  std::atomic<bool> connected_{false};
+
+  // Gather service: the reader thread appends here while a gather is active.
+  std::mutex gather_mutex_;
+  std::condition_variable gather_cv_;
+  bool gathering_ = false;
+  std::vector<RawSample> gathered_;
+  uint32_t gather_target_ = 0;
+  std::mutex gather_call_mutex_;  // one gather at a time
+
+  // Figures for diagnostics (written by the reader, read by the diagnostics timer).
+  mutable std::mutex stats_mutex_;
+  DecoderCounters counters_snapshot_;
+  uint64_t imu_count_ = 0, mag_count_ = 0, pressure_count_ = 0, temperature_count_ = 0,
+           gps_count_ = 0, board_errors_ = 0, board_logs_ = 0, reconnects_ = 0,
+           board_resets_ = 0, saturated_ = 0, incomplete_imu_ = 0;
+  uint64_t last_diag_counts_[5] = {0, 0, 0, 0, 0};
+  ros::WallTime last_diag_time_;
+  std::string last_board_error_;
+  std::string last_port_error_;
+  ros::WallTime last_data_time_;
+  double drift_ppm_ = 0;
+};
+
+}  // namespace imu_board

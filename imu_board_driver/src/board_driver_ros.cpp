@@ -1,0 +1,612 @@
+#include "imu_board_driver/board_driver_ros.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <sensor_msgs/FluidPressure.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/MagneticField.h>
+#include <sensor_msgs/Temperature.h>
+
+#include "imu_board_driver/NmeaSentence.h"
+
+namespace imu_board {
+namespace {
+
+// Raw counts at or beyond these are clipped by the sensor (full-scale limits).
+constexpr double kAccelClipCounts = 4095;   // ADXL345 +-16 g at 3.9 mg/LSB
+constexpr double kGyroClipCounts = 28750;   // ITG-3200 +-2000 deg/s at 14.375 LSB/(deg/s)
+
+void setDiagonal(boost::array<double, 9>& covariance, double stddev) {
+  covariance.fill(0.0);
+  const double variance = stddev * stddev;
+  covariance[0] = covariance[4] = covariance[8] = variance;
+}
+
+void markNotProvided(boost::array<double, 9>& covariance) {
+  covariance.fill(0.0);
+  covariance[0] = -1.0;
+}
+
+bool getThree(const DataFields& f, FieldId a, FieldId b, FieldId c, double out[3]) {
+  if (!f.has(a) || !f.has(b) || !f.has(c)) return false;
+  out[0] = f.get(a);
+  out[1] = f.get(b);
+  out[2] = f.get(c);
+  return true;
+}
+
+double wallNow() { return ros::WallTime::now().toSec(); }
+
+}  // namespace
+
+BoardDriverRos::BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh)
+    : nh_(nh), pnh_(pnh), diagnostics_(nh, pnh) {
+  loadParameters();
+
+  imu_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data_raw", 200);
+  mag_pub_ = nh_.advertise<sensor_msgs::MagneticField>("imu/mag", 50);
+  pressure_pub_ = nh_.advertise<sensor_msgs::FluidPressure>("pressure", 20);
+  temperature_pub_ = nh_.advertise<sensor_msgs::Temperature>("temperature", 20);
+  nmea_pub_ = nh_.advertise<NmeaSentence>("gps/nmea_sentence", 50);
+  board_imu_pub_ = nh_.advertise<sensor_msgs::Imu>("board/imu", 50);
+  raw_pub_ = nh_.advertise<RawSample>("board/raw", 200);
+
+  send_frame_srv_ = pnh_.advertiseService("send_frame", &BoardDriverRos::onSendFrame, this);
+  gather_srv_ = pnh_.advertiseService("gather", &BoardDriverRos::onGather, this);
+  streaming_srv_ = pnh_.advertiseService("set_streaming", &BoardDriverRos::onSetStreaming, this);
+
+  diagnostics_.setHardwareID("imu_board@" + params_.port);
+  diagnostics_.add("connection", this, &BoardDriverRos::diagnoseConnection);
+  diagnostics_.add("frames", this, &BoardDriverRos::diagnoseCounters);
+  last_diag_time_ = ros::WallTime::now();
+  diagnostics_timer_ =
+      nh_.createTimer(ros::Duration(0.5), [this](const ros::TimerEvent&) { diagnostics_.update(); });
+
+  streaming_wanted_ = (params_.mode == "stream");
+  reader_ = std::thread(&BoardDriverRos::readLoop, this);
+}
+
+BoardDriverRos::~BoardDriverRos() {
+  stop_ = true;
+  gather_cv_.notify_all();
+  if (reader_.joinable()) reader_.join();
+  if (port_.isOpen() && params_.mode == "stream") {
+    std::string ignored;
+    sendCommand(Command{'S', 0}, ignored);  // leave the board quiet, as we found it
+  }
+}
+
+void BoardDriverRos::loadParameters() {
+  pnh_.param("port", params_.port, params_.port);
+  pnh_.param("baud", params_.baud, params_.baud);
+  pnh_.param("mode", params_.mode, params_.mode);
+  pnh_.param("poll_rate_hz", params_.poll_rate_hz, params_.poll_rate_hz);
+  pnh_.param("frame_id", params_.frame_id, params_.frame_id);
+  pnh_.param("gps_frame_id", params_.gps_frame_id, params_.gps_frame_id);
+  pnh_.param("linear_acceleration_stddev", params_.linear_acceleration_stddev,
+             params_.linear_acceleration_stddev);
+  pnh_.param("angular_velocity_stddev", params_.angular_velocity_stddev,
+             params_.angular_velocity_stddev);
+  pnh_.param("magnetic_field_stddev", params_.magnetic_field_stddev,
+             params_.magnetic_field_stddev);
+  pnh_.param("pressure_stddev_pa", params_.pressure_stddev_pa, params_.pressure_stddev_pa);
+  pnh_.param("temperature_stddev_degc", params_.temperature_stddev_degc,
+             params_.temperature_stddev_degc);
+  pnh_.param("reconnect_max_interval_s", params_.reconnect_max_interval_s,
+             params_.reconnect_max_interval_s);
+  pnh_.param("no_data_timeout_s", params_.no_data_timeout_s, params_.no_data_timeout_s);
+  pnh_.param("send_checksum", params_.send_checksum, params_.send_checksum);
+
+  if (params_.mode != "stream" && params_.mode != "poll") {
+    ROS_ERROR("~mode must be 'stream' or 'poll', not '%s'; using 'stream'", params_.mode.c_str());
+    params_.mode = "stream";
+  }
+  if (!(params_.poll_rate_hz > 0.0 && params_.poll_rate_hz <= 1000.0)) {
+    ROS_ERROR("~poll_rate_hz must be in (0, 1000], not %g; using 100", params_.poll_rate_hz);
+    params_.poll_rate_hz = 100.0;
+  }
+  if (!SerialPort::isSupportedBaud(params_.baud)) {
+    ROS_ERROR("~baud %d is not a standard rate; using 115200", params_.baud);
+    params_.baud = 115200;
+  }
+  // The spec caps the back-off at 1 s so that a replugged cable resumes quickly.
+  params_.reconnect_max_interval_s = std::min(std::max(params_.reconnect_max_interval_s, 0.05), 1.0);
+
+  // Calibration: a YAML file (the calibration tools write it), then any
+  // ~calibration/<sensor>/<key> parameters on top.
+  std::string calibration_file;
+  pnh_.param<std::string>("calibration_file", calibration_file, "");
+  std::string error;
+  if (!calibration_file.empty()) {
+    if (!loadCalibrationFromYaml(calibration_file, calibration_, error)) {
+      ROS_FATAL("calibration file %s: %s", calibration_file.c_str(), error.c_str());
+      throw std::runtime_error("bad calibration file: " + error);
+    }
+    ROS_INFO("calibration loaded from %s", calibration_file.c_str());
+  }
+  CalibrationValues values;
+  for (const CalibrationKey& key : calibrationKeys()) {
+    const std::string name = std::string("calibration/") + key.key;
+    if (!pnh_.hasParam(name)) continue;
+    XmlRpc::XmlRpcValue v;
+    pnh_.getParam(name, v);
+    auto number = [](XmlRpc::XmlRpcValue& x, double& out) {
+      if (x.getType() == XmlRpc::XmlRpcValue::TypeDouble) { out = static_cast<double>(x); return true; }
+      if (x.getType() == XmlRpc::XmlRpcValue::TypeInt) { out = static_cast<int>(x); return true; }
+      return false;
+    };
+    if (key.words) {
+      std::vector<std::string> words;
+      if (v.getType() == XmlRpc::XmlRpcValue::TypeArray) {
+        for (int i = 0; i < v.size(); ++i)
+          if (v[i].getType() == XmlRpc::XmlRpcValue::TypeString) words.push_back(std::string(v[i]));
+      }
+      values.words[key.key] = words;
+    } else {
+      std::vector<double> numbers;
+      double x = 0;
+      if (v.getType() == XmlRpc::XmlRpcValue::TypeArray) {
+        for (int i = 0; i < v.size(); ++i)
+          if (number(v[i], x)) numbers.push_back(x); else numbers.push_back(NAN);
+      } else if (number(v, x)) {
+        numbers.push_back(x);
+      } else {
+        numbers.push_back(NAN);  // rejected below with the key's name
+      }
+      values.numbers[key.key] = numbers;
+    }
+  }
+  if (!loadCalibrationFromValues(values, calibration_, error)) {
+    ROS_FATAL("~calibration parameters: %s", error.c_str());
+    throw std::runtime_error("bad calibration parameters: " + error);
+  }
+}
+
+// ----------------------------------------------------------------------------------
+// Reader thread
+
+bool BoardDriverRos::openPort() {
+  if (!port_.open(params_.port, params_.baud)) {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    if (port_.lastError() != last_port_error_) {
+      ROS_WARN("board port %s: %s (retrying)", params_.port.c_str(), port_.lastError().c_str());
+      last_port_error_ = port_.lastError();
+    }
+    return false;
+  }
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    last_port_error_.clear();
+    last_data_time_ = ros::WallTime::now();
+  }
+  decoder_.reset();
+  ROS_INFO("board connected on %s at %d baud (%s mode)", params_.port.c_str(), params_.baud,
+           params_.mode.c_str());
+  return true;
+}
+
+void BoardDriverRos::onConnected() {
+  connected_ = true;
+  if (params_.mode == "stream" && streaming_wanted_) {
+    std::string result;
+    if (!sendCommand(Command{'S', 1}, result))
+      ROS_WARN("could not start streaming: %s", result.c_str());
+  }
+}
+
+void BoardDriverRos::readLoop() {
+  char buf[4096];
+  double backoff_s = 0.05;
+  double next_poll_s = 0;
+  const double poll_period_s = 1.0 / params_.poll_rate_hz;
+  bool was_connected = false;
+
+  while (!stop_ && ros::ok()) {
+    if (!port_.isOpen()) {
+      if (was_connected) {
+        std::lock_guard<std::mutex> lock(stats_mutex_);
+        ++reconnects_;
+      }
+      connected_ = false;
+      if (!openPort()) {
+        const auto until = ros::WallTime::now() + ros::WallDuration(backoff_s);
+        while (!stop_ && ros::WallTime::now() < until) ros::WallDuration(0.02).sleep();
+        backoff_s = std::min(backoff_s * 2.0, params_.reconnect_max_interval_s);
+        continue;
+      }
+      backoff_s = 0.05;
+      was_connected = true;
+      onConnected();
+      next_poll_s = wallNow();
+    }
+
+    int timeout_ms = 100;
+    if (params_.mode == "poll") {
+      const double now = wallNow();
+      if (now >= next_poll_s) {
+        std::string result;
+        if (!gathering_ && !sendCommand(Command{'R', 1}, result))
+          ROS_WARN_THROTTLE(5.0, "poll request failed: %s", result.c_str());
+        next_poll_s = std::max(next_poll_s + poll_period_s, now);
+      }
+      timeout_ms = std::max(1, static_cast<int>((next_poll_s - wallNow()) * 1000.0));
+    }
+
+    const ssize_t n = port_.read(buf, sizeof(buf), timeout_ms);
+    if (n < 0) {
+      ROS_WARN("board port %s lost: %s; reconnecting", params_.port.c_str(),
+               port_.lastError().c_str());
+      {
+        std::lock_guard<std::mutex> lock(write_mutex_);
+        port_.close();
+      }
+      std::vector<Frame> rest;
+      decoder_.finish(rest);  // a partial frame at the cut is counted, not published
+      continue;
+    }
+    if (n == 0) continue;
+
+    const double host_time_s = ros::Time::now().toSec();
+    frames_.clear();
+    decoder_.feed(buf, static_cast<size_t>(n), frames_);
+    for (const Frame& frame : frames_) handleFrame(frame, host_time_s);
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    counters_snapshot_ = decoder_.counters();
+    if (!frames_.empty()) last_data_time_ = ros::WallTime::now();
+  }
+  connected_ = false;
+}
+
+ros::Time BoardDriverRos::stampFor(const DataFields& fields, double host_time_s) {
+  if (!fields.has(FieldId::ts)) return ros::Time(host_time_s);
+  const double ts = fields.get(FieldId::ts);
+  if (!(ts >= 0.0 && ts < 4294967296.0)) return ros::Time(host_time_s);
+  const double stamp = stamp_mapper_.map(static_cast<uint32_t>(ts), host_time_s);
+  if (stamp_mapper_.lastWasReset() && stamp_mapper_.resetCount() > 0) {
+    ROS_WARN("board clock restarted (board reset or reconnect): stamps re-anchored");
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    board_resets_ = stamp_mapper_.resetCount();
+  }
+  drift_ppm_ = stamp_mapper_.driftPpm();
+  return ros::Time(std::max(stamp, 0.0));
+}
+
+void BoardDriverRos::handleFrame(const Frame& frame, double host_time_s) {
+  switch (frame.code) {
+    case 'D':
+      if (decoder_.parseData(frame, fields_)) handleData(fields_, host_time_s);
+      break;
+    case 'G': {
+      NmeaSentence msg;
+      msg.header.stamp = ros::Time(host_time_s);
+      msg.header.frame_id = params_.gps_frame_id;
+      msg.sentence.assign(frame.payload, frame.payload_len);
+      nmea_pub_.publish(msg);
+      std::lock_guard<std::mutex> lock(stats_mutex_);
+      ++gps_count_;
+      break;
+    }
+    case 'E': {
+      ROS_ERROR("board: %.*s", static_cast<int>(frame.payload_len), frame.payload);
+      std::lock_guard<std::mutex> lock(stats_mutex_);
+      last_board_error_.assign(frame.payload, frame.payload_len);
+      ++board_errors_;
+      break;
+    }
+    case 'L': {
+      ROS_INFO("board: %.*s", static_cast<int>(frame.payload_len), frame.payload);
+      std::lock_guard<std::mutex> lock(stats_mutex_);
+      ++board_logs_;
+      break;
+    }
+    default:
+      break;  // the decoder admits only the codes above towards the host
+  }
+}
+
+void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
+  const ros::Time stamp = stampFor(f, host_time_s);
+  double accel_raw[3], gyro_raw[3], mag_raw[3];
+  const bool has_accel = getThree(f, FieldId::ax, FieldId::ay, FieldId::az, accel_raw);
+  const bool has_gyro = getThree(f, FieldId::gx, FieldId::gy, FieldId::gz, gyro_raw);
+  const bool has_mag = getThree(f, FieldId::mx, FieldId::my, FieldId::mz, mag_raw);
+  const bool has_pressure = f.has(FieldId::p);
+  const bool has_temperature = f.has(FieldId::t);
+
+  if (has_accel || has_gyro) {
+    sensor_msgs::Imu imu;
+    imu.header.stamp = stamp;
+    imu.header.frame_id = params_.frame_id;
+    markNotProvided(imu.orientation_covariance);
+    imu.orientation.w = 1.0;
+    double si[3];
+    if (has_accel) {
+      calibration_.accel.apply(accel_raw, si);
+      imu.linear_acceleration.x = si[0];
+      imu.linear_acceleration.y = si[1];
+      imu.linear_acceleration.z = si[2];
+      setDiagonal(imu.linear_acceleration_covariance, params_.linear_acceleration_stddev);
+    } else {
+      markNotProvided(imu.linear_acceleration_covariance);
+    }
+    if (has_gyro) {
+      calibration_.gyro.apply(gyro_raw, si);
+      imu.angular_velocity.x = si[0];
+      imu.angular_velocity.y = si[1];
+      imu.angular_velocity.z = si[2];
+      setDiagonal(imu.angular_velocity_covariance, params_.angular_velocity_stddev);
+    } else {
+      markNotProvided(imu.angular_velocity_covariance);
+    }
+    bool clipped = false;
+    for (int i = 0; i < 3; ++i) {
+      if (has_accel && std::fabs(accel_raw[i]) >= kAccelClipCounts) clipped = true;
+      if (has_gyro && std::fabs(gyro_raw[i]) >= kGyroClipCounts) clipped = true;
+    }
+    if (clipped) {
+      ROS_WARN_THROTTLE(5.0, "accelerometer or gyroscope at full scale: readings are clipped");
+    }
+    imu_pub_.publish(imu);
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++imu_count_;
+    if (clipped) ++saturated_;
+    if (!(has_accel && has_gyro)) ++incomplete_imu_;
+  }
+
+  if (has_mag) {
+    sensor_msgs::MagneticField mag;
+    mag.header.stamp = stamp;
+    mag.header.frame_id = params_.frame_id;
+    double si[3];
+    calibration_.mag.apply(mag_raw, si);
+    mag.magnetic_field.x = si[0];
+    mag.magnetic_field.y = si[1];
+    mag.magnetic_field.z = si[2];
+    setDiagonal(mag.magnetic_field_covariance, params_.magnetic_field_stddev);
+    mag_pub_.publish(mag);
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++mag_count_;
+  }
+
+  if (has_temperature) {
+    last_temperature_degc_ = f.get(FieldId::t) * kBaroTemperatureDegcPerCount;
+    sensor_msgs::Temperature t;
+    t.header.stamp = stamp;
+    t.header.frame_id = params_.frame_id;
+    t.temperature = last_temperature_degc_;
+    t.variance = params_.temperature_stddev_degc * params_.temperature_stddev_degc;
+    temperature_pub_.publish(t);
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    ++temperature_count_;
+  }
+  if (has_pressure) {
+    const double p_pa = f.get(FieldId::p);
+    if (p_pa > 0.0) {
+      sensor_msgs::FluidPressure p;
+      p.header.stamp = stamp;
+      p.header.frame_id = params_.frame_id;
+      p.fluid_pressure = std::isfinite(last_temperature_degc_)
+                             ? calibration_.compensatePressurePa(p_pa, last_temperature_degc_)
+                             : p_pa;
+      p.variance = params_.pressure_stddev_pa * params_.pressure_stddev_pa;
+      pressure_pub_.publish(p);
+      std::lock_guard<std::mutex> lock(stats_mutex_);
+      ++pressure_count_;
+    } else {
+      ROS_WARN_THROTTLE(5.0, "board sent a non-positive pressure (%g Pa): dropped", p_pa);
+    }
+  }
+
+  if (f.has(FieldId::q1) && f.has(FieldId::q2) && f.has(FieldId::q3) && f.has(FieldId::q4)) {
+    sensor_msgs::Imu q;
+    q.header.stamp = stamp;
+    q.header.frame_id = params_.frame_id;
+    q.orientation.w = f.get(FieldId::q1);
+    q.orientation.x = f.get(FieldId::q2);
+    q.orientation.y = f.get(FieldId::q3);
+    q.orientation.z = f.get(FieldId::q4);
+    markNotProvided(q.angular_velocity_covariance);
+    markNotProvided(q.linear_acceleration_covariance);
+    board_imu_pub_.publish(q);
+  }
+
+  const bool want_raw = raw_pub_.getNumSubscribers() > 0;
+  bool gathering;
+  {
+    std::lock_guard<std::mutex> lock(gather_mutex_);
+    gathering = gathering_;
+  }
+  if (want_raw || gathering) {
+    RawSample raw;
+    raw.header.stamp = stamp;
+    raw.header.frame_id = params_.frame_id;
+    raw.ts_us = f.has(FieldId::ts) ? static_cast<uint32_t>(f.get(FieldId::ts)) : 0;
+    raw.n = f.has(FieldId::n) ? static_cast<uint16_t>(f.get(FieldId::n)) : 0;
+    raw.has_accel = has_accel;
+    raw.has_gyro = has_gyro;
+    raw.has_mag = has_mag;
+    for (int i = 0; i < 3; ++i) {
+      raw.accel_counts[i] = has_accel ? static_cast<int32_t>(accel_raw[i]) : 0;
+      raw.gyro_counts[i] = has_gyro ? static_cast<int32_t>(gyro_raw[i]) : 0;
+      raw.mag_counts[i] = has_mag ? static_cast<int32_t>(mag_raw[i]) : 0;
+    }
+    raw.has_pressure = has_pressure;
+    raw.pressure_pa = has_pressure ? f.get(FieldId::p) : 0.0;
+    raw.has_temperature = has_temperature;
+    raw.temperature_degc = has_temperature ? f.get(FieldId::t) * kBaroTemperatureDegcPerCount : 0.0;
+    if (want_raw) raw_pub_.publish(raw);
+    if (gathering && (has_accel || has_gyro || has_mag)) {
+      std::lock_guard<std::mutex> lock(gather_mutex_);
+      if (gathering_ && gathered_.size() < gather_target_) {
+        gathered_.push_back(raw);
+        if (gathered_.size() >= gather_target_) gather_cv_.notify_all();
+      }
+    }
+  }
+}
+
+// ----------------------------------------------------------------------------------
+// Commands
+
+bool BoardDriverRos::sendCommand(const Command& command, std::string& sent_or_error) {
+  char frame[32];
+  const size_t len = encodeCommand(command, frame, sizeof(frame), params_.send_checksum, true);
+  if (len == 0) {
+    sent_or_error = "command does not encode";
+    return false;
+  }
+  std::lock_guard<std::mutex> lock(write_mutex_);
+  if (!port_.isOpen()) {
+    sent_or_error = "board not connected (" + params_.port + ")";
+    return false;
+  }
+  if (!port_.write(frame, len, 500)) {
+    sent_or_error = "write failed: " + port_.lastError();
+    return false;
+  }
+  sent_or_error.assign(frame, len - 2);  // without CR LF, for display
+  return true;
+}
+
+bool BoardDriverRos::onSendFrame(SendFrame::Request& req, SendFrame::Response& res) {
+  Command command;
+  std::string error;
+  if (req.frame.size() > 64 || !parseCommand(req.frame, command, error)) {
+    res.success = false;
+    res.message = req.frame.size() > 64 ? "refused: longer than any command" : "refused: " + error;
+    ROS_WARN("~send_frame %s", res.message.c_str());
+    return true;
+  }
+  res.success = sendCommand(command, res.message);
+  if (res.success && command.code == 'S') streaming_wanted_ = (command.arg == 1);
+  ROS_INFO("~send_frame: %s%s", res.success ? "sent " : "failed: ", res.message.c_str());
+  return true;
+}
+
+bool BoardDriverRos::onSetStreaming(std_srvs::SetBool::Request& req,
+                                    std_srvs::SetBool::Response& res) {
+  res.success = sendCommand(Command{'S', req.data ? 1u : 0u}, res.message);
+  if (res.success) streaming_wanted_ = req.data;
+  return true;
+}
+
+bool BoardDriverRos::onGather(Gather::Request& req, Gather::Response& res) {
+  if (req.count < 1 || req.count > kMaxGatherCount) {
+    res.success = false;
+    res.message = "count must be 1.." + std::to_string(kMaxGatherCount);
+    return true;
+  }
+  std::lock_guard<std::mutex> one_at_a_time(gather_call_mutex_);
+  const double timeout_s = req.timeout_s > 0 ? req.timeout_s : req.count / 100.0 + 2.0;
+  const bool was_streaming = streaming_wanted_ && params_.mode == "stream";
+  std::string result;
+  if (was_streaming) {
+    sendCommand(Command{'S', 0}, result);
+    ros::WallDuration(0.05).sleep();  // let frames already on the line drain
+  }
+  {
+    std::lock_guard<std::mutex> lock(gather_mutex_);
+    gathered_.clear();
+    gathered_.reserve(req.count);
+    gather_target_ = req.count;
+    gathering_ = true;
+  }
+  bool ok = sendCommand(Command{'G', req.count}, result);
+  {
+    std::unique_lock<std::mutex> lock(gather_mutex_);
+    if (ok) {
+      gather_cv_.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                          [this] { return stop_ || gathered_.size() >= gather_target_; });
+    }
+    gathering_ = false;
+    res.samples.swap(gathered_);
+  }
+  if (was_streaming) sendCommand(Command{'S', 1}, result);
+  res.success = ok && res.samples.size() == req.count;
+  if (!ok) {
+    res.message = "could not send the gather command: " + result;
+  } else if (!res.success) {
+    res.message = "timed out after " + std::to_string(timeout_s) + " s with " +
+                  std::to_string(res.samples.size()) + " of " + std::to_string(req.count) +
+                  " samples";
+  } else {
+    res.message = "gathered " + std::to_string(res.samples.size()) + " samples";
+  }
+  return true;
+}
+
+// ----------------------------------------------------------------------------------
+// Diagnostics: the thesis's status flags (table 12) in ROS form.
+
+void BoardDriverRos::diagnoseConnection(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  const double silent_s = (ros::WallTime::now() - last_data_time_).toSec();
+  if (!connected_) {
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::ERROR, "disconnected: %s",
+                  last_port_error_.empty() ? "opening" : last_port_error_.c_str());
+  } else if (silent_s > params_.no_data_timeout_s) {
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "connected, no frames for %.1f s",
+                  silent_s);
+  } else if (!last_board_error_.empty()) {
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "streaming; board error: %s",
+                  last_board_error_.c_str());
+  } else {
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "streaming");
+  }
+  stat.add("port", params_.port);
+  stat.add("baud", params_.baud);
+  stat.add("mode", params_.mode);
+  stat.add("reconnects", reconnects_);
+  stat.add("board clock resets", board_resets_);
+  stat.add("board clock drift (ppm)", drift_ppm_);
+  stat.add("board errors (E frames)", board_errors_);
+  stat.add("last board error", last_board_error_);
+  stat.add("board log messages (L frames)", board_logs_);
+
+  const ros::WallTime now = ros::WallTime::now();
+  const double dt = std::max((now - last_diag_time_).toSec(), 1e-3);
+  const uint64_t counts[5] = {imu_count_, mag_count_, pressure_count_, temperature_count_,
+                              gps_count_};
+  const char* names[5] = {"rate imu (Hz)", "rate mag (Hz)", "rate pressure (Hz)",
+                          "rate temperature (Hz)", "rate gps sentences (Hz)"};
+  for (int i = 0; i < 5; ++i) {
+    stat.add(names[i], (counts[i] - last_diag_counts_[i]) / dt);
+    last_diag_counts_[i] = counts[i];
+  }
+  last_diag_time_ = now;
+}
+
+void BoardDriverRos::diagnoseCounters(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  const DecoderCounters& c = counters_snapshot_;
+  if (c.samples_lost > 0 || c.frames_dropped > 0) {
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%llu frames dropped, %llu samples lost",
+                  static_cast<unsigned long long>(c.frames_dropped),
+                  static_cast<unsigned long long>(c.samples_lost));
+  } else {
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "no loss");
+  }
+  stat.add("frames decoded", c.frames_decoded);
+  stat.add("frames dropped", c.frames_dropped);
+  stat.add("dropped: too long", c.too_long);
+  stat.add("dropped: bad byte", c.bad_byte);
+  stat.add("dropped: bad checksum", c.bad_checksum);
+  stat.add("dropped: truncated", c.truncated);
+  stat.add("dropped: malformed", c.malformed);
+  stat.add("dropped: wrong destination", c.wrong_destination);
+  stat.add("dropped: unknown code", c.unknown_code);
+  stat.add("bytes skipped", c.bytes_skipped);
+  stat.add("checksum errors", c.checksum_errors);
+  stat.add("unknown fields", c.unknown_fields);
+  stat.add("bad values", c.bad_values);
+  stat.add("samples lost", c.samples_lost);
+  stat.add("imu messages", imu_count_);
+  stat.add("imu messages with clipped readings", saturated_);
+  stat.add("imu messages missing accel or gyro", incomplete_imu_);
+  stat.add("mag messages", mag_count_);
+  stat.add("pressure messages", pressure_count_);
+  stat.add("gps sentences", gps_count_);
+}
+
+}  // namespace imu_board
