@@ -10,16 +10,21 @@
 // Before two blocks exist the running minimum of h - b is used with d = 0.
 //
 // Output stamps follow b_k + applied offset. The applied offset moves with the fitted
-// drift plus a bounded correction of at most max_slew (a fraction of elapsed board
-// time, default 1%) towards the fitted line, so a new fit or the first second of
+// drift plus a correction towards the fitted line: first order with time constant
+// slew_time_constant_s (1 s), and at most max_slew (a fraction of elapsed board time,
+// default 1%), so a new fit or the first second of
 // convergence never shows as a jump in the sample spacing (at 400 Hz a correction
 // changes one spacing by at most 25 us). Stamps are strictly increasing (>= 1 ns apart).
 //
-// ts is unwrapped to 64 bits; a forward step is taken modulo 2^32 and, when the host
-// saw a long gap, the number of wraps is chosen to match the host's elapsed time.
-// A board reset is detected when ts goes back by more than reset_backward_s, or when
-// board and host elapsed times disagree by more than reset_mismatch_s: the estimator
-// starts over (stamps still never go backwards) and the call reports it.
+// ts is unwrapped to 64 bits; a step is taken modulo 2^32 (forward if under 2^31) and,
+// when the host saw a gap of over 18 minutes, the number of wraps is chosen to match
+// the host's elapsed time.
+// A board reset is detected when ts goes back by more than reset_backward_s, when a
+// sample arrives more than max_step_s EARLIER than the fitted line predicts (the board
+// clock leapt forward), or when samples keep arriving more than reset_mismatch_s later
+// than predicted for over 1 s of board time (the board restarted while unplugged; a
+// short host stall does not last): the estimator starts over (stamps still never go
+// backwards) and the call reports it.
 #pragma once
 
 #include <cstdint>
@@ -30,9 +35,10 @@ struct StampMapperConfig {
   double block_s = 0.5;            // board time per lower-envelope block
   int max_blocks = 60;             // fit window: 60 * 0.5 s = 30 s
   double max_slew = 0.01;          // max offset correction per second of board time
+  double slew_time_constant_s = 1.0; // corrections approach the fitted line this fast
   double max_step_s = 0.5;         // larger offset error: jump instead of slewing
   double reset_backward_s = 0.001; // ts going back more than this: board reset
-  double reset_mismatch_s = 2.0;   // board vs host elapsed disagreeing more: reset
+  double reset_mismatch_s = 2.0;   // samples this much later than predicted, for 1 s: reset
 };
 
 class StampMapper {
@@ -46,8 +52,8 @@ class StampMapper {
   bool lastWasReset() const { return last_reset_; }
   uint64_t resetCount() const { return resets_; }  // first sample not counted
   double driftPpm() const { return drift_ * 1e6; }
-  // Current fitted offset: host = offset + (1 + drift) * board_s at board time 0.
-  double offsetS() const { return fit_offset_; }
+  // Offset now applied to stamps: stamp = board_s + appliedOffsetS().
+  double appliedOffsetS() const { return applied_offset_s_; }
   // Unwrapped board time of the last sample, seconds since the board start.
   double boardTimeS() const { return static_cast<double>(last_board_us_) * 1e-6; }
   void reset();  // forget everything (next sample starts over, not counted as reset)
@@ -84,9 +90,14 @@ class StampMapper {
   double current_start_s_ = 0;
   double running_min_offset_s_ = 0;
 
-  double fit_offset_ = 0;  // o
+  double fit_offset_ = 0;  // fitted h - b at board time fit_ref_s_
+  double fit_ref_s_ = 0;
   double drift_ = 0;       // d
   bool fitted_ = false;
+
+  // Start of a stretch of samples far later than predicted (reset detection).
+  bool above_since_valid_ = false;
+  double above_since_s_ = 0;
 };
 
 }  // namespace imu_board
