@@ -1,0 +1,27 @@
+<!-- The stack on the virtual board (a simulated RC-aircraft flight on a pseudo-terminal):
+     roslaunch launch/virtual_board.launch [duration_s:=150] [record:=true bag:=...] -->
+<launch>
+  <arg name="port" default="/tmp/imu_board_virtual"/>
+  <arg name="duration_s" default="150"/>
+  <arg name="seed" default="1"/>
+  <arg name="loop" default="false"/>
+  <arg name="truth_csv" default=""/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="$(env PWD)/virtual_board.bag"/>
+  <!-- the flight ends the launch unless it loops -->
+  <arg name="required" default="true"/>
+
+  <node pkg="imu_board_driver" type="virtual_board" name="virtual_board" output="screen" required="$(arg required)">
+    <param name="port" value="$(arg port)"/>
+    <param name="duration_s" value="$(arg duration_s)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="loop" value="$(arg loop)"/>
+    <param name="truth_csv" value="$(arg truth_csv)"/>
+  </node>
+
+  <include file="$(dirname)/board.launch">
+    <arg name="port" value="$(arg port)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag" value="$(arg bag)"/>
+  </include>
+</launch>

@@ -1,0 +1,292 @@
+#!/usr/bin/python3
+"""Scores a bag of the stack on the virtual board against the virtual board's truth.
+
+    demo_summary.py BAG [--out summary.json] [--geoid-separation-m 40]
+
+Reads the truth the virtual board publishes (virtual_board/truth: nav_msgs/Odometry in
+the local ENU `map` frame around the start; virtual_board/truth_fix: NavSatFix with the
+ellipsoidal altitude) and the stack's outputs, and writes:
+
+  frames:   sent by the board, decoded/dropped/lost by the driver (last diagnostics)
+  messages: count per topic
+  orientation_rmse_deg: {roll, pitch, yaw, total}     imu/data vs truth
+  altitude_rmse_m:      {baro, gps, fused}            altitude/baro, gps/fix, altitude (MSL)
+  position_rmse_m:      {gps, fused, naive}           3-D, against the truth position
+  velocity_rmse_mps:    {fused, naive}
+  outage_drift_m:       fused position error when the GPS comes back after its longest gap
+
+Estimates are compared at their own stamps with the truth interpolated there. A figure
+whose inputs are not in the bag is null, with the reason under "notes".
+"""
+import argparse
+import json
+import math
+import sys
+
+import numpy as np
+import rosbag
+
+EARTH_RADIUS_M = 6378137.0
+
+
+def stamp(msg, t):
+    h = getattr(msg, "header", None)
+    if h is not None and h.stamp.to_sec() > 0:
+        return h.stamp.to_sec()
+    return t.to_sec()
+
+
+def read_bag(path):
+    data = {}
+    counts = {}
+    with rosbag.Bag(path) as bag:
+        for topic, msg, t in bag.read_messages():
+            counts[topic] = counts.get(topic, 0) + 1
+            data.setdefault(topic, []).append((stamp(msg, t), msg))
+    return data, counts
+
+
+def quat_mul(a, b):
+    w1, x1, y1, z1 = a.T
+    w2, x2, y2, z2 = b.T
+    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+                     w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+                     w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], axis=1)
+
+
+def quat_conj(q):
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def euler_xyz(q):
+    """Roll, pitch, yaw (rad) of body->world quaternions (w, x, y, z), thesis 3.1."""
+    w, x, y, z = q.T
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1, 1))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.stack([roll, pitch, yaw], axis=1)
+
+
+def rotate(q, v):
+    """Rotates vectors v (N x 3) by quaternions q (N x 4)."""
+    qv = np.concatenate([np.zeros((len(v), 1)), v], axis=1)
+    return quat_mul(quat_mul(q, qv), quat_conj(q))[:, 1:]
+
+
+def interp_quat(t_ref, q_ref, t):
+    """Normalised linear interpolation of reference quaternions at times t."""
+    i = np.clip(np.searchsorted(t_ref, t), 1, len(t_ref) - 1)
+    t0, t1 = t_ref[i - 1], t_ref[i]
+    a = np.clip((t - t0) / np.maximum(t1 - t0, 1e-9), 0, 1)[:, None]
+    q0, q1 = q_ref[i - 1], q_ref[i]
+    q1 = np.where((np.sum(q0 * q1, axis=1) < 0)[:, None], -q1, q1)
+    q = (1 - a) * q0 + a * q1
+    return q / np.linalg.norm(q, axis=1)[:, None]
+
+
+def interp_vec(t_ref, v_ref, t):
+    return np.stack([np.interp(t, t_ref, v_ref[:, k]) for k in range(v_ref.shape[1])], axis=1)
+
+
+def inside(t_ref, t):
+    return (t >= t_ref[0]) & (t <= t_ref[-1])
+
+
+def rmse(e):
+    e = np.asarray(e)
+    return float(np.sqrt(np.mean(e ** 2))) if e.size else None
+
+
+def wrap(a):
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def geodetic_to_enu(lat, lon, alt, lat0, lon0, alt0):
+    """Local tangent plane (equirectangular): millimetre-exact over a few km."""
+    e = np.radians(lon - lon0) * EARTH_RADIUS_M * math.cos(math.radians(lat0))
+    n = np.radians(lat - lat0) * EARTH_RADIUS_M
+    return np.stack([e, n, alt - alt0], axis=1)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("bag")
+    ap.add_argument("--out", default=None)
+    ap.add_argument("--geoid-separation-m", type=float, default=40.0,
+                    help="ellipsoid height minus MSL height of the simulated site (default 40)")
+    ap.add_argument("--skip-start-s", type=float, default=5.0,
+                    help="seconds of alignment at the start left out of the scores (default 5)")
+    args = ap.parse_args()
+
+    data, counts = read_bag(args.bag)
+    notes = []
+    summary = {"bag": args.bag, "messages": counts}
+
+    def topic(name):
+        return data.get(name) or data.get("/" + name) or []
+
+    # --- frames ---------------------------------------------------------------------
+    frames = {"sent": None, "decoded": None, "dropped": None, "lost": None}
+    sent = topic("virtual_board/frames_sent")
+    if sent:
+        frames["sent"] = int(sent[-1][1].data)
+    for _, msg in reversed(topic("diagnostics")):
+        found = False
+        for status in msg.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if "frames decoded" in values:
+                frames["decoded"] = int(values["frames decoded"])
+                frames["dropped"] = int(values["frames dropped"])
+                frames["lost"] = int(values["samples lost"])
+                found = True
+        if found:
+            break
+    summary["frames"] = frames
+
+    truth = topic("virtual_board/truth")
+    if not truth:
+        notes.append("no virtual_board/truth in the bag: no accuracy figures")
+        summary["notes"] = notes
+        return finish(summary, args.out)
+    t_truth = np.array([t for t, _ in truth])
+    p_truth = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z]
+                        for _, m in truth])
+    q_truth = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x,
+                         m.pose.pose.orientation.y, m.pose.pose.orientation.z] for _, m in truth])
+    # World velocity from the truth positions (independent of the twist's frame).
+    v_truth = np.gradient(p_truth, t_truth, axis=0)
+    t_begin = t_truth[0] + args.skip_start_s
+
+    truth_fix = topic("virtual_board/truth_fix")
+    datum = None
+    if truth_fix:
+        # Datum: the geodetic point of the truth's local origin, from the first pair.
+        t_f = np.array([t for t, _ in truth_fix])
+        llh = np.array([[m.latitude, m.longitude, m.altitude] for _, m in truth_fix])
+        p0 = interp_vec(t_truth, p_truth, t_f[:1])[0]
+        lat0 = llh[0, 0] - math.degrees(p0[1] / EARTH_RADIUS_M)
+        lon0 = llh[0, 1] - math.degrees(p0[0] / (EARTH_RADIUS_M * math.cos(math.radians(llh[0, 0]))))
+        datum = (lat0, lon0, llh[0, 2] - p0[2])
+    else:
+        notes.append("no virtual_board/truth_fix: GPS figures unavailable")
+
+    def keep(t):
+        return inside(t_truth, t) & (t >= t_begin)
+
+    # --- orientation ----------------------------------------------------------------
+    imu = topic("imu/data")
+    if imu:
+        t = np.array([s for s, _ in imu])
+        q = np.array([[m.orientation.w, m.orientation.x, m.orientation.y, m.orientation.z]
+                      for _, m in imu])
+        k = keep(t)
+        qt = interp_quat(t_truth, q_truth, t[k])
+        err = quat_mul(q[k], quat_conj(qt))
+        total = 2 * np.degrees(np.arccos(np.clip(np.abs(err[:, 0]), 0, 1)))
+        d = np.degrees(wrap(euler_xyz(q[k]) - euler_xyz(qt)))
+        summary["orientation_rmse_deg"] = {"roll": rmse(d[:, 0]), "pitch": rmse(d[:, 1]),
+                                           "yaw": rmse(d[:, 2]), "total": rmse(total)}
+    else:
+        notes.append("no imu/data")
+
+    # --- altitude (MSL) -------------------------------------------------------------
+    alt = {}
+    if datum is not None:
+        alt0_msl = datum[2] - args.geoid_separation_m
+
+        def alt_rmse(name, values):
+            if not values:
+                notes.append("no %s" % name)
+                return None
+            t = np.array([s for s, _ in values])
+            a = np.array([v for _, v in values])
+            k = keep(t)
+            truth_msl = interp_vec(t_truth, p_truth[:, 2:3], t[k])[:, 0] + alt0_msl
+            return rmse(a[k] - truth_msl)
+
+        alt["baro"] = alt_rmse("altitude/baro",
+                               [(s, m.altitude_msl_m) for s, m in topic("altitude/baro")])
+        alt["gps"] = alt_rmse("gps/fix", [(s, m.altitude - args.geoid_separation_m)
+                                          for s, m in topic("gps/fix") if m.status.status >= 0])
+        alt["fused"] = alt_rmse("altitude", [(s, m.altitude_msl_m) for s, m in topic("altitude")])
+        summary["altitude_rmse_m"] = alt
+
+    # --- position and velocity ------------------------------------------------------
+    pos, vel = {}, {}
+    if datum is not None:
+        def fix_errors(name):
+            fixes = [(s, m) for s, m in topic(name) if m.status.status >= 0]
+            if not fixes:
+                return None, None
+            t = np.array([s for s, _ in fixes])
+            llh = np.array([[m.latitude, m.longitude, m.altitude] for _, m in fixes])
+            k = keep(t)
+            enu = geodetic_to_enu(llh[k, 0], llh[k, 1], llh[k, 2], *datum)
+            return t[k], np.linalg.norm(enu - interp_vec(t_truth, p_truth, t[k]), axis=1)
+
+        _, e = fix_errors("gps/fix")
+        pos["gps"] = rmse(e) if e is not None else None
+        t_fused, e_fused = fix_errors("gps/filtered")
+        pos["fused"] = rmse(e_fused) if e_fused is not None else None
+        if e_fused is None:
+            notes.append("no gps/filtered")
+
+        # Outage drift: the fused error just before the GPS returns from its longest gap.
+        gps = [s for s, m in topic("gps/fix") if m.status.status >= 0]
+        if len(gps) > 2 and e_fused is not None:
+            gaps = np.diff(gps)
+            i = int(np.argmax(gaps))
+            if gaps[i] > 3.0:
+                back = gps[i + 1]
+                before = (t_fused < back) & (t_fused > back - 1.0)
+                summary["outage_s"] = float(gaps[i])
+                summary["outage_drift_m"] = float(np.max(e_fused[before])) if before.any() else None
+            else:
+                notes.append("no GPS outage in the bag: outage_drift_m unavailable")
+
+    def odom_errors(name):
+        odom = topic(name)
+        if not odom:
+            return None, None
+        t = np.array([s for s, _ in odom])
+        p = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z]
+                      for _, m in odom])
+        q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x,
+                       m.pose.pose.orientation.y, m.pose.pose.orientation.z] for _, m in odom])
+        v_body = np.array([[m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z]
+                           for _, m in odom])
+        k = keep(t)
+        v_world = rotate(q[k], v_body[k])
+        ep = np.linalg.norm(p[k] - interp_vec(t_truth, p_truth, t[k]), axis=1)
+        ev = np.linalg.norm(v_world - interp_vec(t_truth, v_truth, t[k]), axis=1)
+        return ep, ev
+
+    ep, ev = odom_errors("odometry/filtered")
+    if ev is not None:
+        vel["fused"] = rmse(ev)
+        if pos.get("fused") is None:
+            pos["fused"] = rmse(ep)
+    ep, ev = odom_errors("odometry/naive")
+    if ep is not None:
+        pos["naive"] = rmse(ep)
+        vel["naive"] = rmse(ev)
+    else:
+        notes.append("no odometry/naive")
+    summary["position_rmse_m"] = pos
+    summary["velocity_rmse_mps"] = vel
+    summary["notes"] = notes
+    return finish(summary, args.out)
+
+
+def finish(summary, out):
+    text = json.dumps(summary, indent=2, sort_keys=True)
+    if out:
+        with open(out, "w") as f:
+            f.write(text + "\n")
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
