@@ -26,10 +26,25 @@ if(BARO_ALTITUDE_ARM_CXX)
   add_custom_target(baro_altitude_core_cortex_m4 ALL DEPENDS ${_baro_arm_obj})
 endif()
 
-install(TARGETS baro_altitude_core
+# Host-only: PX4 ULog reader and the replay/comparison with EKF2 on real data.
+add_library(baro_altitude_ulog src/ulog_reader.cpp src/ulog_altitude_compare.cpp)
+target_link_libraries(baro_altitude_ulog baro_altitude_core)
+set_target_properties(baro_altitude_ulog PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ulog_altitude_compare FILE.ulg: built into the devel space's bin/ so that
+# `rosrun baro_altitude ulog_altitude_compare` finds only the wrapper
+# scripts/ulog_altitude_compare, which execs this binary.
+add_executable(ulog_altitude_compare src/ulog_altitude_compare_main.cpp)
+target_link_libraries(ulog_altitude_compare baro_altitude_ulog)
+set_target_properties(ulog_altitude_compare PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_BIN_DESTINATION})
+
+install(TARGETS baro_altitude_core baro_altitude_ulog ulog_altitude_compare
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(PROGRAMS scripts/ulog_altitude_compare DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   foreach(t test_altitude_core test_altitude_simulation)
@@ -38,4 +53,9 @@ if(CATKIN_ENABLE_TESTING)
       target_link_libraries(${t} baro_altitude_core gtest_main)
     endif()
   endforeach()
+  catkin_add_gtest(test_ulog_altitude test/test_ulog_altitude.cpp)
+  if(TARGET test_ulog_altitude)
+    target_link_libraries(test_ulog_altitude baro_altitude_ulog gtest_main)
+    target_compile_definitions(test_ulog_altitude PRIVATE IMU_STACK_DATA_DIR="${IMU_STACK_DATA_DIR}")
+  endif()
 endif()

@@ -1,0 +1,93 @@
+// ULog reader and the comparison of the altitude core with PX4 EKF2 on a real log
+// (../shared/data/flight/sample_log_small.ulg; skipped when the data is absent).
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "baro_altitude/ulog_altitude_compare.h"
+#include "baro_altitude/ulog_reader.h"
+
+using namespace baro_altitude;
+
+namespace {
+std::string dataDir() {
+  const char* env = std::getenv("IMU_STACK_DATA_DIR");
+  if (env && *env) return env;
+#ifdef IMU_STACK_DATA_DIR
+  return IMU_STACK_DATA_DIR;
+#else
+  return "";
+#endif
+}
+std::string samplePath() { return dataDir() + "/flight/sample_log_small.ulg"; }
+bool exists(const std::string& p) { return std::ifstream(p).good(); }
+}  // namespace
+
+TEST(ULogReader, RejectsWhatIsNotULog) {
+  const std::string path = ::testing::TempDir() + "/baro_not_ulog.ulg";
+  std::ofstream(path) << "this is not a ULog file at all";
+  ULogReader r;
+  EXPECT_FALSE(r.open(path));
+  EXPECT_NE(r.error().find("magic"), std::string::npos);
+  EXPECT_FALSE(r.open(::testing::TempDir() + "/baro_does_not_exist.ulg"));
+}
+
+TEST(ULogReader, ReadsTheSampleLog) {
+  if (!exists(samplePath())) GTEST_SKIP() << "no data at " << samplePath() << " (set IMU_STACK_DATA_DIR)";
+  ULogReader r;
+  ASSERT_TRUE(r.open(samplePath())) << r.error();
+  EXPECT_EQ(r.version(), 1);
+  const auto* air = r.topic("vehicle_air_data");
+  const auto* gps = r.topic("vehicle_gps_position");
+  const auto* lpos = r.topic("vehicle_local_position");
+  ASSERT_TRUE(air && gps && lpos);
+  EXPECT_EQ(air->size(), 120u);
+  EXPECT_EQ(gps->size(), 32u);
+  EXPECT_EQ(lpos->size(), 636u);
+  EXPECT_EQ(r.topic("vehicle_air_data", 1), nullptr);
+  // First barometer record: 100294.49 Pa at 36.37 degC, 86.15 m in PX4's own conversion.
+  EXPECT_NEAR(air->value(0, "baro_pressure_pa"), 100294.49, 0.01);
+  EXPECT_NEAR(air->value(0, "baro_temp_celcius"), 36.37, 0.01);
+  EXPECT_NEAR(air->value(0, "baro_alt_meter"), 86.15, 0.01);
+  EXPECT_EQ(air->timestamp(0), 20328449u);
+  EXPECT_EQ(gps->value(0, "fix_type"), 3.0);
+  EXPECT_EQ(gps->value(0, "alt"), 66814.0);  // mm MSL
+  EXPECT_TRUE(std::isnan(air->value(0, "no_such_field")));
+  // Timestamps increase within a topic.
+  for (size_t i = 1; i < lpos->size(); ++i) ASSERT_GT(lpos->timestamp(i), lpos->timestamp(i - 1));
+}
+
+TEST(ULogReader, SurvivesATruncatedLog) {
+  if (!exists(samplePath())) GTEST_SKIP() << "no data at " << samplePath() << " (set IMU_STACK_DATA_DIR)";
+  std::ifstream in(samplePath(), std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string path = ::testing::TempDir() + "/baro_truncated.ulg";
+  std::ofstream(path, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 2 + 7));
+  ULogReader r;
+  ASSERT_TRUE(r.open(path)) << r.error();
+  const auto* air = r.topic("vehicle_air_data");
+  ASSERT_NE(air, nullptr);
+  EXPECT_GT(air->size(), 0u);
+  EXPECT_LT(air->size(), 120u);
+}
+
+TEST(UlogAltitude, FusedAltitudeFollowsEkf2) {
+  if (!exists(samplePath())) GTEST_SKIP() << "no data at " << samplePath() << " (set IMU_STACK_DATA_DIR)";
+  ULogReader log;
+  ASSERT_TRUE(log.open(samplePath())) << log.error();
+  const UlogComparison r = compareWithEkf2(log, ulogReplayConfig());
+  ASSERT_TRUE(r.ok) << r.error;
+  std::printf("sample_log_small: %u outputs over %.2f s, RMSE vs EKF2: fused %.3f m, baro-only %.3f m, GPS %.3f m\n",
+              r.outputs, r.duration_s, r.fused_rmse_m, r.baro_rmse_m, r.gps_rmse_m);
+  EXPECT_EQ(r.rejected_inputs, 0u);
+  EXPECT_GT(r.outputs, 80u);
+  // Measured 0.535 m (fused), 0.553 m (barometer only), 1.09 m (GPS) on this 1 m hop.
+  EXPECT_LT(r.fused_rmse_m, 0.65);
+  EXPECT_LT(r.fused_rmse_m, r.gps_rmse_m);
+  EXPECT_LT(r.fused_max_abs_m, 1.0);
+}
