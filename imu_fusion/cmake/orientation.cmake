@@ -1,0 +1,19 @@
+# Orientation: the portable filter core (header-only templates + explicit
+# instantiations), the host-side runtime selection, BROAD evaluation, the AHRS node and
+# their tests. Included from imu_fusion/CMakeLists.txt after catkin_package().
+
+# Data directory for tests on real recordings; the environment variable wins.
+if(DEFINED ENV{IMU_STACK_DATA_DIR})
+  set(IMU_FUSION_ORIENT_DATA_DIR "$ENV{IMU_STACK_DATA_DIR}")
+else()
+  set(IMU_FUSION_ORIENT_DATA_DIR "${IMU_STACK_DATA_DIR}")
+endif()
+
+add_library(imu_fusion_orientation
+  src/orientation_core.cpp
+  src/orientation_filter.cpp
+  src/broad_trial.cpp)
+target_include_directories(imu_fusion_orientation PUBLIC include)
+
+add_executable(broad_eval_core src/broad_eval_main.cpp)
+target_link_libraries(broad_eval_core imu_fusion_orientation)

@@ -1,0 +1,381 @@
+// Building blocks shared by every orientation filter of the portable core:
+//   - AccelPreprocessor: removes the rigid-body acceleration of the accelerometer's
+//     offset from the gyroscope (lever arm, omega x (omega x r) + omegadot x r) and the
+//     centripetal acceleration of a coordinated turn (omega x v, v along body x) when a
+//     forward speed is known; without one it lowers the accelerometer's trust while the
+//     vehicle keeps turning about the vertical.
+//   - RestDetector: decides when the sensor lies still (gyro and accelerometer steady),
+//     which lets filters learn the gyroscope bias quickly.
+//   - MagFieldMonitor: learns the undisturbed field's norm and dip angle and says when a
+//     magnetometer reading departs from it (a magnet, steel), accepting a new field
+//     after it stayed consistent for long enough.
+//   - InputGuard: rejects NaN/Inf/zero-length vectors and unusable time steps.
+//
+// Portable: no heap, no exceptions, fixed-size state, Scalar float or double.
+#pragma once
+
+#include <cmath>
+
+#include "imu_fusion/orientation/quaternion.h"
+
+namespace imu_fusion {
+namespace orientation {
+
+// 1 - exp(-dt/tau): the gain of a first-order low-pass with time constant tau for a
+// step dt; tau <= 0 means "no filtering" (gain 1).
+template <typename S>
+S lowPassGain(S tau_s, S dt_s) {
+  if (!(tau_s > S(0))) return S(1);
+  if (!(dt_s > S(0))) return S(0);
+  return S(1) - std::exp(-dt_s / tau_s);
+}
+
+// Second-order Butterworth low-pass of a 3-vector (bilinear transform, direct form II
+// transposed). The cutoff is defined from a time constant as fc = sqrt(2) / (2 pi tau),
+// so that it settles about as fast as a first-order low-pass of time constant tau but
+// attenuates fast motion 40 dB per decade instead of 20.
+template <typename S>
+struct ButterworthCoefficients {
+  S b0 = S(1), b1 = S(0), b2 = S(0), a1 = S(0), a2 = S(0);
+  void design(S tau_s, S dt_s) {
+    if (!(tau_s > S(0)) || !(dt_s > S(0))) { *this = ButterworthCoefficients(); return; }
+    const S fc = S(1.41421356237) / (S(2) * pi<S>() * tau_s);
+    S arg = pi<S>() * fc * dt_s;
+    if (arg > S(1.5)) arg = S(1.5);  // cutoff near Nyquist: nearly no filtering
+    const S k = std::tan(arg);
+    const S r2 = S(1.41421356237);
+    const S norm = S(1) / (S(1) + r2 * k + k * k);
+    b0 = k * k * norm;
+    b1 = S(2) * b0;
+    b2 = b0;
+    a1 = S(2) * (k * k - S(1)) * norm;
+    a2 = (S(1) - r2 * k + k * k) * norm;
+  }
+};
+
+template <typename S>
+struct ButterworthVec3 {
+  Vec3<S> y, s1, s2;
+  // Starts in the steady state of a constant input x.
+  void init(const ButterworthCoefficients<S>& c, const Vec3<S>& x) {
+    y = x;
+    s2 = x * (c.b2 - c.a2);
+    s1 = x * (c.b1 - c.a1) + s2;
+  }
+  const Vec3<S>& step(const ButterworthCoefficients<S>& c, const Vec3<S>& x) {
+    y = x * c.b0 + s1;
+    s1 = x * c.b1 - y * c.a1 + s2;
+    s2 = x * c.b2 - y * c.a2;
+    return y;
+  }
+  bool isFinite() const { return y.isFinite() && s1.isFinite() && s2.isFinite(); }
+};
+
+template <typename S>
+bool finiteArray3(const S* v) {
+  return v != nullptr && std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+// Parameters every filter shares. Defaults describe the board of the thesis (table 2)
+// and an RC aircraft; all are runtime-settable.
+template <typename S>
+struct CommonParams {
+  // Position of the accelerometer relative to the gyroscope / rotation reference point,
+  // sensor frame, metres (thesis table 2: 5, 3, 0 mm). 0,0,0 disables the correction.
+  S lever_arm_x_m = S(0.005);
+  S lever_arm_y_m = S(0.003);
+  S lever_arm_z_m = S(0);
+  // Time constant of the low-pass on the differentiated gyro used for omegadot, s.
+  S angular_accel_tau_s = S(0.02);
+  // Configured forward (air)speed along body x used for the coordinated-turn
+  // compensation when no measured speed is given, m/s; 0 = unknown.
+  S airspeed_mps = S(0);
+  // A measured forward speed (setForwardSpeed) older than this is forgotten, s.
+  S speed_timeout_s = S(2);
+  // Without a known speed: the accelerometer's trust falls as threshold/|turn rate| once
+  // the low-passed turn rate about the vertical exceeds this, rad/s (<= 0 disables).
+  S turn_rate_threshold_rad_s = S(0.15);
+  // Time constant of the turn-rate low-pass, s (a turn is sustained, a wiggle is not).
+  S turn_rate_tau_s = S(2);
+  // Largest time step integrated in one update; longer steps are clamped, s.
+  S max_dt_s = S(0.5);
+  // Magnitude of gravity, m/s^2 (accelerometer input in m/s^2).
+  S gravity_mps2 = S(9.81);
+
+  template <class V>
+  void visit(V&& v) {
+    v("lever_arm_x_m", lever_arm_x_m, "accelerometer offset from the gyro, x, m");
+    v("lever_arm_y_m", lever_arm_y_m, "accelerometer offset from the gyro, y, m");
+    v("lever_arm_z_m", lever_arm_z_m, "accelerometer offset from the gyro, z, m");
+    v("angular_accel_tau_s", angular_accel_tau_s, "low-pass of d(omega)/dt, s");
+    v("airspeed_mps", airspeed_mps, "configured forward speed for turn compensation, m/s (0 unknown)");
+    v("speed_timeout_s", speed_timeout_s, "measured forward speed expires after, s");
+    v("turn_rate_threshold_rad_s", turn_rate_threshold_rad_s,
+      "sustained turn rate above which the accelerometer is trusted less without a speed, rad/s");
+    v("turn_rate_tau_s", turn_rate_tau_s, "turn-rate low-pass time constant, s");
+    v("max_dt_s", max_dt_s, "largest integrated time step, s");
+    v("gravity_mps2", gravity_mps2, "gravity magnitude, m/s^2");
+  }
+};
+
+// Rigid-body and coordinated-turn acceleration removal. Keeps the previous gyro sample
+// to differentiate; reset() forgets it.
+template <typename S>
+class AccelPreprocessor {
+ public:
+  void reset() {
+    have_prev_ = false;
+    omega_dot_ = Vec3<S>();
+    turn_rate_lp_ = S(0);
+    speed_age_s_ = S(1e9);
+  }
+  // Measured forward speed along body x (m/s); NaN/Inf ignored.
+  void setForwardSpeed(S speed_mps) {
+    if (!std::isfinite(speed_mps)) return;
+    speed_mps_ = speed_mps;
+    speed_age_s_ = S(0);
+  }
+  // Returns the corrected specific force. `up_body` is the current estimate of the
+  // earth's up axis in the sensor frame (for the turn rate). `trust` gets a factor in
+  // (0, 1] by which the filter should scale its accelerometer gain.
+  Vec3<S> apply(const CommonParams<S>& p, const Vec3<S>& gyr, const Vec3<S>& acc,
+                const Vec3<S>& up_body, S dt, S* trust) {
+    Vec3<S> a = acc;
+    // Lever arm: a_meas = a_ref + omegadot x r + omega x (omega x r).
+    const Vec3<S> r(p.lever_arm_x_m, p.lever_arm_y_m, p.lever_arm_z_m);
+    if (r.squaredNorm() > S(0)) {
+      if (have_prev_ && dt > S(0)) {
+        const Vec3<S> raw = (gyr - prev_gyr_) * (S(1) / dt);
+        const S k = lowPassGain(p.angular_accel_tau_s, dt);
+        omega_dot_ += (raw - omega_dot_) * k;
+        if (!omega_dot_.isFinite()) omega_dot_ = Vec3<S>();
+      }
+      a -= omega_dot_.cross(r) + gyr.cross(gyr.cross(r));
+    }
+    prev_gyr_ = gyr;
+    have_prev_ = true;
+
+    // Coordinated turn: body velocity v = (speed, 0, 0) roughly constant in the body
+    // frame, so the inertial acceleration is omega x v, which the accelerometer sees.
+    speed_age_s_ += dt;
+    S speed = S(0);
+    if (speed_age_s_ <= p.speed_timeout_s) speed = speed_mps_;
+    else if (p.airspeed_mps > S(0)) speed = p.airspeed_mps;
+    const S turn_rate = gyr.dot(up_body);
+    turn_rate_lp_ += (turn_rate - turn_rate_lp_) * lowPassGain(p.turn_rate_tau_s, dt);
+    *trust = S(1);
+    if (speed > S(0)) {
+      a -= gyr.cross(Vec3<S>(speed, 0, 0));
+    } else if (p.turn_rate_threshold_rad_s > S(0)) {
+      const S t = std::fabs(turn_rate_lp_);
+      if (t > p.turn_rate_threshold_rad_s) *trust = p.turn_rate_threshold_rad_s / t;
+    }
+    if (!a.isFinite()) a = acc;
+    return a;
+  }
+  S turnRate() const { return turn_rate_lp_; }
+
+ private:
+  bool have_prev_ = false;
+  Vec3<S> prev_gyr_;
+  Vec3<S> omega_dot_;
+  S turn_rate_lp_ = S(0);
+  S speed_mps_ = S(0);
+  S speed_age_s_ = S(1e9);
+};
+
+template <typename S>
+struct RestParams {
+  // At rest the low-passed gyro stays below this and deviates from its low-pass by less
+  // than it, rad/s (2 deg/s: above any MEMS bias worth learning at rest).
+  S rest_gyro_threshold_rad_s = S(0.035);
+  // Accelerometer deviation from its low-pass and from g allowed at rest, m/s^2.
+  S rest_acc_threshold_mps2 = S(0.5);
+  // Time the conditions must hold before the sensor counts as resting, s.
+  S rest_min_time_s = S(1.5);
+  // Low-pass time constant of the rest detector's signals, s.
+  S rest_filter_tau_s = S(0.5);
+
+  template <class V>
+  void visit(V&& v) {
+    v("rest_gyro_threshold_rad_s", rest_gyro_threshold_rad_s, "rest detection gyro threshold, rad/s");
+    v("rest_acc_threshold_mps2", rest_acc_threshold_mps2, "rest detection accelerometer threshold, m/s^2");
+    v("rest_min_time_s", rest_min_time_s, "conditions must hold this long to count as rest, s");
+    v("rest_filter_tau_s", rest_filter_tau_s, "rest detector low-pass time constant, s");
+  }
+};
+
+template <typename S>
+class RestDetector {
+ public:
+  void reset() { initialised_ = false; rest_time_s_ = S(0); }
+  // Returns true while resting. gyr_lp() is the low-passed raw gyro (the bias at rest).
+  bool update(const RestParams<S>& p, const Vec3<S>& gyr, const Vec3<S>& acc, S gravity, S dt) {
+    if (!initialised_) {
+      gyr_lp_ = gyr;
+      acc_lp_ = acc;
+      initialised_ = true;
+    }
+    const S k = lowPassGain(p.rest_filter_tau_s, dt);
+    gyr_lp_ += (gyr - gyr_lp_) * k;
+    acc_lp_ += (acc - acc_lp_) * k;
+    const S tg = p.rest_gyro_threshold_rad_s, ta = p.rest_acc_threshold_mps2;
+    const bool still = (gyr - gyr_lp_).squaredNorm() < tg * tg && gyr_lp_.squaredNorm() < tg * tg &&
+                       (acc - acc_lp_).squaredNorm() < ta * ta &&
+                       std::fabs(acc.norm() - gravity) < ta;
+    rest_time_s_ = still ? rest_time_s_ + dt : S(0);
+    return rest_time_s_ >= p.rest_min_time_s;
+  }
+  bool atRest(const RestParams<S>& p) const { return rest_time_s_ >= p.rest_min_time_s; }
+  const Vec3<S>& gyrLowPass() const { return gyr_lp_; }
+
+ private:
+  bool initialised_ = false;
+  Vec3<S> gyr_lp_, acc_lp_;
+  S rest_time_s_ = S(0);
+};
+
+template <typename S>
+struct MagRejectParams {
+  // A reading whose norm departs from the learned norm by more than this fraction is
+  // disturbed (0.1 = 10 %); <= 0 disables the magnetometer disturbance rejection.
+  S mag_norm_threshold = S(0.1);
+  // ... or whose dip angle departs from the learned dip by more than this, rad (10 deg).
+  S mag_dip_threshold_rad = S(0.1745);
+  // Readings are low-passed with this time constant before the comparison, so that
+  // sensor noise (a few percent per sample) does not count as disturbance, s.
+  S mag_current_tau_s = S(0.05);
+  // Time constant with which the reference norm/dip follow undisturbed readings, s.
+  S mag_ref_tau_s = S(20);
+  // A disturbed but self-consistent field, seen during motion for this long, becomes the
+  // new reference (a new place, not a passing magnet), s.
+  S mag_new_field_time_s = S(20);
+  // During the first this-many seconds a consistent new field is accepted after only
+  // mag_new_field_first_time_s (the first reading may have been the odd one), s.
+  S mag_startup_time_s = S(20);
+  S mag_new_field_first_time_s = S(5);
+  // Gyro rate above which the sensor counts as moving for the new-field test, rad/s.
+  S mag_new_field_min_rate_rad_s = S(0.35);
+  // A disturbance longer than this is corrected again, at a gain divided by
+  // mag_rejection_factor, so that heading cannot drift without bound, s.
+  S mag_max_rejection_time_s = S(60);
+  S mag_rejection_factor = S(2);
+
+  template <class V>
+  void visit(V&& v) {
+    v("mag_norm_threshold", mag_norm_threshold, "relative field-norm departure counted as disturbance");
+    v("mag_dip_threshold_rad", mag_dip_threshold_rad, "dip-angle departure counted as disturbance, rad");
+    v("mag_current_tau_s", mag_current_tau_s, "low-pass of readings before the disturbance test, s");
+    v("mag_ref_tau_s", mag_ref_tau_s, "reference field learning time constant, s");
+    v("mag_new_field_time_s", mag_new_field_time_s, "consistent new field accepted after, s");
+    v("mag_startup_time_s", mag_startup_time_s, "start-up period with quicker new-field acceptance, s");
+    v("mag_new_field_first_time_s", mag_new_field_first_time_s, "new-field acceptance time during start-up, s");
+    v("mag_new_field_min_rate_rad_s", mag_new_field_min_rate_rad_s, "rate counted as motion for new-field test, rad/s");
+    v("mag_max_rejection_time_s", mag_max_rejection_time_s, "longest rejection before correcting again, s");
+    v("mag_rejection_factor", mag_rejection_factor, "gain divisor after the longest rejection");
+  }
+};
+
+// Learns the field's norm and dip (as sin(dip), from the earth-frame vertical component)
+// and classifies readings.
+template <typename S>
+class MagFieldMonitor {
+ public:
+  void reset() {
+    have_ref_ = false;
+    have_candidate_ = false;
+    rejection_time_s_ = S(0);
+    candidate_time_s_ = S(0);
+    age_s_ = S(0);
+    disturbed_ = false;
+  }
+  // norm: |m|; sin_dip: m_earth.z / |m|; dt: time since the previous reading; moving:
+  // the sensor is turning. Returns the factor (0 = reject, else 0 < f <= 1) by which the
+  // filter scales its magnetometer gain.
+  S update(const MagRejectParams<S>& p, S norm_raw, S sin_dip_raw, S dt, bool moving) {
+    age_s_ += dt;
+    if (!have_ref_) {
+      norm_lp_ = norm_raw;
+      sin_dip_lp_ = sin_dip_raw;
+    } else {
+      const S kc = lowPassGain(p.mag_current_tau_s, dt);
+      norm_lp_ += (norm_raw - norm_lp_) * kc;
+      sin_dip_lp_ += (sin_dip_raw - sin_dip_lp_) * kc;
+    }
+    const S norm = norm_lp_, sin_dip = sin_dip_lp_;
+    if (!have_ref_) {
+      setRef(norm, sin_dip);
+      return S(1);
+    }
+    if (!(p.mag_norm_threshold > S(0))) { disturbed_ = false; return S(1); }
+    disturbed_ = departs(p, norm, sin_dip, ref_norm_, ref_sin_dip_, ref_cos_dip_);
+    if (!disturbed_) {
+      const S k = lowPassGain(p.mag_ref_tau_s, dt);
+      ref_norm_ += (norm - ref_norm_) * k;
+      setRef(ref_norm_, ref_sin_dip_ + (sin_dip - ref_sin_dip_) * k);
+      rejection_time_s_ = rejection_time_s_ - dt * p.mag_rejection_factor;
+      if (rejection_time_s_ < S(0)) rejection_time_s_ = S(0);
+      have_candidate_ = false;
+      return S(1);
+    }
+    // Disturbed: is it a consistent new field?
+    if (!have_candidate_ ||
+        departs(p, norm, sin_dip, cand_norm_, cand_sin_dip_, S(1))) {
+      cand_norm_ = norm;
+      cand_sin_dip_ = sin_dip;
+      candidate_time_s_ = S(0);
+      have_candidate_ = true;
+    } else {
+      const S k = lowPassGain(S(1), dt);
+      cand_norm_ += (norm - cand_norm_) * k;
+      cand_sin_dip_ += (sin_dip - cand_sin_dip_) * k;
+      if (moving) candidate_time_s_ += dt;
+      const S needed = age_s_ < p.mag_startup_time_s ? p.mag_new_field_first_time_s : p.mag_new_field_time_s;
+      if (candidate_time_s_ >= needed) {
+        setRef(cand_norm_, cand_sin_dip_);
+        have_candidate_ = false;
+        rejection_time_s_ = S(0);
+        disturbed_ = false;
+        return S(1);
+      }
+    }
+    rejection_time_s_ += dt;
+    if (rejection_time_s_ < p.mag_max_rejection_time_s) return S(0);
+    return p.mag_rejection_factor > S(1) ? S(1) / p.mag_rejection_factor : S(1);
+  }
+  bool disturbed() const { return disturbed_; }
+  S referenceNorm() const { return ref_norm_; }
+
+ private:
+  void setRef(S norm, S sin_dip) {
+    ref_norm_ = norm;
+    ref_sin_dip_ = clampValue(sin_dip, S(-1), S(1));
+    ref_cos_dip_ = std::sqrt(S(1) - ref_sin_dip_ * ref_sin_dip_);
+    have_ref_ = true;
+  }
+  // Dip compared through sin(dip): d(sin) = cos(dip) d(dip), so the angle threshold maps
+  // to cos(dip) * threshold (no asin in the hot path).
+  static bool departs(const MagRejectParams<S>& p, S norm, S sin_dip, S rn, S rs, S rc) {
+    const S dip_tol = p.mag_dip_threshold_rad * (rc > S(0.2) ? rc : S(0.2));
+    return std::fabs(norm - rn) > p.mag_norm_threshold * rn || std::fabs(sin_dip - rs) > dip_tol;
+  }
+
+  bool have_ref_ = false, have_candidate_ = false, disturbed_ = false;
+  S ref_norm_ = S(0), ref_sin_dip_ = S(0), ref_cos_dip_ = S(1);
+  S cand_norm_ = S(0), cand_sin_dip_ = S(0);
+  S norm_lp_ = S(0), sin_dip_lp_ = S(0);
+  S rejection_time_s_ = S(0), candidate_time_s_ = S(0), age_s_ = S(0);
+};
+
+// Accelerometer weight from how far |a| departs from g: 1 inside `full`, falling
+// linearly to 0 at `zero` (both as fractions of g).
+template <typename S>
+S accelNormWeight(S acc_norm, S gravity, S full, S zero) {
+  const S dev = std::fabs(acc_norm - gravity) / gravity;
+  if (dev <= full) return S(1);
+  if (dev >= zero || !(zero > full)) return S(0);
+  return (zero - dev) / (zero - full);
+}
+
+}  // namespace orientation
+}  // namespace imu_fusion

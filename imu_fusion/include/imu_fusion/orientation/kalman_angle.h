@@ -1,0 +1,174 @@
+// The per-angle Kalman filter the thesis cites ([23], K. Lauszus's two-state filter):
+// for each of roll, pitch and yaw a state [angle, rate bias] is predicted with the
+// gyro's Euler angle rate and corrected by the accelerometer's roll/pitch and the
+// tilt-compensated magnetometer yaw. Process noise q_angle, q_bias and measurement noise
+// r_measure are per-second variances (rate independent). 6D: yaw from the gyro only.
+#pragma once
+
+#include <cmath>
+
+#include "imu_fusion/orientation/common.h"
+#include "imu_fusion/orientation/euler_kinematics.h"
+
+namespace imu_fusion {
+namespace orientation {
+
+template <typename S>
+struct KalmanAngleParams {
+  // Angle process noise, rad^2/s.
+  S q_angle = S(0.001);
+  // Rate-bias process noise, (rad/s)^2/s.
+  S q_bias = S(0.003);
+  // Accelerometer angle measurement variance, rad^2.
+  S r_acc = S(0.03);
+  // Magnetometer yaw measurement variance, rad^2.
+  S r_mag = S(0.03);
+  // Largest rate bias the filter may estimate, rad/s.
+  S bias_limit_rad_s = S(0.1);
+  CommonParams<S> common;
+
+  template <class V>
+  void visit(V&& v) {
+    v("q_angle", q_angle, "angle process noise, rad^2/s");
+    v("q_bias", q_bias, "rate bias process noise, rad^2/s^3");
+    v("r_acc", r_acc, "accelerometer angle measurement variance, rad^2");
+    v("r_mag", r_mag, "magnetometer yaw measurement variance, rad^2");
+    v("bias_limit_rad_s", bias_limit_rad_s, "largest estimated rate bias, rad/s");
+    common.visit(v);
+  }
+};
+
+// One angle's two-state filter.
+template <typename S>
+struct AngleKalman {
+  S angle = S(0), bias = S(0);
+  S p00 = S(1), p01 = S(0), p10 = S(0), p11 = S(0.01);
+  void predict(S rate, S dt, S q_angle, S q_bias) {
+    angle += (rate - bias) * dt;
+    p00 += dt * (dt * p11 - p01 - p10 + q_angle);
+    p01 -= dt * p11;
+    p10 -= dt * p11;
+    p11 += q_bias * dt;
+  }
+  // y: the (wrapped) innovation measurement - angle.
+  void correct(S y, S r, S bias_limit) {
+    const S s = p00 + r;
+    if (!(s > S(0))) return;
+    const S k0 = p00 / s, k1 = p10 / s;
+    angle += k0 * y;
+    bias = clampValue(bias + k1 * y, -bias_limit, bias_limit);
+    const S p00_ = p00, p01_ = p01;
+    p00 -= k0 * p00_;
+    p01 -= k0 * p01_;
+    p10 -= k1 * p00_;
+    p11 -= k1 * p01_;
+  }
+  bool finite() const {
+    return std::isfinite(angle) && std::isfinite(bias) && std::isfinite(p00) && std::isfinite(p01) &&
+           std::isfinite(p10) && std::isfinite(p11);
+  }
+};
+
+template <typename S>
+class KalmanAngle {
+ public:
+  using Scalar = S;
+  using Params = KalmanAngleParams<S>;
+  struct State {
+    AngleKalman<S> roll, pitch, yaw;
+    bool initialised = false;
+    bool heading_aligned = false;
+  };
+
+  explicit KalmanAngle(const Params& p = Params()) : p_(p) { reset(); }
+  void setParams(const Params& p) { p_ = p; }
+  const Params& params() const { return p_; }
+  void reset() { s_ = State(); }
+  void setForwardSpeed(S) {}
+
+  void update(const S* gyr, const S* acc, S dt) {
+    if (!finiteArray3(gyr) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
+    const bool acc_ok = finiteArray3(acc) && Vec3<S>::fromArray(acc).squaredNorm() > S(1e-6);
+    if (!s_.initialised) {
+      if (!acc_ok) return;
+      accAngles(Vec3<S>::fromArray(acc), &s_.roll.angle, &s_.pitch.angle);
+      s_.roll.p00 = s_.pitch.p00 = p_.r_acc;
+      s_.yaw.p00 = pi<S>() * pi<S>();
+      s_.initialised = true;
+      return;
+    }
+    const State saved = s_;
+    const Euler<S> r = eulerRates(euler(), Vec3<S>::fromArray(gyr));
+    s_.roll.predict(r.roll_rad, dt, p_.q_angle, p_.q_bias);
+    s_.pitch.predict(r.pitch_rad, dt, p_.q_angle, p_.q_bias);
+    s_.yaw.predict(r.yaw_rad, dt, p_.q_angle, p_.q_bias);
+    renormalize();
+    if (acc_ok) {
+      S roll_a, pitch_a;
+      accAngles(Vec3<S>::fromArray(acc), &roll_a, &pitch_a);
+      s_.roll.correct(wrapAngle(roll_a - s_.roll.angle), p_.r_acc, p_.bias_limit_rad_s);
+      s_.pitch.correct(wrapAngle(pitch_a - s_.pitch.angle), p_.r_acc, p_.bias_limit_rad_s);
+      renormalize();
+    }
+    if (!(s_.roll.finite() && s_.pitch.finite() && s_.yaw.finite())) s_ = saved;
+  }
+
+  void updateMag(const S* mag) {
+    if (!s_.initialised || !finiteArray3(mag)) return;
+    S yaw_m;
+    if (!magYaw(Vec3<S>::fromArray(mag), s_.roll.angle, s_.pitch.angle, &yaw_m)) return;
+    if (!s_.heading_aligned) {
+      s_.yaw.angle = yaw_m;
+      s_.yaw.p00 = p_.r_mag;
+      s_.heading_aligned = true;
+      return;
+    }
+    const AngleKalman<S> saved = s_.yaw;
+    s_.yaw.correct(wrapAngle(yaw_m - s_.yaw.angle), p_.r_mag, p_.bias_limit_rad_s);
+    s_.yaw.angle = wrapAngle(s_.yaw.angle);
+    if (!s_.yaw.finite()) s_.yaw = saved;
+  }
+
+  void update(const S* gyr, const S* acc, const S* mag, S dt) {
+    update(gyr, acc, dt);
+    updateMag(mag);
+  }
+
+  Euler<S> euler() const {
+    Euler<S> e;
+    e.roll_rad = s_.roll.angle;
+    e.pitch_rad = s_.pitch.angle;
+    e.yaw_rad = s_.yaw.angle;
+    return e;
+  }
+  Quat<S> quaternion() const { return quatFromEuler(euler()); }
+  // Biases of the Euler angle rates (roll, pitch, yaw), rad/s.
+  Vec3<S> gyroBias() const { return Vec3<S>(s_.roll.bias, s_.pitch.bias, s_.yaw.bias); }
+  S tiltStd() const {
+    const S v = s_.roll.p00 > s_.pitch.p00 ? s_.roll.p00 : s_.pitch.p00;
+    return clampValue(std::sqrt(v > S(0) ? v : S(0)), S(0), pi<S>());
+  }
+  S headingStd() const {
+    if (!s_.heading_aligned) return pi<S>();
+    return clampValue(std::sqrt(s_.yaw.p00 > S(0) ? s_.yaw.p00 : S(0)), S(0), pi<S>());
+  }
+  bool initialised() const { return s_.initialised; }
+  const State& state() const { return s_; }
+
+ private:
+  // Keeps pitch in [-90, 90] deg after a prediction crossed it.
+  void renormalize() {
+    Euler<S> e = euler();
+    const Euler<S> n = normalizeEuler(e);
+    s_.roll.angle = n.roll_rad;
+    s_.pitch.angle = n.pitch_rad;
+    s_.yaw.angle = n.yaw_rad;
+  }
+
+  Params p_;
+  State s_;
+};
+
+}  // namespace orientation
+}  // namespace imu_fusion

@@ -1,0 +1,177 @@
+// Madgwick's gradient-descent orientation filter (Madgwick 2010, the thesis's "Filtr 2"),
+// MARG and 6D. Like the thesis's Mahony it works in an earth frame with x north, z up
+// (NWU, reference field (bx, 0, bz)) and returns the sensor-to-ENU orientation.
+// Additions: aligned start from the first accelerometer (+ magnetometer) reading, an
+// asynchronous magnetometer step, and robust handling of bad input.
+#pragma once
+
+#include <cmath>
+
+#include "imu_fusion/orientation/common.h"
+#include "imu_fusion/orientation/quaternion.h"
+#include "imu_fusion/orientation/uncertainty.h"
+
+namespace imu_fusion {
+namespace orientation {
+
+template <typename S>
+struct MadgwickParams {
+  // Gradient-descent step gain, rad/s (0.1: imu_tools' default).
+  S beta = S(0.1);
+  CommonParams<S> common;
+  UncertaintyParams<S> uncertainty;
+
+  template <class V>
+  void visit(V&& v) {
+    v("beta", beta, "gradient descent gain, rad/s");
+    common.visit(v);
+    uncertainty.visit(v);
+  }
+};
+
+template <typename S>
+class Madgwick {
+ public:
+  using Scalar = S;
+  using Params = MadgwickParams<S>;
+  struct State {
+    Quat<S> q_nwu;
+    S time_since_mag_s = S(0);
+    bool initialised = false;
+    bool heading_aligned = false;
+  };
+
+  explicit Madgwick(const Params& p = Params()) : p_(p) { reset(); }
+  void setParams(const Params& p) { p_ = p; }
+  const Params& params() const { return p_; }
+  void reset() { s_ = State(); unc_.reset(); }
+  void setForwardSpeed(S) {}
+
+  void update(const S* gyr, const S* acc, S dt) { step(gyr, acc, nullptr, dt); }
+  void update(const S* gyr, const S* acc, const S* mag, S dt) { step(gyr, acc, mag, dt); }
+  void updateMag(const S* mag) {
+    if (!s_.initialised || !finiteArray3(mag)) return;
+    const Vec3<S> m = Vec3<S>::fromArray(mag);
+    if (!(m.squaredNorm() > S(0)) || !alignHeading(m)) return;
+    S dt = s_.time_since_mag_s;
+    s_.time_since_mag_s = S(0);
+    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
+    Quat<S> grad;
+    magGradient(s_.q_nwu, m.normalized(), &grad);
+    descend(grad, dt);
+    unc_.magAccepted();
+  }
+
+  Quat<S> quaternion() const { return enuFromNwu(s_.q_nwu); }
+  Vec3<S> gyroBias() const { return Vec3<S>(); }
+  S tiltStd() const { return unc_.tiltStd(p_.uncertainty); }
+  S headingStd() const { return unc_.headingStd(p_.uncertainty); }
+  bool initialised() const { return s_.initialised; }
+  const State& state() const { return s_; }
+
+ private:
+  void step(const S* gyr_in, const S* acc_in, const S* mag_in, S dt) {
+    if (!finiteArray3(gyr_in) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
+    const Vec3<S> g = Vec3<S>::fromArray(gyr_in);
+    const bool acc_ok = finiteArray3(acc_in) && Vec3<S>::fromArray(acc_in).squaredNorm() > S(1e-6);
+    const bool mag_ok = finiteArray3(mag_in) && Vec3<S>::fromArray(mag_in).squaredNorm() > S(0);
+    if (!s_.initialised) {
+      if (!acc_ok) return;
+      const Vec3<S> m = mag_ok ? Vec3<S>::fromArray(mag_in) : Vec3<S>();
+      Quat<S> q;
+      quatFromAccMag(Vec3<S>::fromArray(acc_in), mag_ok ? &m : nullptr, &q);
+      s_.q_nwu = nwuFromEnu(q);
+      s_.initialised = true;
+      s_.heading_aligned = mag_ok;
+      if (mag_ok) unc_.magAccepted();
+      return;
+    }
+    s_.time_since_mag_s += dt;
+    const Quat<S>& q = s_.q_nwu;
+    // Rate of change from the gyro: 0.5 q (0, w).
+    Quat<S> qdot(S(0.5) * (-q.x * g.x - q.y * g.y - q.z * g.z), S(0.5) * (q.w * g.x + q.y * g.z - q.z * g.y),
+                 S(0.5) * (q.w * g.y - q.x * g.z + q.z * g.x), S(0.5) * (q.w * g.z + q.x * g.y - q.y * g.x));
+    Quat<S> grad(0, 0, 0, 0);
+    if (acc_ok) {
+      accGradient(q, Vec3<S>::fromArray(acc_in).normalized(), &grad);
+      if (mag_ok) {
+        const Vec3<S> m = Vec3<S>::fromArray(mag_in);
+        if (alignHeading(m)) {
+          Quat<S> gm;
+          magGradient(s_.q_nwu, m.normalized(), &gm);
+          grad = Quat<S>(grad.w + gm.w, grad.x + gm.x, grad.y + gm.y, grad.z + gm.z);
+          s_.time_since_mag_s = S(0);
+          unc_.magAccepted();
+        }
+      }
+      const S n = grad.norm();
+      if (n > S(0)) {
+        const S k = p_.beta / n;
+        qdot = Quat<S>(qdot.w - k * grad.w, qdot.x - k * grad.x, qdot.y - k * grad.y, qdot.z - k * grad.z);
+      }
+    }
+    unc_.step(dt, acc_ok ? S(1) : S(0));
+    const Quat<S>& q0 = s_.q_nwu;
+    Quat<S> qn(q0.w + qdot.w * dt, q0.x + qdot.x * dt, q0.y + qdot.y * dt, q0.z + qdot.z * dt);
+    qn = qn.normalized();
+    if (qn.isFinite()) s_.q_nwu = qn;
+  }
+
+  void descend(const Quat<S>& grad, S dt) {
+    const S n = grad.norm();
+    if (!(n > S(0)) || !(dt > S(0))) return;
+    const S k = p_.beta * dt / n;
+    const Quat<S>& q = s_.q_nwu;
+    Quat<S> qn(q.w - k * grad.w, q.x - k * grad.x, q.y - k * grad.y, q.z - k * grad.z);
+    qn = qn.normalized();
+    if (qn.isFinite()) s_.q_nwu = qn;
+  }
+
+  // J_g^T f_g for the gravity objective f_g = R^T (0,0,1) - a.
+  static void accGradient(const Quat<S>& q, const Vec3<S>& a, Quat<S>* out) {
+    const S q0 = q.w, q1 = q.x, q2 = q.y, q3 = q.z;
+    const S f1 = S(2) * (q1 * q3 - q0 * q2) - a.x;
+    const S f2 = S(2) * (q0 * q1 + q2 * q3) - a.y;
+    const S f3 = S(1) - S(2) * (q1 * q1 + q2 * q2) - a.z;
+    *out = Quat<S>(-S(2) * q2 * f1 + S(2) * q1 * f2,
+                   S(2) * q3 * f1 + S(2) * q0 * f2 - S(4) * q1 * f3,
+                   -S(2) * q0 * f1 + S(2) * q3 * f2 - S(4) * q2 * f3,
+                   S(2) * q1 * f1 + S(2) * q2 * f2);
+  }
+  // J_b^T f_b for the field objective f_b = R^T (bx, 0, bz) - m.
+  static void magGradient(const Quat<S>& q, const Vec3<S>& m, Quat<S>* out) {
+    const S q0 = q.w, q1 = q.x, q2 = q.y, q3 = q.z;
+    const Vec3<S> h = q.rotate(m);
+    const S bx = std::sqrt(h.x * h.x + h.y * h.y), bz = h.z;
+    const S f4 = S(2) * bx * (S(0.5) - q2 * q2 - q3 * q3) + S(2) * bz * (q1 * q3 - q0 * q2) - m.x;
+    const S f5 = S(2) * bx * (q1 * q2 - q0 * q3) + S(2) * bz * (q0 * q1 + q2 * q3) - m.y;
+    const S f6 = S(2) * bx * (q0 * q2 + q1 * q3) + S(2) * bz * (S(0.5) - q1 * q1 - q2 * q2) - m.z;
+    *out = Quat<S>(
+        -S(2) * bz * q2 * f4 + (-S(2) * bx * q3 + S(2) * bz * q1) * f5 + S(2) * bx * q2 * f6,
+        S(2) * bz * q3 * f4 + (S(2) * bx * q2 + S(2) * bz * q0) * f5 + (S(2) * bx * q3 - S(4) * bz * q1) * f6,
+        (-S(4) * bx * q2 - S(2) * bz * q0) * f4 + (S(2) * bx * q1 + S(2) * bz * q3) * f5 +
+            (S(2) * bx * q0 - S(4) * bz * q2) * f6,
+        (-S(4) * bx * q3 + S(2) * bz * q1) * f4 + (-S(2) * bx * q0 + S(2) * bz * q2) * f5 + S(2) * bx * q1 * f6);
+  }
+
+  // First usable magnetometer reading of a filter started without one: turn to it.
+  bool alignHeading(const Vec3<S>& m) {
+    if (s_.heading_aligned) return true;
+    Quat<S> q_enu = quaternion();
+    const Vec3<S> me = q_enu.rotate(m);
+    if (!(me.x * me.x + me.y * me.y > S(0))) return false;
+    s_.q_nwu = nwuFromEnu((Quat<S>::aboutZ(std::atan2(me.x, me.y)) * q_enu).normalized());
+    s_.heading_aligned = true;
+    s_.time_since_mag_s = S(0);
+    unc_.magAccepted();
+    return false;
+  }
+
+  Params p_;
+  State s_;
+  UncertaintyTracker<S> unc_;
+};
+
+}  // namespace orientation
+}  // namespace imu_fusion

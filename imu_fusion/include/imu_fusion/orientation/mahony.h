@@ -1,0 +1,316 @@
+// Mahony's nonlinear complementary filter with PI feedback, in the structure of the
+// thesis (eqs. 3.12-3.18), plus what the thesis found it needed (3.3) and what makes it
+// robust:
+//   - a larger PI gain during fast rotation (fast_rotation_threshold_rad_s/_factor),
+//   - anti-windup: the integral (the negated gyro bias estimate) is bounded and only
+//     integrates while the accelerometer is trusted,
+//   - rigid-body (lever arm) and coordinated-turn acceleration removal (common.h),
+//   - aligned start from the first accelerometer (+ magnetometer) reading,
+//   - the magnetometer corrects heading only (its error is projected on the vertical),
+//   - accelerometer down-weighting while |a| is far from g, magnetometer rejection while
+//     its norm or dip departs from the learned field,
+//   - gyro bias learned directly from the resting gyro (rest detection),
+//   - a temporary gain boost after a long accelerometer rejection (quick recovery).
+//
+// The thesis's global frame has x north and z up (NWU); the filter keeps that frame
+// internally, so eqs. 3.12-3.15 appear as written (their typos q0 + q2, q2 + q3 fixed
+// to products), and quaternion() returns the sensor-to-ENU orientation.
+// The thesis sums the error per sample (Ki sum e); here the integral is Ki * integral
+// of e dt so the gain does not depend on the sample rate (Ki_thesis = Ki * T_sample).
+#pragma once
+
+#include <cmath>
+
+#include "imu_fusion/orientation/common.h"
+#include "imu_fusion/orientation/quaternion.h"
+#include "imu_fusion/orientation/uncertainty.h"
+
+namespace imu_fusion {
+namespace orientation {
+
+template <typename S>
+struct MahonyParams {
+  // Proportional gain, rad/s per rad of error.
+  S kp = S(1.0);
+  // Integral gain, rad/s per rad s.
+  S ki = S(0.02);
+  // Above this gyro rate the PI gains are multiplied by fast_rotation_factor (thesis 3.3).
+  S fast_rotation_threshold_rad_s = S(3.0);
+  S fast_rotation_factor = S(1.5);
+  // Anti-windup: bound of each axis of the integral term (= the largest learnable gyro
+  // bias), rad/s.
+  S integral_limit_rad_s = S(0.05);
+  // Accelerometer weight 1 while ||a| - g| <= acc_full_weight_band * g, 0 beyond
+  // acc_zero_weight_band * g, linear in between.
+  S acc_full_weight_band = S(0.05);
+  S acc_zero_weight_band = S(0.25);
+  // Magnetometer gain relative to kp (and ki).
+  S mag_gain_factor = S(1.0);
+  // 1: the magnetometer corrects heading only (a magnet cannot tilt); 0: thesis's full
+  // 3-axis magnetometer error.
+  S mag_heading_only = S(1);
+  // At rest the bias estimate follows the low-passed gyro with this time constant, s.
+  S rest_bias_tau_s = S(2.0);
+  // After the accelerometer was rejected for longer than recovery_trigger_s, kp is
+  // multiplied by up to recovery_factor, decaying over recovery_time_s.
+  S recovery_trigger_s = S(1.0);
+  S recovery_factor = S(5.0);
+  S recovery_time_s = S(2.0);
+
+  CommonParams<S> common;
+  RestParams<S> rest;
+  MagRejectParams<S> mag;
+  UncertaintyParams<S> uncertainty;
+
+  template <class V>
+  void visit(V&& v) {
+    v("kp", kp, "proportional gain, 1/s");
+    v("ki", ki, "integral gain, 1/s^2");
+    v("fast_rotation_threshold_rad_s", fast_rotation_threshold_rad_s, "fast rotation gain threshold, rad/s");
+    v("fast_rotation_factor", fast_rotation_factor, "PI gain multiplier during fast rotation");
+    v("integral_limit_rad_s", integral_limit_rad_s, "anti-windup bound of the integral, rad/s");
+    v("acc_full_weight_band", acc_full_weight_band, "| |a|-g |/g below which the accelerometer has full weight");
+    v("acc_zero_weight_band", acc_zero_weight_band, "| |a|-g |/g above which the accelerometer is ignored");
+    v("mag_gain_factor", mag_gain_factor, "magnetometer gain relative to kp/ki");
+    v("mag_heading_only", mag_heading_only, "1: magnetometer corrects heading only");
+    v("rest_bias_tau_s", rest_bias_tau_s, "bias learning time constant at rest, s");
+    v("recovery_trigger_s", recovery_trigger_s, "accelerometer rejection that triggers a recovery boost, s");
+    v("recovery_factor", recovery_factor, "kp multiplier right after a long rejection");
+    v("recovery_time_s", recovery_time_s, "decay time of the recovery boost, s");
+    common.visit(v);
+    rest.visit(v);
+    mag.visit(v);
+    uncertainty.visit(v);
+  }
+};
+
+template <typename S>
+class Mahony {
+ public:
+  using Scalar = S;
+  using Params = MahonyParams<S>;
+  struct State {
+    Quat<S> q_nwu;              // sensor-to-NWU orientation
+    Vec3<S> integral;           // Ki * integral(e): the negated gyro bias, rad/s
+    Vec3<S> mag_error;          // last magnetometer error (for the combined update)
+    S acc_weight = S(1);        // accelerometer weight of the last step
+    S rejected_time_s = S(0);   // how long the accelerometer has been rejected
+    S boost_remaining_s = S(0); // recovery boost time left
+    S time_since_mag_s = S(0);  // gyro time since the last magnetometer reading
+    Vec3<S> last_gyr;
+    bool initialised = false;
+    bool heading_aligned = false;
+  };
+
+  explicit Mahony(const Params& p = Params()) : p_(p) { reset(); }
+  void setParams(const Params& p) { p_ = p; }
+  const Params& params() const { return p_; }
+  void reset() {
+    s_ = State();
+    pre_.reset();
+    rest_.reset();
+    mag_mon_.reset();
+    unc_.reset();
+  }
+  void setForwardSpeed(S speed_mps) { pre_.setForwardSpeed(speed_mps); }
+
+  // One gyro + accelerometer step (6D, or 9D with updateMag as readings arrive).
+  void update(const S* gyr, const S* acc, S dt) { step(gyr, acc, nullptr, dt); }
+  // Thesis's combined step: accelerometer and magnetometer errors summed (eq. 3.15).
+  void update(const S* gyr, const S* acc, const S* mag, S dt) { step(gyr, acc, mag, dt); }
+  // An asynchronous magnetometer reading: its error is applied at once, weighted by the
+  // gyro time elapsed since the previous reading.
+  void updateMag(const S* mag) {
+    if (!s_.initialised || !finiteArray3(mag)) return;
+    const Vec3<S> m = Vec3<S>::fromArray(mag);
+    if (!alignHeadingIfNeeded(m)) return;
+    S dt = s_.time_since_mag_s;
+    s_.time_since_mag_s = S(0);
+    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
+    Vec3<S> e;
+    if (!magError(m, dt, &e) || !(dt > S(0))) return;
+    const S gain = gainFactor();
+    applyCorrection(e * (p_.kp * gain * p_.mag_gain_factor), e * (p_.ki * gain * p_.mag_gain_factor), dt);
+  }
+
+  Quat<S> quaternion() const { return enuFromNwu(s_.q_nwu); }
+  Vec3<S> gyroBias() const { return -s_.integral; }
+  S tiltStd() const { return unc_.tiltStd(p_.uncertainty); }
+  S headingStd() const { return unc_.headingStd(p_.uncertainty); }
+  bool initialised() const { return s_.initialised; }
+  bool atRest() const { return rest_.atRest(p_.rest); }
+  bool magDisturbed() const { return mag_mon_.disturbed(); }
+  const State& state() const { return s_; }
+
+ private:
+  void step(const S* gyr_in, const S* acc_in, const S* mag_in, S dt) {
+    if (!finiteArray3(gyr_in) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
+    const Vec3<S> g = Vec3<S>::fromArray(gyr_in);
+    const bool acc_ok = finiteArray3(acc_in) && Vec3<S>::fromArray(acc_in).squaredNorm() > S(1e-6);
+    const bool mag_ok = finiteArray3(mag_in) && Vec3<S>::fromArray(mag_in).squaredNorm() > S(0);
+    if (!s_.initialised) {
+      if (!acc_ok) return;  // start with the first valid accelerometer sample
+      const Vec3<S> a = Vec3<S>::fromArray(acc_in);
+      const Vec3<S> m = mag_ok ? Vec3<S>::fromArray(mag_in) : Vec3<S>();
+      Quat<S> q_enu;
+      quatFromAccMag(a, mag_ok ? &m : nullptr, &q_enu);
+      s_.q_nwu = nwuFromEnu(q_enu);
+      s_.initialised = true;
+      s_.heading_aligned = mag_ok;
+      if (mag_ok) {
+        const Vec3<S> h = s_.q_nwu.rotate(m.normalized());
+        mag_mon_.update(p_.mag, m.norm(), h.z, S(0), false);
+        unc_.magAccepted();
+      }
+      s_.last_gyr = g;
+      return;
+    }
+    s_.last_gyr = g;
+    s_.time_since_mag_s += dt;
+    const Quat<S>& q = s_.q_nwu;
+    // Estimated direction of gravity (up) in the sensor frame, eq. 3.14.
+    const Vec3<S> v(S(2) * (q.x * q.z - q.w * q.y), S(2) * (q.w * q.x + q.y * q.z),
+                    q.w * q.w - q.x * q.x - q.y * q.y + q.z * q.z);
+    Vec3<S> e;
+    S w_a = S(0);
+    if (acc_ok) {
+      S trust = S(1);
+      const Vec3<S> a = pre_.apply(p_.common, g, Vec3<S>::fromArray(acc_in), v, dt, &trust);
+      const bool resting = rest_.update(p_.rest, g, a, p_.common.gravity_mps2, dt);
+      const S n = a.norm();
+      if (n > S(1e-3)) {
+        w_a = accelNormWeight(n, p_.common.gravity_mps2, p_.acc_full_weight_band, p_.acc_zero_weight_band) * trust;
+        const Vec3<S> an = a * (S(1) / n);
+        e = an.cross(v) * w_a;  // eq. 3.15, accelerometer part
+      }
+      if (resting) {
+        // At rest the gyro reads its bias: the integral (= -bias) follows it directly.
+        const S k = lowPassGain(p_.rest_bias_tau_s, dt);
+        s_.integral += (-rest_.gyrLowPass() - s_.integral) * k;
+        clampIntegral();
+      }
+    }
+    // Recovery after a long rejection.
+    if (w_a < S(0.5)) {
+      s_.rejected_time_s += dt;
+    } else {
+      if (s_.rejected_time_s > p_.recovery_trigger_s) s_.boost_remaining_s = p_.recovery_time_s;
+      s_.rejected_time_s = S(0);
+    }
+    s_.acc_weight = w_a;
+    unc_.step(dt, w_a);
+
+    if (mag_ok) {
+      const Vec3<S> m = Vec3<S>::fromArray(mag_in);
+      if (alignHeadingIfNeeded(m)) {
+        const S dt_m = s_.time_since_mag_s;
+        s_.time_since_mag_s = S(0);
+        Vec3<S> em;
+        if (magError(m, dt_m, &em)) e += em * p_.mag_gain_factor;
+      }
+    }
+
+    const S gain = gainFactor();
+    S kp = p_.kp * gain, ki = p_.ki * gain;
+    if (s_.boost_remaining_s > S(0)) {
+      kp *= S(1) + (p_.recovery_factor - S(1)) * (s_.boost_remaining_s / p_.recovery_time_s);
+      s_.boost_remaining_s -= dt;
+    }
+    // Eq. 3.17 (integral with anti-windup) and 3.16.
+    if (w_a > S(0.5) || mag_ok) {
+      s_.integral += e * (ki * dt);
+      clampIntegral();
+    }
+    const Vec3<S> gf = g + e * kp + s_.integral;
+    // Eq. 3.18 and the normalisation that follows.
+    const S h = S(0.5) * dt;
+    Quat<S> qn(q.w + (-q.x * gf.x - q.y * gf.y - q.z * gf.z) * h,
+               q.x + (q.w * gf.x + q.y * gf.z - q.z * gf.y) * h,
+               q.y + (q.w * gf.y - q.x * gf.z + q.z * gf.x) * h,
+               q.z + (q.w * gf.z + q.x * gf.y - q.y * gf.x) * h);
+    qn = qn.normalized();
+    if (qn.isFinite()) s_.q_nwu = qn;
+  }
+
+  // Magnetometer error (eqs. 3.12, 3.13, 3.15), heading-only when configured, zero when
+  // the reading is rejected. Returns false for an unusable reading.
+  bool magError(const Vec3<S>& m_raw, S dt, Vec3<S>* e_out) {
+    const S n = m_raw.norm();
+    if (!(n > S(0))) return false;
+    const Vec3<S> m = m_raw * (S(1) / n);
+    const Quat<S>& q = s_.q_nwu;
+    const S q0 = q.w, q1 = q.x, q2 = q.y, q3 = q.z;
+    // Eq. 3.12: the field in the earth frame and its reference (north, up) components.
+    const S hx = S(2) * (m.x * (S(0.5) - q2 * q2 - q3 * q3) + m.y * (q1 * q2 - q0 * q3) + m.z * (q1 * q3 + q0 * q2));
+    const S hy = S(2) * (m.x * (q1 * q2 + q0 * q3) + m.y * (S(0.5) - q1 * q1 - q3 * q3) + m.z * (q2 * q3 - q0 * q1));
+    const S hz = S(2) * (m.x * (q1 * q3 - q0 * q2) + m.y * (q2 * q3 + q0 * q1) + m.z * (S(0.5) - q1 * q1 - q2 * q2));
+    const S moving_rate = p_.mag.mag_new_field_min_rate_rad_s;
+    const S f = mag_mon_.update(p_.mag, n, hz, dt, s_.last_gyr.squaredNorm() > moving_rate * moving_rate);
+    if (!(f > S(0))) { *e_out = Vec3<S>(); return true; }
+    unc_.magAccepted();
+    const S bxy = std::sqrt(hx * hx + hy * hy);
+    const S bz = hz;
+    // Eq. 3.13: the reference field seen from the sensor.
+    const S wx = S(2) * (bxy * (S(0.5) - q2 * q2 - q3 * q3) + bz * (q1 * q3 - q0 * q2));
+    const S wy = S(2) * (bxy * (q1 * q2 - q0 * q3) + bz * (q0 * q1 + q2 * q3));
+    const S wz = S(2) * (bxy * (q0 * q2 + q1 * q3) + bz * (S(0.5) - q1 * q1 - q2 * q2));
+    Vec3<S> e(m.y * wz - m.z * wy, m.z * wx - m.x * wz, m.x * wy - m.y * wx);  // eq. 3.15
+    if (p_.mag_heading_only > S(0.5)) {
+      const Vec3<S> up(S(2) * (q1 * q3 - q0 * q2), S(2) * (q0 * q1 + q2 * q3),
+                       q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3);
+      e = up * e.dot(up);
+    }
+    *e_out = e * f;
+    return true;
+  }
+
+  // A filter started without a magnetometer turns to the magnetic heading at the first
+  // usable reading instead of converging for seconds. Returns true when the reading may
+  // be used as a correction (false right after the alignment).
+  bool alignHeadingIfNeeded(const Vec3<S>& m) {
+    if (s_.heading_aligned) return true;
+    Quat<S> q_enu = quaternion();
+    const Vec3<S> me = q_enu.rotate(m);
+    if (!(me.x * me.x + me.y * me.y > S(0))) return false;
+    q_enu = (Quat<S>::aboutZ(std::atan2(me.x, me.y)) * q_enu).normalized();
+    s_.q_nwu = nwuFromEnu(q_enu);
+    s_.heading_aligned = true;
+    s_.time_since_mag_s = S(0);
+    const Vec3<S> h = s_.q_nwu.rotate(m.normalized());
+    mag_mon_.update(p_.mag, m.norm(), h.z, S(0), false);
+    unc_.magAccepted();
+    return false;
+  }
+
+  S gainFactor() const {
+    const S t = p_.fast_rotation_threshold_rad_s;
+    return (t > S(0) && s_.last_gyr.squaredNorm() > t * t) ? p_.fast_rotation_factor : S(1);
+  }
+
+  void applyCorrection(const Vec3<S>& p_term, const Vec3<S>& i_term, S dt) {
+    s_.integral += i_term * dt;
+    clampIntegral();
+    const Quat<S> dq = Quat<S>::fromRotationVector(p_term * dt);
+    const Quat<S> qn = (s_.q_nwu * dq).normalized();
+    if (qn.isFinite()) s_.q_nwu = qn;
+  }
+
+  void clampIntegral() {
+    const S l = p_.integral_limit_rad_s;
+    s_.integral.x = clampValue(s_.integral.x, -l, l);
+    s_.integral.y = clampValue(s_.integral.y, -l, l);
+    s_.integral.z = clampValue(s_.integral.z, -l, l);
+    if (!s_.integral.isFinite()) s_.integral = Vec3<S>();
+  }
+
+  Params p_;
+  State s_;
+  AccelPreprocessor<S> pre_;
+  RestDetector<S> rest_;
+  MagFieldMonitor<S> mag_mon_;
+  UncertaintyTracker<S> unc_;
+};
+
+}  // namespace orientation
+}  // namespace imu_fusion
