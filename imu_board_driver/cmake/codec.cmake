@@ -10,6 +10,26 @@ add_library(imu_board_codec
 target_include_directories(imu_board_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 set_target_properties(imu_board_codec PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# The encoder is shared with the board firmware (system.md): prove that it builds for
+# the Cortex-M4F with the bare-metal toolchain when installed, and that it pulls in
+# nothing from the heap, printf or the C++ runtime's exception support.
+find_program(IMU_BOARD_ARM_CXX arm-none-eabi-g++)
+find_program(IMU_BOARD_ARM_NM arm-none-eabi-nm)
+if(IMU_BOARD_ARM_CXX AND IMU_BOARD_ARM_NM)
+  set(_codec_arm_obj ${CMAKE_CURRENT_BINARY_DIR}/frame_encoder_cortex_m4.o)
+  add_custom_command(OUTPUT ${_codec_arm_obj}
+    COMMAND ${IMU_BOARD_ARM_CXX} -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard
+            -fno-exceptions -fno-rtti -Os -std=c++17 -Wall -Wextra -Werror
+            -I${CMAKE_CURRENT_SOURCE_DIR}/include
+            -c ${CMAKE_CURRENT_SOURCE_DIR}/src/frame_encoder.cpp -o ${_codec_arm_obj}.tmp
+    COMMAND sh -c "if ${IMU_BOARD_ARM_NM} -u ${_codec_arm_obj}.tmp | grep -E 'malloc|free|printf|_Znw|_Zna|_Zdl|_Zda|__cxa'; then echo 'frame_encoder.cpp must not use heap/printf/exceptions' >&2; exit 1; fi"
+    COMMAND ${CMAKE_COMMAND} -E rename ${_codec_arm_obj}.tmp ${_codec_arm_obj}
+    DEPENDS src/frame_encoder.cpp include/imu_board_driver/frame_encoder.h
+    COMMENT "imu_board_driver: building the frame encoder for Cortex-M4F"
+    VERBATIM)
+  add_custom_target(imu_board_codec_cortex_m4 ALL DEPENDS ${_codec_arm_obj})
+endif()
+
 # frame_dump FILE|-: one JSON line per frame. Built into the devel space's bin/ (on
 # PATH after sourcing setup.bash) rather than lib/imu_board_driver/, so that
 # `rosrun imu_board_driver frame_dump` finds exactly one program: the wrapper

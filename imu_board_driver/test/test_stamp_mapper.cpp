@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <random>
 
 #include "imu_board_driver/stamp_mapper.h"
@@ -51,6 +52,10 @@ Stats run(const Simulation& sim, int samples, int warmup, StampMapper& mapper) {
   }
   s.resets = mapper.resetCount();
   s.drift_ppm = mapper.driftPpm();
+  std::printf("  [stamps] %d samples, warm-up %d: max spacing error %.1f us, max error %.1f us, "
+              "drift %.2f ppm (board %+.0f ppm)\n",
+              samples, warmup, s.max_spacing_error_s * 1e6, s.max_abs_error_s * 1e6, s.drift_ppm,
+              sim.board_ppm);
   return s;
 }
 
@@ -67,8 +72,8 @@ TEST(StampMapper, JitteredDelaysDoNotShowInSpacing) {
   // the true sample time (the receive times scatter over 20 ms).
   StampMapper again;
   const Stats late = run(sim, 400 * 60, 400 * 5, again);
-  EXPECT_LT(late.max_abs_error_s, 1e-3);
-  EXPECT_LT(late.max_spacing_error_s, 2e-5);
+  EXPECT_LT(late.max_abs_error_s, 5e-4);
+  EXPECT_LT(late.max_spacing_error_s, 5e-6);  // 1 us of it is the ts resolution
   EXPECT_NEAR(late.drift_ppm, 0.0, 5.0);
 }
 
@@ -81,8 +86,8 @@ TEST(StampMapper, TracksDriftOf100Ppm) {
     const Stats s = run(sim, 400 * 120, 400 * 10, mapper);
     const double expected = (1.0 / (1.0 + ppm * 1e-6) - 1.0) * 1e6;  // host per board
     EXPECT_NEAR(s.drift_ppm, expected, 5.0) << ppm;
-    EXPECT_LT(s.max_abs_error_s, 1e-3) << ppm;
-    EXPECT_LT(s.max_spacing_error_s, 1e-4) << ppm;
+    EXPECT_LT(s.max_abs_error_s, 5e-4) << ppm;
+    EXPECT_LT(s.max_spacing_error_s, 5e-6) << ppm;
     EXPECT_TRUE(s.monotonic);
     EXPECT_EQ(s.resets, 0u);
   }
