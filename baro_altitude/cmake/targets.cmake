@@ -39,6 +39,13 @@ target_link_libraries(ulog_altitude_compare baro_altitude_ulog)
 set_target_properties(ulog_altitude_compare PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_BIN_DESTINATION})
 
+# The node: thin ROS wiring around the core.
+add_executable(baro_altitude_node src/baro_altitude_node.cpp src/baro_altitude_ros.cpp)
+target_link_libraries(baro_altitude_node baro_altitude_core ${catkin_LIBRARIES})
+add_dependencies(baro_altitude_node ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+
+install(TARGETS baro_altitude_node
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS baro_altitude_core baro_altitude_ulog ulog_altitude_compare
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -58,4 +65,7 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(test_ulog_altitude baro_altitude_ulog gtest_main)
     target_compile_definitions(test_ulog_altitude PRIVATE IMU_STACK_DATA_DIR="${IMU_STACK_DATA_DIR}")
   endif()
+  find_package(rostest REQUIRED)
+  add_rostest(test/baro_altitude_node.test
+    DEPENDENCIES baro_altitude_node ${PROJECT_NAME}_generate_messages_py)
 endif()

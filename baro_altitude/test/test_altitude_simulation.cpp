@@ -73,7 +73,9 @@ TEST(AltitudeSimulation, GatingRejectsFiftyMetreGpsJump) {
   auto open = simConfigFor<double>(sc);
   open.kalman.gps_gate_chi2 = 1e12;
   const RunResult u = runEstimator<double>(sim, open);
-  EXPECT_GT(maxAbsError(u, sc.jump_start_s, sc.jump_end_s + 5.0), 3.0 * worst);
+  const double ungated = maxAbsError(u, sc.jump_start_s, sc.jump_end_s + 5.0);
+  std::printf("same jump without the gate: worst |error| %.3f m\n", ungated);
+  EXPECT_GT(ungated, 3.0 * worst);
 }
 
 TEST(AltitudeSimulation, WrongStartAltitudeIsCorrectedByGps) {

@@ -1,0 +1,66 @@
+// The altitude node's ROS wiring: parameters into the core's configuration,
+// sensor topics into the core, Altitude messages and diagnostics out. The
+// estimation lives in the ROS-free core (altitude_estimator.h).
+#ifndef BARO_ALTITUDE_BARO_ALTITUDE_ROS_H
+#define BARO_ALTITUDE_BARO_ALTITUDE_ROS_H
+
+#include <string>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <ros/ros.h>
+#include <sensor_msgs/FluidPressure.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/NavSatFix.h>
+#include <sensor_msgs/Temperature.h>
+
+#include "baro_altitude/Altitude.h"
+#include "baro_altitude/altitude_estimator.h"
+
+namespace baro_altitude {
+
+struct NodeParams {
+  AltitudeEstimatorConfig<double> core;
+  bool gps_altitude_is_ellipsoidal = true;  // ~gps_altitude_reference: ellipsoid|msl
+  double geoid_separation_m = 0.0;          // MSL = ellipsoidal - this
+  double gps_uere_m = 4.0;                  // HDOP = horizontal sigma / UERE (hdop mode)
+  double gravity_mps2 = 9.80665;
+  std::string frame_id;                     // empty: the triggering message's frame
+};
+
+// Reads every ~parameter (documented in README.md); false with a message on a bad value.
+bool loadParams(const ros::NodeHandle& pnh, NodeParams& params, std::string& error);
+
+class BaroAltitudeRos {
+ public:
+  BaroAltitudeRos(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeParams& params);
+
+ private:
+  void onPressure(const sensor_msgs::FluidPressure::ConstPtr& msg);
+  void onTemperature(const sensor_msgs::Temperature::ConstPtr& msg);
+  void onFix(const sensor_msgs::NavSatFix::ConstPtr& msg);
+  void onImu(const sensor_msgs::Imu::ConstPtr& msg);
+  // Common handling of a core result: time jumps reset, errors counted and warned.
+  bool handle(InputError e, const char* what);
+  void publishIfNew(const std_msgs::Header& trigger);
+  void fill(const AltitudeSolution<double>& s, const std_msgs::Header& trigger, Altitude& out) const;
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  static int64_t toMicroseconds(const ros::Time& t) { return static_cast<int64_t>(t.toNSec() / 1000); }
+
+  NodeParams params_;
+  AltitudeEstimator<double> estimator_;
+  ros::Subscriber pressure_sub_, temperature_sub_, fix_sub_, imu_sub_;
+  ros::Publisher altitude_pub_, baro_pub_;
+  diagnostic_updater::Updater updater_;
+  ros::Timer diagnostics_timer_;
+  unsigned published_seq_ = 0, published_baro_seq_ = 0;
+  Source last_source_ = Source::kNone;
+  bool announced_source_ = false;
+  unsigned rejected_pressure_ = 0, rejected_temperature_ = 0, rejected_gps_ = 0, rejected_imu_ = 0;
+  unsigned resets_ = 0, fixes_without_fix_ = 0;
+  std::string last_error_;
+  ros::Time last_output_time_;
+};
+
+}  // namespace baro_altitude
+
+#endif  // BARO_ALTITUDE_BARO_ALTITUDE_ROS_H

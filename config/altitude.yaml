@@ -1,0 +1,58 @@
+# baro_altitude_node: barometer + GPS altitude. Loaded into the node's private
+# namespace (<rosparam command="load" file=".../config/altitude.yaml"/>). Every key
+# is optional; the default is given after "Default". Units in the names.
+# Full description: baro_altitude/README.md.
+
+# Blend: kalman (altitude, vertical speed, barometer bias and its rate) or
+# hdop_weighted (the thesis's weighted average, 5.1). Default kalman
+mode: kalman
+
+# Barometer reference (thesis 6.2): known_altitude | qnh | gps. Default known_altitude
+reference_mode: known_altitude
+reference_altitude_m: 220.0        # m MSL of the start point (220: the virtual board's field). Default 0
+qnh_pa: 101325.0                   # Pa, qnh mode. Default 101325
+baro_reference_time_s: 2.0         # s of pressure averaged at start. Default 2
+gps_reference_time_s: 10.0         # s of good fixes averaged (gps mode). Default 10
+gps_reference_max_stddev_m: 10.0   # m, a "good" fix has a vertical sigma below this. Default 10
+gps_reference_timeout_s: 120.0     # s without good fixes -> reference_altitude_m (gps mode). Default 120
+use_measured_temperature: false    # ISA reference temperature from the sensor instead of the standard. Default false
+
+# Temperature compensation p_corr = p - coeff * (T - T_ref). The driver already applies
+# calibration.yaml's baro coefficient; set this only when it does not. Default 0 / 25
+temperature_coeff_pa_per_k: 0.0
+temperature_ref_c: 25.0
+
+# GPS: NavSatFix.altitude is ellipsoidal (REP/system.md); MSL = altitude - geoid_separation_m.
+gps_altitude_reference: ellipsoid  # ellipsoid | msl. Default ellipsoid
+geoid_separation_m: 40.0           # m, geoid height at the field (40: the virtual board). Default 0
+gps_default_stddev_m: 5.0          # m, vertical sigma of a fix without covariance. Default 5
+gps_min_stddev_m: 0.3              # m, floor on a reported vertical sigma. Default 0.3
+gps_uere_m: 4.0                    # m, HDOP = horizontal sigma / this (hdop_weighted mode). Default 4
+
+# IMU vertical acceleration (imu/data, orientation needed) as the process input. Default false
+use_imu: false
+gravity_mps2: 9.80665              # m/s^2 subtracted from the up specific force. Default 9.80665
+
+# Kalman model (README "Kalman model").
+baro_stddev_m: 0.3                 # m, barometer altitude noise (BMP085 ~3 Pa). Default 0.5
+accel_noise_density: 1.0           # m/s^2/sqrt(Hz), manoeuvre noise without IMU. Default 1.0
+imu_accel_noise_density: 0.35      # m/s^2/sqrt(Hz), with the IMU input. Default 0.35
+bias_noise_density: 0.02           # m/sqrt(s), barometer bias random walk. Default 0.02
+bias_rate_noise_density: 0.0005    # m/s/sqrt(s), bias rate random walk (weather trend). Default 0.0005
+initial_bias_stddev_m: 10.0        # m, bias uncertainty once the GPS is there. Default 10
+initial_bias_rate_stddev_mps: 0.02 # m/s. Default 0.02
+gps_gate_chi2: 9.0                 # innovation gate y^2/S (1 DOF; 9 = 3 sigma). Default 9
+gps_reacquire_after_s: 10.0        # s of continuous gating before the GPS is trusted again. Default 10
+
+# hdop_weighted mode.
+hdop_threshold: 2.5                # GPS ignored above this HDOP. Default 2.5
+hdop_previous_weight: 4.0          # weight of the previous output. Default 4
+hdop_baro_weight: 1.0              # weight of the barometer altitude. Default 1
+hdop_gps_weight: 1.0               # GPS weight times 1/HDOP^2. Default 1
+
+# Source timeouts.
+baro_timeout_s: 1.0                # s. Default 1
+gps_timeout_s: 3.0                 # s (GPS at 1 Hz). Default 3
+imu_timeout_s: 0.2                 # s. Default 0.2
+time_jump_reset_s: 1.0             # s, a stamp this far back resets the estimator. Default 1
+frame_id: ""                       # header frame of the output; empty: the input's. Default ""
