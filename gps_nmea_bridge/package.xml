@@ -12,6 +12,8 @@
   <depend>geometry_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>imu_board_driver</depend>
+  <depend>geographiclib</depend>
+  <exec_depend>rospy</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rosbag</test_depend>
 </package>

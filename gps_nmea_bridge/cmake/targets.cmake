@@ -8,7 +8,9 @@ add_library(gps_nmea_parser
   src/sentence_parser.cpp
   src/epoch_assembler.cpp
   src/fix_json.cpp
-  src/log_reader.cpp)
+  src/log_reader.cpp
+  src/navsat_conversion.cpp
+  src/serial_line.cpp)
 target_include_directories(gps_nmea_parser PUBLIC include)
 
 add_executable(nmea_dump src/nmea_dump.cpp)
@@ -19,7 +21,8 @@ set_target_properties(nmea_dump PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEV
 # Data tests find the recordings through this definition (the environment variable
 # IMU_STACK_DATA_DIR wins at run time).
 if(CATKIN_ENABLE_TESTING)
-  catkin_add_gtest(gps_nmea_parser_test test/test_parser.cpp test/test_epochs.cpp)
+  catkin_add_gtest(gps_nmea_parser_test test/test_parser.cpp test/test_epochs.cpp
+    test/test_navsat_conversion.cpp)
   if(TARGET gps_nmea_parser_test)
     target_link_libraries(gps_nmea_parser_test gps_nmea_parser gtest_main)
   endif()
@@ -30,3 +33,23 @@ if(CATKIN_ENABLE_TESTING)
       IMU_STACK_DATA_DIR="${IMU_STACK_DATA_DIR}")
   endif()
 endif()
+
+# Sentences parsed per second (Google Benchmark); built, not registered as a test.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(gps_nmea_bench test/bench_nmea.cpp)
+  target_link_libraries(gps_nmea_bench gps_nmea_parser benchmark::benchmark)
+  target_compile_definitions(gps_nmea_bench PRIVATE IMU_STACK_DATA_DIR="${IMU_STACK_DATA_DIR}")
+  set_target_properties(gps_nmea_bench PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib/${PROJECT_NAME})
+endif()
+
+# The node: thin ROS layer over the library. GeographicLib's Geoid fills in the geoid
+# separation for receivers that do not send it (when a geoid model is installed).
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
+add_executable(gps_nmea_bridge_node src/gps_nmea_bridge_node.cpp src/gps_bridge_ros.cpp)
+target_include_directories(gps_nmea_bridge_node PRIVATE ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(gps_nmea_bridge_node gps_nmea_parser ${catkin_LIBRARIES}
+  ${GeographicLib_LIBRARIES} pthread)
+add_dependencies(gps_nmea_bridge_node ${catkin_EXPORTED_TARGETS})

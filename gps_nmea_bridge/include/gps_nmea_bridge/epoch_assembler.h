@@ -61,10 +61,13 @@ class EpochAssembler {
   template <class OnFix>
   void add(const Sentence& sentence, double stamp, OnFix&& on_fix);
 
-  // Closes the open epoch, if any (end of input, or the line went quiet).
+  // Closes the open epoch, if any (end of input, or the line went quiet). Timed
+  // sentences of that epoch arriving afterwards count as late (rule 3).
   template <class OnFix>
   void flush(OnFix&& on_fix) {
-    if (open_) emit(on_fix);
+    if (!open_) return;
+    emit(on_fix);
+    closed_early_ = true;
   }
 
   bool open() const { return open_; }

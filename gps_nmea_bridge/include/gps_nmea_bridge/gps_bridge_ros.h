@@ -1,0 +1,66 @@
+// The ROS side of gps_nmea_bridge: NMEA in (topic or serial port), NavSatFix, velocity,
+// time reference and diagnostics out. All decoding lives in the ROS-free library.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <imu_board_driver/NmeaSentence.h>
+#include <ros/ros.h>
+
+#include "gps_nmea_bridge/navsat_conversion.h"
+#include "gps_nmea_bridge/nmea_stream.h"
+
+namespace GeographicLib { class Geoid; }
+
+namespace gps_nmea {
+
+class GpsBridgeRos {
+ public:
+  GpsBridgeRos(ros::NodeHandle& nh, ros::NodeHandle& pnh);
+  ~GpsBridgeRos();
+
+ private:
+  void on_sentence(const imu_board_driver::NmeaSentence::ConstPtr& msg);
+  void serial_loop();
+  void on_fix(const Fix& fix);
+  void on_quiet_timer(const ros::TimerEvent&);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  std::optional<double> geoid_separation(const Fix& fix);
+
+  // Parameters (README.md).
+  std::string frame_id_;
+  std::string port_;
+  int baud_ = 9600;
+  bool use_gnss_time_ = false;
+  double epoch_timeout_s_ = 0.3;
+  double fix_timeout_s_ = 2.0;
+  ConversionConfig conversion_;
+
+  ros::Subscriber sentence_sub_;
+  ros::Publisher fix_pub_, vel_pub_, time_pub_;
+  ros::Timer quiet_timer_, diag_timer_;
+  diagnostic_updater::Updater updater_;
+
+  std::mutex mutex_;  // guards everything below (topic callback, serial thread, timers)
+  NmeaStream stream_;
+  ros::Time last_sentence_time_;
+  ros::Time last_position_time_;
+  std::optional<Fix> last_fix_;
+  std::optional<double> last_geoid_sep_m_;
+  std::unique_ptr<GeographicLib::Geoid> geoid_;
+  bool warned_msl_ = false;
+  uint64_t fixes_published_ = 0;
+  uint64_t port_reopens_ = 0;
+  std::string port_state_;
+
+  std::atomic<bool> stop_{false};
+  std::thread serial_thread_;
+};
+
+}  // namespace gps_nmea

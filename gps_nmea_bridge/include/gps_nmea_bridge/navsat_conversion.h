@@ -1,0 +1,63 @@
+// ROS-free rules that turn a Fix into what sensor_msgs/NavSatFix, TwistStamped and
+// TimeReference carry: status, service, ellipsoidal altitude, covariance, ENU velocity.
+// Kept apart from the node so that every rule is unit-tested without ROS.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+
+#include "gps_nmea_bridge/epoch_assembler.h"
+
+namespace gps_nmea {
+
+// Same numbers as sensor_msgs/NavSatStatus and NavSatFix.
+enum NavStatus : int8_t { kNoFix = -1, kFix = 0, kSbasFix = 1, kGbasFix = 2 };
+enum NavService : uint16_t { kServiceGps = 1, kServiceGlonass = 2, kServiceCompass = 4,
+                             kServiceGalileo = 8 };
+enum CovarianceType : uint8_t { kCovUnknown = 0, kCovApproximated = 1, kCovDiagonalKnown = 2,
+                                kCovKnown = 3 };
+
+struct ConversionConfig {
+  // User equivalent range error (1 sigma) per kind of fix: position sigma = DOP * UERE.
+  double uere_m = 4.0;             // autonomous GNSS
+  double uere_dgps_m = 1.0;        // DGPS / SBAS (GGA quality 2 and 9)
+  double uere_rtk_float_m = 0.5;   // quality 5
+  double uere_rtk_fixed_m = 0.05;  // quality 4
+};
+
+struct NavSatResult {
+  NavStatus status = kNoFix;
+  uint16_t service = 0;
+  // Latitude/longitude in degrees and altitude in m above the WGS 84 ellipsoid; NaN
+  // where not available (no fix: all NaN, never a stale position).
+  double latitude_deg, longitude_deg, altitude_m;
+  std::array<double, 9> covariance{};  // ENU, row-major, m^2
+  CovarianceType covariance_type = kCovUnknown;
+  bool altitude_is_msl = false;  // no geoid separation known: altitude is above MSL
+};
+
+// Status from the fix quality, mode and position. GGA quality 6 (dead reckoning),
+// 7 (manual) and 8 (simulator) are not satellite fixes: STATUS_NO_FIX.
+NavStatus nav_status_of(const Fix& fix);
+// Service bits from the systems the fix names; GPS when none are named (every
+// receiver in practice uses GPS; a GN talker without GSA ids says nothing more).
+uint16_t nav_service_of(const Fix& fix);
+
+// `geoid_sep_m`: the separation to use when the fix has none (from a previous epoch or
+// a geoid model); empty: report MSL and set altitude_is_msl.
+NavSatResult to_navsat(const Fix& fix, const ConversionConfig& config,
+                       const std::optional<double>& fallback_geoid_sep_m);
+
+// Velocity over ground in ENU (x east, y north), m/s, from speed and course in degrees
+// clockwise from true north; empty unless both are known and the fix is valid.
+struct EnuVelocity {
+  double east_mps = 0.0;
+  double north_mps = 0.0;
+};
+std::optional<EnuVelocity> enu_velocity(const Fix& fix);
+
+// UTC date + time of day to seconds since the Unix epoch; empty without a date.
+std::optional<double> unix_time_s(const Fix& fix);
+
+}  // namespace gps_nmea

@@ -1,0 +1,125 @@
+// Fix -> NavSatFix/velocity/time rules, without ROS.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "gps_nmea_bridge/navsat_conversion.h"
+
+using namespace gps_nmea;
+
+namespace {
+
+Fix good_fix() {
+  Fix f;
+  f.time_s = 8 * 3600 + 50 * 60 + 33.0;
+  f.date = Date{2010, 2, 5};
+  f.lat_deg = 53.9;
+  f.lon_deg = 27.5;
+  f.alt_msl_m = 266.9;
+  f.geoid_sep_m = 25.0;
+  f.quality = 1;
+  f.mode = 3;
+  f.hdop = 2.0;
+  f.vdop = 3.0;
+  f.systems = kGps;
+  return f;
+}
+
+TEST(NavSat, AltitudeIsEllipsoidal) {
+  const NavSatResult r = to_navsat(good_fix(), ConversionConfig{}, std::nullopt);
+  EXPECT_EQ(r.status, kFix);
+  EXPECT_DOUBLE_EQ(r.altitude_m, 291.9);
+  EXPECT_FALSE(r.altitude_is_msl);
+}
+
+TEST(NavSat, MissingGeoidSeparationUsesFallbackElseMsl) {
+  Fix f = good_fix();
+  f.geoid_sep_m.reset();
+  EXPECT_DOUBLE_EQ(to_navsat(f, ConversionConfig{}, 30.0).altitude_m, 296.9);
+  const NavSatResult r = to_navsat(f, ConversionConfig{}, std::nullopt);
+  EXPECT_DOUBLE_EQ(r.altitude_m, 266.9);
+  EXPECT_TRUE(r.altitude_is_msl);
+}
+
+TEST(NavSat, CovarianceFromHdopAndVdopTimesUere) {
+  ConversionConfig c;
+  c.uere_m = 5.0;
+  const NavSatResult r = to_navsat(good_fix(), c, std::nullopt);
+  EXPECT_EQ(r.covariance_type, kCovApproximated);
+  EXPECT_DOUBLE_EQ(r.covariance[0], 10.0 * 10.0 / 2.0);
+  EXPECT_DOUBLE_EQ(r.covariance[4], 10.0 * 10.0 / 2.0);
+  EXPECT_DOUBLE_EQ(r.covariance[8], 15.0 * 15.0);  // VDOP, not HDOP
+  EXPECT_DOUBLE_EQ(r.covariance[1], 0.0);
+}
+
+TEST(NavSat, CovarianceFromGstSigmasIsDiagonalKnownInEnuOrder) {
+  Fix f = good_fix();
+  f.sigma_lat_m = 0.5;  // north
+  f.sigma_lon_m = 0.3;  // east
+  f.sigma_alt_m = 0.9;
+  const NavSatResult r = to_navsat(f, ConversionConfig{}, std::nullopt);
+  EXPECT_EQ(r.covariance_type, kCovDiagonalKnown);
+  EXPECT_DOUBLE_EQ(r.covariance[0], 0.09);
+  EXPECT_DOUBLE_EQ(r.covariance[4], 0.25);
+  EXPECT_DOUBLE_EQ(r.covariance[8], 0.81);
+}
+
+TEST(NavSat, NoFixHasNoPositionAndUnknownCovariance) {
+  Fix f = good_fix();
+  f.quality = 0;
+  const NavSatResult r = to_navsat(f, ConversionConfig{}, std::nullopt);
+  EXPECT_EQ(r.status, kNoFix);
+  EXPECT_TRUE(std::isnan(r.latitude_deg));
+  EXPECT_TRUE(std::isnan(r.longitude_deg));
+  EXPECT_EQ(r.covariance_type, kCovUnknown);
+  Fix g = good_fix();
+  g.lat_deg.reset();
+  EXPECT_EQ(to_navsat(g, ConversionConfig{}, std::nullopt).status, kNoFix);
+  Fix dead_reckoning = good_fix();
+  dead_reckoning.quality = 6;
+  EXPECT_EQ(nav_status_of(dead_reckoning), kNoFix);
+}
+
+TEST(NavSat, StatusAndServiceFromQualityAndSystems) {
+  Fix f = good_fix();
+  f.quality = 2;
+  EXPECT_EQ(nav_status_of(f), kSbasFix);
+  f.quality = 4;
+  EXPECT_EQ(nav_status_of(f), kGbasFix);
+  f.quality.reset();  // RMC-only receiver
+  EXPECT_EQ(nav_status_of(f), kFix);
+  f.systems = kGps | kGlonass | kGalileo | kBeidou;
+  EXPECT_EQ(nav_service_of(f), kServiceGps | kServiceGlonass | kServiceGalileo | kServiceCompass);
+  f.systems = 0;
+  EXPECT_EQ(nav_service_of(f), kServiceGps);
+}
+
+TEST(Velocity, CourseInDegreesFromNorthToEnu) {
+  Fix f = good_fix();
+  f.speed_mps = 10.0;
+  f.course_deg = 90.0;  // due east
+  auto v = enu_velocity(f);
+  ASSERT_TRUE(v);
+  EXPECT_NEAR(v->east_mps, 10.0, 1e-12);
+  EXPECT_NEAR(v->north_mps, 0.0, 1e-12);
+  f.course_deg = 180.0;  // due south
+  v = enu_velocity(f);
+  EXPECT_NEAR(v->north_mps, -10.0, 1e-12);
+  f.course_deg = 315.0;  // north-west
+  v = enu_velocity(f);
+  EXPECT_NEAR(v->east_mps, -10.0 / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(v->north_mps, 10.0 / std::sqrt(2.0), 1e-12);
+  f.course_deg.reset();
+  EXPECT_FALSE(enu_velocity(f));
+}
+
+TEST(Time, UtcDateAndTimeToUnixSeconds) {
+  const Fix f = good_fix();
+  // 2010-02-05T08:50:33Z
+  EXPECT_DOUBLE_EQ(*unix_time_s(f), 1265359833.0);
+  Fix g = f;
+  g.date.reset();
+  EXPECT_FALSE(unix_time_s(g));
+}
+
+}  // namespace
