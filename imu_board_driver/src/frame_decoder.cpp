@@ -192,9 +192,17 @@ void FrameDecoder::finish(std::vector<Frame>& out) {
 }
 
 void FrameDecoder::onUnknownField(std::string_view name) {
-  for (const std::string& known : unknown_names_) {
-    if (known == name) return;
+  // FNV-1a: distinct names are remembered as 64-bit hashes in a sorted, capped vector
+  // (a collision would merely undercount by one).
+  uint64_t h = 1469598103934665603ull;
+  for (const char c : name) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ull;
   }
+  const auto it = std::lower_bound(unknown_hashes_.begin(), unknown_hashes_.end(), h);
+  if (it != unknown_hashes_.end() && *it == h) return;
+  if (unknown_hashes_.size() >= kMaxUnknownHashes) return;  // saturated: stop counting
+  unknown_hashes_.insert(it, h);
   ++counters_.unknown_fields;
   if (unknown_names_.size() < kMaxUnknownNames) unknown_names_.emplace_back(name);
 }

@@ -338,6 +338,7 @@ TEST(FrameDecoder, RandomBytesNeitherCrashNorGrow) {
   d.finish(out);
   EXPECT_EQ(d.bufferCapacity(), capacity);  // fixed array: bounded whatever the input
   EXPECT_LE(d.unknownFieldNames().size(), FrameDecoder::kMaxUnknownNames);
+  EXPECT_LE(d.counters().unknown_fields, FrameDecoder::kMaxUnknownHashes);
   EXPECT_GT(d.counters().frames_dropped + d.counters().bytes_skipped, 1000u);
   // After the storm the decoder still works.
   const std::string good = "\r\n$PCLalive*\r\n";
@@ -366,4 +367,34 @@ TEST(FrameDecoder, SamplesLostAndUnknownFields) {
   EXPECT_NE(json.find("\"samples_lost\":5"), std::string::npos) << json;
   EXPECT_NE(json.find("\"unknown_fields\":2"), std::string::npos) << json;
   EXPECT_NE(json.find("\"drops\":{"), std::string::npos) << json;
+}
+
+TEST(FrameDecoder, UnknownFieldsCountedOncePerNameEvenBeyondTheNameList) {
+  FrameDecoder d;
+  std::vector<Frame> out;
+  std::string s;
+  for (int round = 0; round < 3; ++round) {
+    for (int i = 0; i < 200; ++i) s += "$PCDu" + std::to_string(i) + ":1,ax:2,*\r\n";
+  }
+  d.feed(s.data(), s.size(), out);
+  imu_board::DataFields f;
+  for (const auto& fr : out) {
+    d.parseData(fr, f);
+    EXPECT_TRUE(f.has(imu_board::FieldId::ax));
+  }
+  EXPECT_EQ(d.counters().unknown_fields, 200u);
+  EXPECT_EQ(d.unknownFieldNames().size(), FrameDecoder::kMaxUnknownNames);
+}
+
+TEST(FrameDecoder, ResetForgetsPartialFrameWithoutCounting) {
+  FrameDecoder d;
+  std::vector<Frame> out;
+  const std::string a = "$PCDts:1,ax:";
+  const std::string b = "5,*\r\n$PCLok*\r\n";
+  d.feed(a.data(), a.size(), out);
+  d.reset();
+  d.feed(b.data(), b.size(), out);
+  EXPECT_EQ(payloads(out), (std::vector<std::string>{"Lok"}));
+  EXPECT_EQ(d.counters().frames_dropped, 0u);
+  EXPECT_EQ(d.counters().bytes_skipped, 3u);  // "5,*" outside any frame after the reset
 }

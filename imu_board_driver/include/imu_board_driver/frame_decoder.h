@@ -65,6 +65,7 @@ struct DecoderCounters {
   uint64_t bytes_skipped = 0;     // bytes outside frames (CR/LF not counted)
   uint64_t checksum_errors = 0;   // same as bad_checksum, kept under the common name
   uint64_t unknown_fields = 0;    // distinct unknown field names seen by parseData()
+                                  // (saturates at FrameDecoder::kMaxUnknownHashes)
   uint64_t bad_values = 0;        // known fields dropped because the value did not parse
   uint64_t samples_lost = 0;      // gaps in the n counter of D frames (wraps at 2^16)
 };
@@ -88,9 +89,12 @@ class FrameDecoder : private UnknownFieldSink {
   const DecoderCounters& counters() const { return counters_; }
   // The counters as one JSON object, e.g. {"frames_decoded":3,...,"drops":{...}}.
   std::string countersJson() const;
-  // Distinct unknown field names seen so far (at most kMaxUnknownNames kept).
+  // The first kMaxUnknownNames distinct unknown field names seen (for messages).
   const std::vector<std::string>& unknownFieldNames() const { return unknown_names_; }
   static constexpr size_t kMaxUnknownNames = 64;
+  // Distinct names are counted up to this many (memory stays bounded under garbage);
+  // beyond it unknown_fields stops growing.
+  static constexpr size_t kMaxUnknownHashes = 4096;
 
   // Upper bound of the internal buffer, for tests.
   size_t bufferCapacity() const { return sizeof(buf_); }
@@ -120,6 +124,7 @@ class FrameDecoder : private UnknownFieldSink {
   bool have_last_n_ = false;
   uint32_t last_n_ = 0;
   std::vector<std::string> unknown_names_;
+  std::vector<uint64_t> unknown_hashes_;  // sorted
 };
 
 }  // namespace imu_board

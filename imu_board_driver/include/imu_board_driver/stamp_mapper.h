@@ -56,7 +56,11 @@ class StampMapper {
   double appliedOffsetS() const { return applied_offset_s_; }
   // Unwrapped board time of the last sample, seconds since the board start.
   double boardTimeS() const { return static_cast<double>(last_board_us_) * 1e-6; }
-  void reset();  // forget everything (next sample starts over, not counted as reset)
+  // Forget everything, including the last stamp (the next sample starts over, not
+  // counted as a reset). Call it when HOST time jumps backwards (bag loop, /clock
+  // restart): otherwise stamps would be held just above the last one until host time
+  // catches up, since they never go backwards.
+  void reset();
 
  private:
   struct Block {
