@@ -53,3 +53,9 @@ target_include_directories(gps_nmea_bridge_node PRIVATE ${GeographicLib_INCLUDE_
 target_link_libraries(gps_nmea_bridge_node gps_nmea_parser ${catkin_LIBRARIES}
   ${GeographicLib_LIBRARIES} pthread)
 add_dependencies(gps_nmea_bridge_node ${catkin_EXPORTED_TARGETS})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  add_rostest(test/log_through_node.test DEPENDENCIES gps_nmea_bridge_node nmea_dump)
+  add_rostest(test/skytraq_log_through_node.test DEPENDENCIES gps_nmea_bridge_node nmea_dump)
+endif()
