@@ -1,4 +1,4 @@
-// frame_dump FILE|-: decodes a raw capture of the board's serial line and prints one
+// frame_dump [--dst P|C|any] FILE|-: decodes a raw capture of the board's serial line and prints one
 // JSON line per frame, then {"counters": {...}}. Data frames list their known fields
 // (integers as integers), other frames their payload as "text".
 #include <cerrno>
@@ -72,24 +72,47 @@ void appendFrame(std::string& out, imu_board::FrameDecoder& decoder, const imu_b
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2 || std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0) {
-    std::fprintf(stderr,
-                 "usage: frame_dump FILE|-\n"
+  imu_board::DecoderConfig config;  // the driver's view: frames to P only
+  const char* input = nullptr;
+  bool usage_error = false;
+  bool help = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "-h" || arg == "--help") {
+      help = true;
+    } else if (arg == "--dst" && i + 1 < argc) {
+      const std::string dst = argv[++i];
+      if (dst == "any") {
+        config.accept_dst = '\0';
+      } else if (dst.size() == 1) {
+        config.accept_dst = dst[0];
+      } else {
+        usage_error = true;
+      }
+    } else if (input == nullptr) {
+      input = argv[i];
+    } else {
+      usage_error = true;
+    }
+  }
+  if (help || usage_error || input == nullptr) {
+    std::fprintf(help ? stdout : stderr,
+                 "usage: frame_dump [--dst P|C|any] FILE|-\n"
                  "Decodes a raw capture of the board's serial line (board-protocol.md) and\n"
-                 "prints one JSON line per frame, then a line {\"counters\": {...}}.\n");
-    return argc == 2 ? 0 : 2;
+                 "prints one JSON line per frame, then a line {\"counters\": {...}}.\n"
+                 "--dst: accepted destination, default P (what the driver accepts); 'C' for\n"
+                 "a capture of the commands sent to the board, 'any' for both.\n");
+    return help ? 0 : 2;
   }
   std::FILE* in = stdin;
-  const bool from_stdin = std::strcmp(argv[1], "-") == 0;
+  const bool from_stdin = std::strcmp(input, "-") == 0;
   if (!from_stdin) {
-    in = std::fopen(argv[1], "rb");
+    in = std::fopen(input, "rb");
     if (in == nullptr) {
-      std::fprintf(stderr, "frame_dump: cannot open %s: %s\n", argv[1], std::strerror(errno));
+      std::fprintf(stderr, "frame_dump: cannot open %s: %s\n", input, std::strerror(errno));
       return 1;
     }
   }
-  imu_board::DecoderConfig config;
-  config.accept_dst = '\0';  // a capture may hold both directions: show everything
   imu_board::FrameDecoder decoder(config);
   std::vector<imu_board::Frame> frames;
   frames.reserve(1024);
@@ -121,7 +144,7 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
   if (!from_stdin) std::fclose(in);
   if (read_error) {
-    std::fprintf(stderr, "frame_dump: read error on %s\n", argv[1]);
+    std::fprintf(stderr, "frame_dump: read error on %s\n", input);
     return 1;
   }
   return 0;

@@ -9,13 +9,13 @@
 #include <unistd.h>
 
 namespace {
-std::vector<std::string> runFrameDump(const std::string& input) {
+std::vector<std::string> runFrameDump(const std::string& input, const std::string& options = "") {
   char path[] = "/tmp/test_frame_dump_XXXXXX";
   const int fd = mkstemp(path);
   EXPECT_GE(fd, 0);
   EXPECT_EQ(write(fd, input.data(), input.size()), static_cast<ssize_t>(input.size()));
   close(fd);
-  const std::string cmd = std::string(FRAME_DUMP_BIN) + " " + path;
+  const std::string cmd = std::string(FRAME_DUMP_BIN) + " " + options + " " + path;
   FILE* p = popen(cmd.c_str(), "r");
   std::vector<std::string> lines;
   std::string line;
@@ -57,4 +57,18 @@ TEST(FrameDump, ExampleSession) {
   EXPECT_NE(counters.find("\"samples_lost\":1"), std::string::npos) << counters;
   EXPECT_NE(counters.find("\"unknown_fields\":1"), std::string::npos) << counters;
   EXPECT_NE(counters.find("\"bytes_skipped\":5"), std::string::npos) << counters;
+}
+
+TEST(FrameDump, DestinationOption) {
+  const std::string capture = "$CPS1*\r\n$PCLok*\r\n";
+  const auto host = runFrameDump(capture);
+  ASSERT_EQ(host.size(), 2u);
+  EXPECT_EQ(host[0], R"({"dst": "P", "src": "C", "code": "L", "text": "ok"})");
+  EXPECT_NE(host[1].find("\"wrong_destination\":1"), std::string::npos) << host[1];
+  const auto any = runFrameDump(capture, "--dst any");
+  ASSERT_EQ(any.size(), 3u);
+  EXPECT_EQ(any[0], R"({"dst": "C", "src": "P", "code": "S", "text": "1"})");
+  const auto board = runFrameDump(capture, "--dst C");
+  ASSERT_EQ(board.size(), 2u);
+  EXPECT_EQ(board[0], any[0]);
 }
