@@ -45,10 +45,11 @@ install(TARGETS imu_board_codec frame_dump
 install(PROGRAMS scripts/frame_dump DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_codec_decoder test_codec_fields test_codec_encoder)
+  foreach(t test_codec_decoder test_codec_fields test_codec_encoder test_codec_real_nmea)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} imu_board_codec gtest_main)
+      target_compile_definitions(${t} PRIVATE IMU_STACK_DATA_DIR="${IMU_STACK_DATA_DIR}")
     endif()
   endforeach()
   catkin_add_gtest(test_codec_frame_dump test/test_codec_frame_dump.cpp)
