@@ -169,3 +169,34 @@ TEST(StampMapper, HostStallIsNotAReset) {
   }
   EXPECT_EQ(mapper.resetCount(), 0u);
 }
+
+TEST(StampMapper, BurstyUsbDelivery) {
+  // An FTDI-style USB serial adapter hands data over in 16 ms latency-timer chunks,
+  // then the host scheduler adds 0-5 ms: delays are correlated, not independent.
+  StampMapper mapper;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> sched(0.0, 0.005);
+  const double dt = 0.0025;
+  double last = 0, max_spacing_error = 0, max_error = 0;
+  double chunk_end = 0, chunk_extra = 0;
+  for (int k = 0; k < 400 * 60; ++k) {
+    const double t = k * dt;
+    if (t >= chunk_end) {
+      chunk_end += 0.016;
+      chunk_extra = sched(rng);
+    }
+    const double host = 50.0 + chunk_end + chunk_extra;
+    const double stamp = mapper.map(uint32_t(7000000 + 2500 * k), host);
+    ASSERT_GT(stamp, last);
+    if (k > 400 * 10) {
+      max_spacing_error = std::max(max_spacing_error, std::fabs(stamp - last - dt));
+      max_error = std::max(max_error, std::fabs(stamp - (50.0 + t)));
+    }
+    last = stamp;
+  }
+  std::printf("  [stamps] bursty USB: max spacing error %.1f us, max error %.1f us\n",
+              max_spacing_error * 1e6, max_error * 1e6);
+  EXPECT_LT(max_spacing_error, 5e-6);
+  EXPECT_LT(max_error, 2e-3);  // the smallest delay in a chunk is about 0.1 ms
+  EXPECT_EQ(mapper.resetCount(), 0u);
+}
