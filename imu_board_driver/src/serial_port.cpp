@@ -89,7 +89,9 @@ bool SerialPort::open(const std::string& path, int baud) {
     ::close(fd);
     return fail("cannot set " + path + " to " + std::to_string(baud) + " 8N1 raw: " + errnoText(e));
   }
-  ::tcflush(fd, TCIFLUSH);  // drop whatever was queued before we were listening
+  // No tcflush(): bytes queued before the open are decoded like any others (the decoder
+  // resynchronises at the next '$', and late samples sit above the stamp mapper's lower
+  // envelope), so a virtual board's first frames are not lost.
   fd_ = fd;
   path_ = path;
   error_.clear();
