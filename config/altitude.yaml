@@ -38,9 +38,9 @@ baro_stddev_m: 0.3                 # m, barometer altitude noise (BMP085 ~3 Pa).
 accel_noise_density: 1.0           # m/s^2/sqrt(Hz), manoeuvre noise without IMU. Default 1.0
 imu_accel_noise_density: 0.35      # m/s^2/sqrt(Hz), with the IMU input. Default 0.35
 bias_noise_density: 0.02           # m/sqrt(s), barometer bias random walk. Default 0.02
-bias_rate_noise_density: 0.0005    # m/s/sqrt(s), bias rate random walk (weather trend). Default 0.0005
+bias_rate_noise_density: 0.0003    # m/s/sqrt(s), bias rate random walk (weather trend). Default 0.0003
 initial_bias_stddev_m: 10.0        # m, bias uncertainty once the GPS is there. Default 10
-initial_bias_rate_stddev_mps: 0.02 # m/s. Default 0.02
+initial_bias_rate_stddev_mps: 0.003  # m/s. Default 0.003
 gps_gate_chi2: 9.0                 # innovation gate y^2/S (1 DOF; 9 = 3 sigma). Default 9
 gps_reacquire_after_s: 10.0        # s of continuous gating before the GPS is trusted again. Default 10
 

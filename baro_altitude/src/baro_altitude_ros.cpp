@@ -164,7 +164,8 @@ void BaroAltitudeRos::onFix(const sensor_msgs::NavSatFix::ConstPtr& msg) {
   double variance = -1.0, hdop = -1.0;  // unknown
   if (msg->position_covariance_type != sensor_msgs::NavSatFix::COVARIANCE_TYPE_UNKNOWN) {
     variance = msg->position_covariance[8];
-    const double horizontal = 0.5 * (msg->position_covariance[0] + msg->position_covariance[4]);
+    // The GPS node puts HDOP^2 UERE^2 / 2 on each horizontal axis.
+    const double horizontal = msg->position_covariance[0] + msg->position_covariance[4];
     if (horizontal > 0.0) hdop = std::sqrt(horizontal) / params_.gps_uere_m;
     if (!(variance > 0.0)) variance = -1.0;  // a zero vertical variance is not believable
   }

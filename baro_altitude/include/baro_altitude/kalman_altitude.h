@@ -36,12 +36,12 @@ struct KalmanAltitudeConfig {
   Scalar accel_noise_density = Scalar(1.0);       // s_a without IMU, m/s^2/sqrt(Hz)
   Scalar imu_accel_noise_density = Scalar(0.35);  // s_a with IMU acceleration input, m/s^2/sqrt(Hz)
   Scalar bias_noise_density = Scalar(0.02);       // s_b, m/sqrt(s)
-  Scalar bias_rate_noise_density = Scalar(0.0005);  // s_d, m/s/sqrt(s)
+  Scalar bias_rate_noise_density = Scalar(0.0003);  // s_d, m/s/sqrt(s)
   Scalar baro_stddev_m = Scalar(0.5);             // s_baro, m
   Scalar initial_altitude_stddev_m = Scalar(1.0);
   Scalar initial_speed_stddev_mps = Scalar(1.0);
   Scalar initial_bias_stddev_m = Scalar(10.0);
-  Scalar initial_bias_rate_stddev_mps = Scalar(0.02);
+  Scalar initial_bias_rate_stddev_mps = Scalar(0.003);
   Scalar gps_gate_chi2 = Scalar(9.0);             // y^2/S above this rejects a fix (3 sigma)
   Scalar max_bias_m = Scalar(500.0);              // hard bound on |b| (sanity)
 };
