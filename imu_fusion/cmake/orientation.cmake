@@ -17,3 +17,10 @@ target_include_directories(imu_fusion_orientation PUBLIC include)
 
 add_executable(broad_eval_core src/broad_eval_main.cpp)
 target_link_libraries(broad_eval_core imu_fusion_orientation)
+
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_orientation_utils test/test_orientation_utils.cpp)
+  target_link_libraries(test_orientation_utils imu_fusion_orientation gtest_main)
+  catkin_add_gtest(test_orientation_filters test/test_orientation_filters.cpp)
+  target_link_libraries(test_orientation_filters imu_fusion_orientation gtest_main)
+endif()

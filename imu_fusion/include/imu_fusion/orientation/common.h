@@ -30,45 +30,39 @@ S lowPassGain(S tau_s, S dt_s) {
   return S(1) - std::exp(-dt_s / tau_s);
 }
 
-// Second-order Butterworth low-pass of a 3-vector (bilinear transform, direct form II
-// transposed). The cutoff is defined from a time constant as fc = sqrt(2) / (2 pi tau),
-// so that it settles about as fast as a first-order low-pass of time constant tau but
-// attenuates fast motion 40 dB per decade instead of 20.
+// Second-order low-pass of a 3-vector with Butterworth damping (zeta = 1/sqrt(2)),
+// written as a state-variable filter: y'' = wc^2 (x - y) - sqrt(2) wc y', integrated
+// semi-implicitly. The state is the output and its rate, so a float implementation
+// keeps its precision even for cutoffs far below the sample rate (a direct-form biquad
+// in float does not: its b0 ~ (wc dt)^2 vanishes against 1). The cutoff comes from a
+// time constant, wc = sqrt(2) / tau, so it settles about as fast as a first-order
+// low-pass of time constant tau but attenuates fast motion 40 dB per decade instead of 20.
 template <typename S>
-struct ButterworthCoefficients {
-  S b0 = S(1), b1 = S(0), b2 = S(0), a1 = S(0), a2 = S(0);
+struct LowPass2Coefficients {
+  S wc2_dt = S(0), damp_dt = S(0), dt = S(0);
+  bool pass_through = true;
   void design(S tau_s, S dt_s) {
-    if (!(tau_s > S(0)) || !(dt_s > S(0))) { *this = ButterworthCoefficients(); return; }
-    const S fc = S(1.41421356237) / (S(2) * pi<S>() * tau_s);
-    S arg = pi<S>() * fc * dt_s;
-    if (arg > S(1.5)) arg = S(1.5);  // cutoff near Nyquist: nearly no filtering
-    const S k = std::tan(arg);
-    const S r2 = S(1.41421356237);
-    const S norm = S(1) / (S(1) + r2 * k + k * k);
-    b0 = k * k * norm;
-    b1 = S(2) * b0;
-    b2 = b0;
-    a1 = S(2) * (k * k - S(1)) * norm;
-    a2 = (S(1) - r2 * k + k * k) * norm;
+    pass_through = !(tau_s > S(0)) || !(dt_s > S(0));
+    if (pass_through) return;
+    S wc = S(1.41421356237) / tau_s;
+    if (wc * dt_s > S(0.5)) wc = S(0.5) / dt_s;  // keep the integration stable
+    wc2_dt = wc * wc * dt_s;
+    damp_dt = S(1.41421356237) * wc * dt_s;
+    dt = dt_s;
   }
 };
 
 template <typename S>
-struct ButterworthVec3 {
-  Vec3<S> y, s1, s2;
-  // Starts in the steady state of a constant input x.
-  void init(const ButterworthCoefficients<S>& c, const Vec3<S>& x) {
-    y = x;
-    s2 = x * (c.b2 - c.a2);
-    s1 = x * (c.b1 - c.a1) + s2;
-  }
-  const Vec3<S>& step(const ButterworthCoefficients<S>& c, const Vec3<S>& x) {
-    y = x * c.b0 + s1;
-    s1 = x * c.b1 - y * c.a1 + s2;
-    s2 = x * c.b2 - y * c.a2;
+struct LowPass2Vec3 {
+  Vec3<S> y, v;
+  void init(const Vec3<S>& x) { y = x; v = Vec3<S>(); }
+  const Vec3<S>& step(const LowPass2Coefficients<S>& c, const Vec3<S>& x) {
+    if (c.pass_through) { y = x; v = Vec3<S>(); return y; }
+    v += (x - y) * c.wc2_dt - v * c.damp_dt;
+    y += v * c.dt;
     return y;
   }
-  bool isFinite() const { return y.isFinite() && s1.isFinite() && s2.isFinite(); }
+  bool isFinite() const { return y.isFinite() && v.isFinite(); }
 };
 
 template <typename S>
@@ -94,9 +88,13 @@ struct CommonParams {
   S speed_timeout_s = S(2);
   // Without a known speed: the accelerometer's trust falls as threshold/|turn rate| once
   // the low-passed turn rate about the vertical exceeds this, rad/s (<= 0 disables).
-  S turn_rate_threshold_rad_s = S(0.15);
+  S turn_rate_threshold_rad_s = S(0);
   // Time constant of the turn-rate low-pass, s (a turn is sustained, a wiggle is not).
   S turn_rate_tau_s = S(2);
+  // Readings beyond these are treated as invalid (a corrupted sample, not motion):
+  // gyro rad/s (100 rad/s = 5700 deg/s), accelerometer m/s^2 (100 g).
+  S max_gyro_rad_s = S(100);
+  S max_acc_mps2 = S(1000);
   // Largest time step integrated in one update; longer steps are clamped, s.
   S max_dt_s = S(0.5);
   // Magnitude of gravity, m/s^2 (accelerometer input in m/s^2).
@@ -113,10 +111,31 @@ struct CommonParams {
     v("turn_rate_threshold_rad_s", turn_rate_threshold_rad_s,
       "sustained turn rate above which the accelerometer is trusted less without a speed, rad/s");
     v("turn_rate_tau_s", turn_rate_tau_s, "turn-rate low-pass time constant, s");
+    v("max_gyro_rad_s", max_gyro_rad_s, "gyro readings above this are invalid, rad/s");
+    v("max_acc_mps2", max_acc_mps2, "accelerometer readings above this are invalid, m/s^2");
     v("max_dt_s", max_dt_s, "largest integrated time step, s");
     v("gravity_mps2", gravity_mps2, "gravity magnitude, m/s^2");
   }
 };
+
+// Validity of one reading: finite and below the plausibility limit (acc also non-zero).
+template <typename S>
+bool validGyro(const CommonParams<S>& p, const S* g) {
+  return finiteArray3(g) && Vec3<S>::fromArray(g).squaredNorm() <= p.max_gyro_rad_s * p.max_gyro_rad_s;
+}
+template <typename S>
+bool validAcc(const CommonParams<S>& p, const S* a) {
+  if (!finiteArray3(a)) return false;
+  const S n2 = Vec3<S>::fromArray(a).squaredNorm();
+  return n2 > S(1e-6) && n2 <= p.max_acc_mps2 * p.max_acc_mps2;
+}
+// Magnetometer: finite, non-zero, and not so large that squaring overflows float.
+template <typename S>
+bool validMag(const S* m) {
+  if (!finiteArray3(m)) return false;
+  const S n2 = Vec3<S>::fromArray(m).squaredNorm();
+  return n2 > S(0) && std::isfinite(n2) && n2 < S(1e30);
+}
 
 // Rigid-body and coordinated-turn acceleration removal. Keeps the previous gyro sample
 // to differentiate; reset() forgets it.

@@ -53,9 +53,9 @@ class Complementary {
   void setForwardSpeed(S) {}
 
   void update(const S* gyr, const S* acc, S dt) {
-    if (!finiteArray3(gyr) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (!validGyro(p_.common, gyr) || !std::isfinite(dt) || !(dt > S(0))) return;
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
-    const bool acc_ok = finiteArray3(acc) && Vec3<S>::fromArray(acc).squaredNorm() > S(1e-6);
+    const bool acc_ok = validAcc(p_.common, acc);
     if (!s_.initialised) {
       if (!acc_ok) return;
       accAngles(Vec3<S>::fromArray(acc), &s_.e.roll_rad, &s_.e.pitch_rad);
@@ -83,7 +83,7 @@ class Complementary {
   }
 
   void updateMag(const S* mag) {
-    if (!s_.initialised || !finiteArray3(mag)) return;
+    if (!s_.initialised || !validMag(mag)) return;
     S yaw_m;
     if (!magYaw(Vec3<S>::fromArray(mag), s_.e.roll_rad, s_.e.pitch_rad, &yaw_m)) return;
     S dt = s_.time_since_mag_s;

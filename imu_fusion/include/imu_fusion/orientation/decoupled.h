@@ -12,7 +12,7 @@
 // vertical (it cannot tilt the estimate), with time constant tau_mag_s, and is rejected
 // while its norm or dip departs from the learned field (common.h).
 //
-// Gyro bias: whatever tilt (and heading) correction keeps being applied is drift, i.e.
+// Gyro bias: whatever tilt correction keeps being applied is drift, i.e.
 // bias seen from the sensor frame; the bias follows it with time constant bias_tau_s
 // (slow, motion makes the signal noisy). At rest the gyro reads its bias directly, so
 // the bias follows the low-passed resting gyro with rest_bias_tau_s.
@@ -35,9 +35,9 @@ struct DecoupledParams {
   // Low-pass time constant of the accelerometer in the almost-inertial frame, s.
   S tau_acc_s = S(3.0);
   // Heading (magnetometer) correction time constant, s.
-  S tau_mag_s = S(9.0);
+  S tau_mag_s = S(15.0);
   // Time constant with which the bias follows persistent tilt/heading corrections, s.
-  S bias_tau_s = S(100.0);
+  S bias_tau_s = S(300.0);
   // Bias learning time constant at rest, s.
   S rest_bias_tau_s = S(3.0);
   // Largest bias the filter will learn on each axis, rad/s (2 deg/s).
@@ -71,7 +71,7 @@ class Decoupled {
     Quat<S> q_gyr;          // sensor -> almost-inertial frame I
     Quat<S> q_tilt;         // I -> tilt-corrected frame E'
     S delta_rad = S(0);     // heading correction E' -> ENU
-    ButterworthVec3<S> acc_lp_i;  // low-passed specific force in I, m/s^2
+    LowPass2Vec3<S> acc_lp_i;  // low-passed specific force in I, m/s^2
     Vec3<S> bias;           // gyro bias estimate, rad/s
     Vec3<S> last_gyr;
     S time_since_mag_s = S(0);
@@ -81,7 +81,7 @@ class Decoupled {
   // Coefficients derived from Params and the time step, recomputed only when dt changes.
   struct Coefficients {
     S dt = S(-1);
-    ButterworthCoefficients<S> acc_lp;
+    LowPass2Coefficients<S> acc_lp;
     S k_rest = S(0);
   };
 
@@ -99,10 +99,10 @@ class Decoupled {
   void setForwardSpeed(S speed_mps) { pre_.setForwardSpeed(speed_mps); }
 
   void update(const S* gyr, const S* acc, S dt) {
-    if (!finiteArray3(gyr) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (!validGyro(p_.common, gyr) || !std::isfinite(dt) || !(dt > S(0))) return;
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     const Vec3<S> g = Vec3<S>::fromArray(gyr);
-    const bool acc_ok = finiteArray3(acc) && Vec3<S>::fromArray(acc).squaredNorm() > S(1e-6);
+    const bool acc_ok = validAcc(p_.common, acc);
     if (!s_.initialised) {
       if (!acc_ok) return;
       const Vec3<S> a = Vec3<S>::fromArray(acc);
@@ -111,7 +111,7 @@ class Decoupled {
       s_.q_gyr = Quat<S>();
       s_.q_tilt = q;
       updateCoefficients(dt);
-      s_.acc_lp_i.init(c_.acc_lp, a);
+      s_.acc_lp_i.init(a);
       s_.last_gyr = g;
       s_.initialised = true;
       return;
@@ -141,7 +141,7 @@ class Decoupled {
       Vec3<S> a_i = s_.q_gyr.rotate(a);
       if (trust < S(1)) a_i = s_.acc_lp_i.y + (a_i - s_.acc_lp_i.y) * trust;
       s_.acc_lp_i.step(c_.acc_lp, a_i);
-      if (!s_.acc_lp_i.isFinite()) s_.acc_lp_i.init(c_.acc_lp, a_i);
+      if (!s_.acc_lp_i.isFinite()) s_.acc_lp_i.init(a_i);
       // Tilt correction: make the filtered gravity direction vertical.
       const Vec3<S> a_e = s_.q_tilt.rotate(s_.acc_lp_i.y).normalized();
       if (a_e.squaredNorm() > S(0.5)) {
@@ -164,7 +164,7 @@ class Decoupled {
   }
 
   void updateMag(const S* mag) {
-    if (!s_.initialised || !finiteArray3(mag)) return;
+    if (!s_.initialised || !validMag(mag)) return;
     const Vec3<S> m = Vec3<S>::fromArray(mag);
     const S n = m.norm();
     if (!(n > S(0))) return;
@@ -191,10 +191,8 @@ class Decoupled {
     const S k = lowPassGain(p_.tau_mag_s / f, dt);
     const S step = err * k;
     s_.delta_rad = wrapAngle(s_.delta_rad + step);
-    if (p_.bias_tau_s > S(0) && !rest_.atRest(p_.rest)) {
-      s_.bias -= q_tg.rotateInverse(Vec3<S>(0, 0, step)) * (S(1) / p_.bias_tau_s);
-      clampBias();
-    }
+    // The heading correction is not fed into the bias: magnetometer heading errors
+    // (calibration, field gradients) are larger than what a gyro bias drifts.
   }
 
   void update(const S* gyr, const S* acc, const S* mag, S dt) {

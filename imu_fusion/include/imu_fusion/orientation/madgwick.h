@@ -50,7 +50,7 @@ class Madgwick {
   void update(const S* gyr, const S* acc, S dt) { step(gyr, acc, nullptr, dt); }
   void update(const S* gyr, const S* acc, const S* mag, S dt) { step(gyr, acc, mag, dt); }
   void updateMag(const S* mag) {
-    if (!s_.initialised || !finiteArray3(mag)) return;
+    if (!s_.initialised || !validMag(mag)) return;
     const Vec3<S> m = Vec3<S>::fromArray(mag);
     if (!(m.squaredNorm() > S(0)) || !alignHeading(m)) return;
     S dt = s_.time_since_mag_s;
@@ -71,11 +71,11 @@ class Madgwick {
 
  private:
   void step(const S* gyr_in, const S* acc_in, const S* mag_in, S dt) {
-    if (!finiteArray3(gyr_in) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (!validGyro(p_.common, gyr_in) || !std::isfinite(dt) || !(dt > S(0))) return;
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     const Vec3<S> g = Vec3<S>::fromArray(gyr_in);
-    const bool acc_ok = finiteArray3(acc_in) && Vec3<S>::fromArray(acc_in).squaredNorm() > S(1e-6);
-    const bool mag_ok = finiteArray3(mag_in) && Vec3<S>::fromArray(mag_in).squaredNorm() > S(0);
+    const bool acc_ok = validAcc(p_.common, acc_in);
+    const bool mag_ok = validMag(mag_in);
     if (!s_.initialised) {
       if (!acc_ok) return;
       const Vec3<S> m = mag_ok ? Vec3<S>::fromArray(mag_in) : Vec3<S>();

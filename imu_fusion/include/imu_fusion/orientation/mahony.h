@@ -30,20 +30,27 @@ namespace orientation {
 
 template <typename S>
 struct MahonyParams {
-  // Proportional gain, rad/s per rad of error.
-  S kp = S(1.0);
+  // Proportional gain, rad/s per rad of error (tilt time constant about 1/kp = 10 s).
+  S kp = S(0.1);
   // Integral gain, rad/s per rad s.
-  S ki = S(0.02);
+  S ki = S(0.005);
   // Above this gyro rate the PI gains are multiplied by fast_rotation_factor (thesis 3.3).
   S fast_rotation_threshold_rad_s = S(3.0);
   S fast_rotation_factor = S(1.5);
   // Anti-windup: bound of each axis of the integral term (= the largest learnable gyro
-  // bias), rad/s.
+  // bias), rad/s ...
   S integral_limit_rad_s = S(0.05);
+  // ... and conditional integration: the integral only learns while the motion is
+  // gentle (gyro below integral_max_rate_rad_s, | |a| - g | below integral_acc_band * g),
+  // since during vigorous motion the error is acceleration, not bias.
+  S integral_max_rate_rad_s = S(0.5);
+  S integral_acc_band = S(0.05);
   // Accelerometer weight 1 while ||a| - g| <= acc_full_weight_band * g, 0 beyond
   // acc_zero_weight_band * g, linear in between.
-  S acc_full_weight_band = S(0.05);
-  S acc_zero_weight_band = S(0.25);
+  // Wide on purpose: dropping samples by |a| biases the correction (the samples with
+  // acceleration along gravity are the ones dropped), so only gross shocks are rejected.
+  S acc_full_weight_band = S(1.0);
+  S acc_zero_weight_band = S(3.0);
   // Magnetometer gain relative to kp (and ki).
   S mag_gain_factor = S(1.0);
   // 1: the magnetometer corrects heading only (a magnet cannot tilt); 0: thesis's full
@@ -69,6 +76,8 @@ struct MahonyParams {
     v("fast_rotation_threshold_rad_s", fast_rotation_threshold_rad_s, "fast rotation gain threshold, rad/s");
     v("fast_rotation_factor", fast_rotation_factor, "PI gain multiplier during fast rotation");
     v("integral_limit_rad_s", integral_limit_rad_s, "anti-windup bound of the integral, rad/s");
+    v("integral_max_rate_rad_s", integral_max_rate_rad_s, "integral learns only below this gyro rate, rad/s");
+    v("integral_acc_band", integral_acc_band, "integral learns only while | |a|-g |/g is below this");
     v("acc_full_weight_band", acc_full_weight_band, "| |a|-g |/g below which the accelerometer has full weight");
     v("acc_zero_weight_band", acc_zero_weight_band, "| |a|-g |/g above which the accelerometer is ignored");
     v("mag_gain_factor", mag_gain_factor, "magnetometer gain relative to kp/ki");
@@ -121,7 +130,7 @@ class Mahony {
   // An asynchronous magnetometer reading: its error is applied at once, weighted by the
   // gyro time elapsed since the previous reading.
   void updateMag(const S* mag) {
-    if (!s_.initialised || !finiteArray3(mag)) return;
+    if (!s_.initialised || !validMag(mag)) return;
     const Vec3<S> m = Vec3<S>::fromArray(mag);
     if (!alignHeadingIfNeeded(m)) return;
     S dt = s_.time_since_mag_s;
@@ -144,11 +153,11 @@ class Mahony {
 
  private:
   void step(const S* gyr_in, const S* acc_in, const S* mag_in, S dt) {
-    if (!finiteArray3(gyr_in) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (!validGyro(p_.common, gyr_in) || !std::isfinite(dt) || !(dt > S(0))) return;
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     const Vec3<S> g = Vec3<S>::fromArray(gyr_in);
-    const bool acc_ok = finiteArray3(acc_in) && Vec3<S>::fromArray(acc_in).squaredNorm() > S(1e-6);
-    const bool mag_ok = finiteArray3(mag_in) && Vec3<S>::fromArray(mag_in).squaredNorm() > S(0);
+    const bool acc_ok = validAcc(p_.common, acc_in);
+    const bool mag_ok = validMag(mag_in);
     if (!s_.initialised) {
       if (!acc_ok) return;  // start with the first valid accelerometer sample
       const Vec3<S> a = Vec3<S>::fromArray(acc_in);
@@ -174,6 +183,7 @@ class Mahony {
                     q.w * q.w - q.x * q.x - q.y * q.y + q.z * q.z);
     Vec3<S> e;
     S w_a = S(0);
+    bool gentle = false;
     if (acc_ok) {
       S trust = S(1);
       const Vec3<S> a = pre_.apply(p_.common, g, Vec3<S>::fromArray(acc_in), v, dt, &trust);
@@ -181,6 +191,9 @@ class Mahony {
       const S n = a.norm();
       if (n > S(1e-3)) {
         w_a = accelNormWeight(n, p_.common.gravity_mps2, p_.acc_full_weight_band, p_.acc_zero_weight_band) * trust;
+        const S r = p_.integral_max_rate_rad_s;
+        gentle = g.squaredNorm() < r * r &&
+                 std::fabs(n - p_.common.gravity_mps2) < p_.integral_acc_band * p_.common.gravity_mps2;
         const Vec3<S> an = a * (S(1) / n);
         e = an.cross(v) * w_a;  // eq. 3.15, accelerometer part
       }
@@ -218,7 +231,7 @@ class Mahony {
       s_.boost_remaining_s -= dt;
     }
     // Eq. 3.17 (integral with anti-windup) and 3.16.
-    if (w_a > S(0.5) || mag_ok) {
+    if (gentle) {
       s_.integral += e * (ki * dt);
       clampIntegral();
     }
