@@ -53,6 +53,15 @@ install(TARGETS baro_altitude_core baro_altitude_ulog ulog_altitude_compare
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(PROGRAMS scripts/ulog_altitude_compare DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# Google Benchmark of the core (issue 11: `make bench` runs it; never a timed test).
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(bench_altitude bench/bench_altitude.cpp)
+  target_link_libraries(bench_altitude baro_altitude_core benchmark::benchmark)
+  set_target_properties(bench_altitude PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
+
 if(CATKIN_ENABLE_TESTING)
   foreach(t test_altitude_core test_altitude_simulation)
     catkin_add_gtest(${t} test/${t}.cpp)

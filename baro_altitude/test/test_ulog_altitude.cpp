@@ -2,6 +2,7 @@
 // (../shared/data/flight/sample_log_small.ulg; skipped when the data is absent).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -90,4 +91,20 @@ TEST(UlogAltitude, FusedAltitudeFollowsEkf2) {
   EXPECT_LT(r.fused_rmse_m, 0.65);
   EXPECT_LT(r.fused_rmse_m, r.gps_rmse_m);
   EXPECT_LT(r.fused_max_abs_m, 1.0);
+}
+
+TEST(UlogAltitude, IsaMatchesPx4BarometricAltitude) {
+  // PX4 logs its own ISA altitude of each pressure (QNH 1013.25 hPa): ours agrees.
+  if (!exists(samplePath())) GTEST_SKIP() << "no data at " << samplePath() << " (set IMU_STACK_DATA_DIR)";
+  ULogReader log;
+  ASSERT_TRUE(log.open(samplePath())) << log.error();
+  const auto* air = log.topic("vehicle_air_data");
+  ASSERT_NE(air, nullptr);
+  double worst = 0.0;
+  for (size_t i = 0; i < air->size(); ++i) {
+    const double ours = isa::altitudeFromQnh(air->value(i, "baro_pressure_pa"), isa::kSeaLevelPressurePa);
+    worst = std::fmax(worst, std::fabs(ours - air->value(i, "baro_alt_meter")));
+  }
+  std::printf("ISA altitude vs PX4's baro_alt_meter: worst difference %.4f m over %zu samples\n", worst, air->size());
+  EXPECT_LT(worst, 0.05);
 }
