@@ -9,11 +9,12 @@ if(TARGET imu_board_codec AND TARGET imu_board_core)
 
   if(CATKIN_ENABLE_TESTING)
     find_package(rostest REQUIRED)
-    foreach(t driver_virtual_board)
-      if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/${t}.test)
-        add_rostest(test/${t}.test DEPENDENCIES board_driver_node)
-      endif()
-    endforeach()
+    # The end-to-end tests need the virtual board (cmake/virtual_board.cmake).
+    if(TARGET virtual_board)
+      foreach(t driver_virtual_board)
+        add_rostest(test/${t}.test DEPENDENCIES board_driver_node virtual_board)
+      endforeach()
+    endif()
   endif()
 endif()
 
