@@ -44,6 +44,15 @@ install(TARGETS imu_board_codec frame_dump
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
 install(PROGRAMS scripts/frame_dump DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# Speed of the codec (Google Benchmark, Debian's libbenchmark-dev); not a test.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(imu_board_codec_benchmark test/test_codec_benchmark.cpp)
+  target_link_libraries(imu_board_codec_benchmark imu_board_codec benchmark::benchmark)
+  set_target_properties(imu_board_codec_benchmark PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
+
 if(CATKIN_ENABLE_TESTING)
   foreach(t test_codec_decoder test_codec_fields test_codec_encoder test_codec_real_nmea)
     catkin_add_gtest(${t} test/${t}.cpp)

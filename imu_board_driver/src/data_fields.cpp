@@ -49,41 +49,30 @@ inline bool lookup(std::string_view name, FieldId& id) {
   return true;
 }
 
-// Parses a whole value. Plain integers (the common case: raw counts) take a fast
-// path; anything with '.', or an exponent goes through std::from_chars.
-inline bool parseValue(std::string_view text, double& value, bool& integral) {
-  const char* p = text.data();
-  const char* end = p + text.size();
+// Parses a value that is not a plain integer (decimals, exponents) or rejects it.
+// from_chars refuses a leading '+', so the sign is taken off first.
+inline bool parseDecimal(const char* p, const char* end, double& value) {
   if (p == end) return false;
   bool negative = false;
-  const char* q = p;
-  if (*q == '-' || *q == '+') {
-    negative = (*q == '-');
-    ++q;
+  if (*p == '-' || *p == '+') {
+    negative = (*p == '-');
+    ++p;
   }
-  if (q == end) return false;
-  if (end - q <= 15) {  // up to 15 digits: exact in int64 and in double
-    int64_t v = 0;
-    const char* r = q;
-    while (r != end && static_cast<unsigned>(*r - '0') <= 9) {
-      v = v * 10 + (*r - '0');
-      ++r;
-    }
-    if (r == end) {
-      value = static_cast<double>(negative ? -v : v);
-      integral = true;
-      return true;
-    }
-  }
-  // from_chars refuses a leading '+'; a sign was already consumed into q.
+  if (p == end || *p == '-' || *p == '+') return false;
   double v = 0;
-  auto result = std::from_chars(q, end, v, std::chars_format::general);
+  const auto result = std::from_chars(p, end, v, std::chars_format::general);
+  // isfinite rejects "inf", "nan" and overflow to infinity.
   if (result.ec != std::errc() || result.ptr != end || !std::isfinite(v)) return false;
-  // from_chars accepts "inf"/"nan" spellings; isfinite rejected those. A digit must be
-  // present (from_chars also guarantees that for general format).
   value = negative ? -v : v;
-  integral = false;
   return true;
+}
+
+inline void store(DataFields& fields, FieldId id, double v, bool integral, int& stored) {
+  const uint64_t bit = DataFields::bit(id);
+  if (!(fields.present & bit)) ++stored;
+  fields.present |= bit;
+  if (integral) fields.integral |= bit; else fields.integral &= ~bit;
+  fields.value[static_cast<int>(id)] = v;
 }
 
 }  // namespace
@@ -100,38 +89,53 @@ int parseDataFields(std::string_view payload, DataFields& fields, UnknownFieldSi
   int stored = 0;
   const char* p = payload.data();
   const char* const end = p + payload.size();
+  // One pass: name up to ':', then a plain integer is parsed on the fly (raw counts,
+  // the common case); anything else goes to from_chars up to the next ','.
   while (p < end) {
-    const char* comma = static_cast<const char*>(std::memchr(p, ',', static_cast<size_t>(end - p)));
-    const char* pair_end = comma ? comma : end;
-    if (pair_end != p) {  // empty pairs (",,", trailing comma) are ignored
-      const std::string_view pair(p, static_cast<size_t>(pair_end - p));
-      const size_t colon = pair.find(':');
-      if (colon == std::string_view::npos) {
-        if (sink) sink->onBadValue(FieldId::kCount, pair);
-      } else {
-        const std::string_view name = pair.substr(0, colon);
-        const std::string_view text = pair.substr(colon + 1);
-        FieldId id;
-        if (!lookup(name, id)) {
-          if (sink) sink->onUnknownField(name);
-        } else {
-          double v;
-          bool integral;
-          if (parseValue(text, v, integral)) {
-            const int i = static_cast<int>(id);
-            const uint64_t bit = DataFields::bit(id);
-            if (!(fields.present & bit)) ++stored;
-            fields.present |= bit;
-            if (integral) fields.integral |= bit; else fields.integral &= ~bit;
-            fields.value[i] = v;
-          } else if (sink) {
-            sink->onBadValue(id, text);
-          }
-        }
-      }
+    const char* const name = p;
+    while (p < end && *p != ':' && *p != ',') ++p;
+    if (p == end || *p == ',') {  // no ':' in this pair; empty pairs are ignored
+      if (p != name && sink) sink->onBadValue(FieldId::kCount, std::string_view(name, static_cast<size_t>(p - name)));
+      if (p < end) ++p;
+      continue;
     }
-    if (!comma) break;
-    p = comma + 1;
+    const std::string_view name_view(name, static_cast<size_t>(p - name));
+    ++p;  // ':'
+    const char* const value = p;
+    bool negative = false;
+    if (p < end && (*p == '-' || *p == '+')) {
+      negative = (*p == '-');
+      ++p;
+    }
+    const char* const digits = p;
+    int64_t v = 0;
+    while (p < end && static_cast<unsigned>(*p - '0') <= 9) {
+      v = v * 10 + (*p - '0');
+      ++p;
+    }
+    const bool plain_integer = (p == end || *p == ',') && p != digits && p - digits <= 15;
+    if (!plain_integer) {
+      const void* comma = std::memchr(p, ',', static_cast<size_t>(end - p));
+      p = comma ? static_cast<const char*>(comma) : end;
+    }
+    const char* const value_end = p;
+    if (p < end) ++p;  // ','
+
+    FieldId id;
+    if (!lookup(name_view, id)) {
+      if (sink) sink->onUnknownField(name_view);
+      continue;
+    }
+    if (plain_integer) {
+      store(fields, id, static_cast<double>(negative ? -v : v), true, stored);
+      continue;
+    }
+    double d;
+    if (parseDecimal(value, value_end, d)) {
+      store(fields, id, d, false, stored);
+    } else if (sink) {
+      sink->onBadValue(id, std::string_view(value, static_cast<size_t>(value_end - value)));
+    }
   }
   return stored;
 }

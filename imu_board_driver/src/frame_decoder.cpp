@@ -15,6 +15,8 @@ inline int hexValue(char c) {
 }
 
 inline bool isPrintable(unsigned char c) { return c >= 0x20 && c <= 0x7E; }
+// A byte that needs no decision inside a frame.
+inline bool isOrdinary(unsigned char c) { return isPrintable(c) && c != '$' && c != '*'; }
 
 void appendCounter(std::string& s, const char* name, uint64_t v, bool comma = true) {
   s += '"';
@@ -131,17 +133,28 @@ void FrameDecoder::feed(const char* data, size_t n, std::vector<Frame>& out) {
       startFrame();
       continue;
     }
-    // Inside a frame: the fast path copies printable bytes other than '$'.
-    const unsigned char c = static_cast<unsigned char>(data[i]);
-    if (isPrintable(c) && c != '$') {
-      if (len_ + 1 >= kMaxFrameLen) {  // '$' + len_ + this byte > 256
-        drop(&DecoderCounters::too_long);
-        ++i;
-        ++counters_.bytes_skipped;
+    // Inside a frame: copy the run of ordinary bytes (printable, not '$' or '*') up to
+    // the frame's size limit in one go.
+    {
+      const size_t room = kMaxFrameLen - 1 - len_;  // '$' + len_ + room <= 256
+      const size_t avail = n - i;
+      const size_t scan = room < avail ? room : avail;
+      const unsigned char* const run = reinterpret_cast<const unsigned char*>(data + i);
+      size_t k = 0;
+      while (k < scan && isOrdinary(run[k])) ++k;
+      std::memcpy(buf_ + len_, run, k);
+      len_ += k;
+      i += k;
+      if (i == n) return;
+      if (k == room && isPrintable(static_cast<unsigned char>(data[i])) && data[i] != '$') {
+        drop(&DecoderCounters::too_long);  // one more frame byte would pass 256
         continue;
       }
-      if (c == '*') last_star_ = static_cast<long>(len_);
-      buf_[len_++] = static_cast<char>(c);
+    }
+    const unsigned char c = static_cast<unsigned char>(data[i]);
+    if (c == '*') {
+      last_star_ = static_cast<long>(len_);
+      buf_[len_++] = '*';
       ++i;
       continue;
     }
