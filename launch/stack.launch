@@ -1,7 +1,20 @@
 <!-- The estimator nodes and fixed frames, fed by the driver's topics (live, virtual or
-     replayed). Included by board.launch, virtual_board.launch and replay.launch. -->
+     replayed). Included by board.launch, virtual_board.launch and replay.launch.
+     Each node's parameters come from one YAML in config/ (documented there and in the
+     package READMEs). -->
 <launch>
+  <arg name="gps" default="true"/>
+  <arg name="altitude" default="true"/>
+
   <node pkg="imu_board_driver" type="static_frames" name="static_frames">
     <rosparam command="load" file="$(dirname)/../config/frames.yaml"/>
+  </node>
+
+  <node if="$(arg gps)" pkg="gps_nmea_bridge" type="gps_nmea_bridge_node" name="gps_nmea_bridge" output="screen">
+    <rosparam command="load" file="$(dirname)/../config/gps.yaml"/>
+  </node>
+
+  <node if="$(arg altitude)" pkg="baro_altitude" type="baro_altitude_node" name="baro_altitude" output="screen">
+    <rosparam command="load" file="$(dirname)/../config/altitude.yaml"/>
   </node>
 </launch>
