@@ -34,20 +34,25 @@ set_target_properties(imu_board_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_executable(virtual_board_capture src/sim/capture_main.cpp)
 target_link_libraries(virtual_board_capture imu_board_sim)
 
+# The one ROS piece of the core: reading a bag for replay.
+add_library(imu_board_sim_bag src/sim/bag_recording.cpp)
+target_include_directories(imu_board_sim_bag PUBLIC ${rosbag_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
+target_link_libraries(imu_board_sim_bag PUBLIC imu_board_sim ${rosbag_LIBRARIES} ${catkin_LIBRARIES})
+
 add_executable(virtual_board src/virtual_board_node.cpp)
-target_include_directories(virtual_board PRIVATE ${nav_msgs_INCLUDE_DIRS} ${rosbag_INCLUDE_DIRS})
-target_link_libraries(virtual_board imu_board_sim ${catkin_LIBRARIES} ${rosbag_LIBRARIES})
+target_include_directories(virtual_board PRIVATE ${nav_msgs_INCLUDE_DIRS})
+target_link_libraries(virtual_board imu_board_sim imu_board_sim_bag ${catkin_LIBRARIES})
 if(TARGET ${PROJECT_NAME}_generate_messages_cpp)
   add_dependencies(virtual_board ${PROJECT_NAME}_generate_messages_cpp)
 endif()
 
-install(TARGETS imu_board_sim virtual_board virtual_board_capture
+install(TARGETS imu_board_sim imu_board_sim_bag virtual_board virtual_board_capture
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_sim_trajectory test_sim_sensors test_sim_board test_sim_replay)
+  foreach(t test_sim_trajectory test_sim_sensors test_sim_board test_sim_replay test_sim_runner)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/${t}.cpp)
       catkin_add_gtest(${t} test/${t}.cpp)
       if(TARGET ${t})
@@ -56,4 +61,7 @@ if(CATKIN_ENABLE_TESTING)
       endif()
     endif()
   endforeach()
+  if(TARGET test_sim_replay)
+    target_link_libraries(test_sim_replay imu_board_sim_bag)
+  endif()
 endif()

@@ -4,10 +4,6 @@
 // bag for replay, and publishes the truth and the frame counts.
 #include <ros/ros.h>
 #include <nav_msgs/Odometry.h>
-#include <rosbag/bag.h>
-#include <rosbag/view.h>
-#include <sensor_msgs/Imu.h>
-#include <sensor_msgs/MagneticField.h>
 #include <sensor_msgs/NavSatFix.h>
 #include <std_msgs/UInt64.h>
 
@@ -16,6 +12,7 @@
 #include <memory>
 #include <sstream>
 
+#include "imu_board_driver/sim/bag_recording.h"
 #include "imu_board_driver/sim/sim_options.h"
 #include "imu_board_driver/sim/truth_csv.h"
 
@@ -42,54 +39,6 @@ bool paramToText(const XmlRpc::XmlRpcValue& v, std::string& out) {
     }
     default: return false;
   }
-}
-
-// Reads IMU and magnetometer messages of a bag; a magnetometer reading goes with the
-// IMU sample of the same stamp, or else with the first IMU sample after it.
-bool readBag(const VirtualBoardOptions& opt, std::vector<RecordedSample>& out, std::string& error) {
-  struct Mag { double t; double b[3]; };
-  std::vector<Mag> mags;
-  out.clear();
-  try {
-    rosbag::Bag bag(opt.replay_bag, rosbag::bagmode::Read);
-    rosbag::View view(bag, rosbag::TopicQuery(std::vector<std::string>{opt.replay_imu_topic, opt.replay_mag_topic}));
-    for (const rosbag::MessageInstance& m : view) {
-      if (auto imu = m.instantiate<sensor_msgs::Imu>()) {
-        RecordedSample s{};
-        s.stamp_s = imu->header.stamp.isZero() ? m.getTime().toSec() : imu->header.stamp.toSec();
-        s.accel_mps2[0] = imu->linear_acceleration.x;
-        s.accel_mps2[1] = imu->linear_acceleration.y;
-        s.accel_mps2[2] = imu->linear_acceleration.z;
-        s.gyro_radps[0] = imu->angular_velocity.x;
-        s.gyro_radps[1] = imu->angular_velocity.y;
-        s.gyro_radps[2] = imu->angular_velocity.z;
-        out.push_back(s);
-      } else if (auto mag = m.instantiate<sensor_msgs::MagneticField>()) {
-        double t = mag->header.stamp.isZero() ? m.getTime().toSec() : mag->header.stamp.toSec();
-        mags.push_back({t, {mag->magnetic_field.x, mag->magnetic_field.y, mag->magnetic_field.z}});
-      }
-    }
-  } catch (const rosbag::BagException& e) {
-    error = std::string("cannot read bag ") + opt.replay_bag + ": " + e.what();
-    return false;
-  }
-  if (out.empty()) {
-    error = "bag " + opt.replay_bag + " has no sensor_msgs/Imu on " + opt.replay_imu_topic;
-    return false;
-  }
-  std::stable_sort(out.begin(), out.end(), [](const RecordedSample& a, const RecordedSample& b) { return a.stamp_s < b.stamp_s; });
-  std::stable_sort(mags.begin(), mags.end(), [](const Mag& a, const Mag& b) { return a.t < b.t; });
-  size_t j = 0;
-  for (RecordedSample& s : out) {
-    bool have = false;
-    while (j < mags.size() && mags[j].t <= s.stamp_s + 1e-6) {
-      for (int k = 0; k < 3; ++k) s.mag_tesla[k] = mags[j].b[k];
-      have = true;
-      ++j;
-    }
-    s.has_mag = have;
-  }
-  return true;
 }
 
 }  // namespace
@@ -130,7 +79,7 @@ int main(int argc, char** argv) {
   try {
     if (!opt.replay_bag.empty()) {
       std::vector<RecordedSample> recording;
-      if (!readBag(opt, recording, error)) {
+      if (!readBagRecording(opt.replay_bag, opt.replay_imu_topic, opt.replay_mag_topic, recording, error)) {
         ROS_FATAL("virtual_board: %s", error.c_str());
         return 1;
       }
