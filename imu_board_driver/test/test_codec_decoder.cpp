@@ -398,3 +398,33 @@ TEST(FrameDecoder, ResetForgetsPartialFrameWithoutCounting) {
   EXPECT_EQ(d.counters().frames_dropped, 0u);
   EXPECT_EQ(d.counters().bytes_skipped, 3u);  // "5,*" outside any frame after the reset
 }
+
+TEST(FrameDecoder, LostLineEndInMixedStreamCostsAtMostOneFrame) {
+  // The example session plus frames with checksums: drop any one CR, LF or CR LF, or
+  // cut any one frame anywhere after its '$' (losing its tail and line end).
+  std::string stream = kSession;
+  stream += withChecksum("PCDts:1007750,n:4,ax:-3,*") + "\r\n";
+  stream += withChecksum("PCG$GPGSA,A,3,18,21,24,15,,,,,,,,,18.95,17.30,7.74*0E", true) + "\r\n";
+  stream += "$PCDts:1010250,n:5,*\r\n";
+  const size_t total = decodeWhole(stream).frames.size();
+  ASSERT_EQ(total, 9u);
+  for (size_t pos = 0; pos < stream.size(); ++pos) {
+    if (stream[pos] != '\r' && stream[pos] != '\n') continue;
+    for (size_t len : {size_t{1}, size_t{2}}) {
+      if (len == 2 && (stream[pos] != '\r' || stream[pos + 1] != '\n')) continue;
+      std::string lost = stream;
+      lost.erase(pos, len);
+      EXPECT_GE(decodeWhole(lost).frames.size(), total - 1) << "lost " << len << " at " << pos;
+    }
+  }
+  for (size_t start = stream.find('$'); start != std::string::npos;
+       start = stream.find("\r\n$", start) == std::string::npos ? std::string::npos
+                                                                : stream.find("\r\n$", start) + 2) {
+    const size_t line_end = stream.find("\r\n", start);
+    for (size_t cut = start + 1; cut < line_end; ++cut) {
+      std::string damaged = stream;
+      damaged.erase(cut, line_end + 2 - cut);
+      EXPECT_GE(decodeWhole(damaged).frames.size(), total - 1) << "cut at " << cut;
+    }
+  }
+}
