@@ -155,8 +155,8 @@ void BaroAltitudeRos::onTemperature(const sensor_msgs::Temperature::ConstPtr& ms
 }
 
 void BaroAltitudeRos::onFix(const sensor_msgs::NavSatFix::ConstPtr& msg) {
-  if (msg->status.status < sensor_msgs::NavSatStatus::STATUS_FIX) {
-    ++fixes_without_fix_;  // no fix: no altitude to use (not an error)
+  if (msg->status.status < sensor_msgs::NavSatStatus::STATUS_FIX || std::isnan(msg->altitude)) {
+    ++fixes_without_fix_;  // no fix, or a 2D fix (altitude NaN): nothing to use, not an error
     return;
   }
   const double altitude_msl =
@@ -277,7 +277,7 @@ void BaroAltitudeRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat
   stat.add("rejected_temperature", rejected_temperature_);
   stat.add("rejected_gps", rejected_gps_);
   stat.add("rejected_imu", rejected_imu_);
-  stat.add("gps_messages_without_fix", fixes_without_fix_);
+  stat.add("gps_messages_without_altitude", fixes_without_fix_);
   stat.add("resets_on_time_jump", resets_);
   stat.add("last_error", last_error_.empty() ? std::string("none") : last_error_);
 }
