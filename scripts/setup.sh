@@ -18,7 +18,7 @@ PACKAGES=(
   libeigen3-dev libgeographiclib-dev libboost-dev libboost-system-dev libboost-thread-dev
   libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev
   # python tools for scripts and reports
-  python3-h5py python3-numpy python3-matplotlib python3-yaml
+  python3-h5py python3-numpy python3-matplotlib python3-yaml python3-ruamel.yaml
   # sanitizers, fuzzing, headless display for rviz screenshots
   clang libclang-rt-14-dev xvfb x11-apps imagemagick rviz
   # MCU toolchain and emulator
