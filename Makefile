@@ -31,5 +31,11 @@ test: build
 demo: build
 	@./scripts/demo.sh $(BUILD_DIR)
 
+# The portable core (orientation filters, altitude blend, frame encoder) built for the
+# board's Cortex-M4F: prints code/data size, fails on heap/exception/RTTI/iostream use.
+.PHONY: mcu-check
+mcu-check: setup
+	@./scripts/mcu_check.sh build/mcu_check
+
 clean:
 	rm -rf build demo_output bench_output

@@ -24,3 +24,12 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_orientation_filters test/test_orientation_filters.cpp)
   target_link_libraries(test_orientation_filters imu_fusion_orientation gtest_main)
 endif()
+
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_orientation_broad test/test_orientation_broad.cpp)
+  target_link_libraries(test_orientation_broad imu_fusion_orientation gtest_main)
+  target_compile_definitions(test_orientation_broad PRIVATE
+    IMU_STACK_DATA_DIR="${IMU_FUSION_ORIENT_DATA_DIR}"
+    BROAD_TO_FLAT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/broad_to_flat"
+    BROAD_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/broad_flat")
+endif()

@@ -14,7 +14,7 @@
 // Portable: no heap, no exceptions, fixed-size state, Scalar float or double.
 #pragma once
 
-#include <cmath>
+#include "imu_fusion/orientation/scalar_math.h"
 
 #include "imu_fusion/orientation/quaternion.h"
 
@@ -27,7 +27,7 @@ template <typename S>
 S lowPassGain(S tau_s, S dt_s) {
   if (!(tau_s > S(0))) return S(1);
   if (!(dt_s > S(0))) return S(0);
-  return S(1) - std::exp(-dt_s / tau_s);
+  return S(1) - sm::exp(-dt_s / tau_s);
 }
 
 // Second-order low-pass of a 3-vector with Butterworth damping (zeta = 1/sqrt(2)),
@@ -67,7 +67,7 @@ struct LowPass2Vec3 {
 
 template <typename S>
 bool finiteArray3(const S* v) {
-  return v != nullptr && std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+  return v != nullptr && sm::isFinite(v[0]) && sm::isFinite(v[1]) && sm::isFinite(v[2]);
 }
 
 // Parameters every filter shares. Defaults describe the board of the thesis (table 2)
@@ -134,7 +134,7 @@ template <typename S>
 bool validMag(const S* m) {
   if (!finiteArray3(m)) return false;
   const S n2 = Vec3<S>::fromArray(m).squaredNorm();
-  return n2 > S(0) && std::isfinite(n2) && n2 < S(1e30);
+  return n2 > S(0) && sm::isFinite(n2) && n2 < S(1e30);
 }
 
 // Rigid-body and coordinated-turn acceleration removal. Keeps the previous gyro sample
@@ -150,7 +150,7 @@ class AccelPreprocessor {
   }
   // Measured forward speed along body x (m/s); NaN/Inf ignored.
   void setForwardSpeed(S speed_mps) {
-    if (!std::isfinite(speed_mps)) return;
+    if (!sm::isFinite(speed_mps)) return;
     speed_mps_ = speed_mps;
     speed_age_s_ = S(0);
   }
@@ -186,7 +186,7 @@ class AccelPreprocessor {
     if (speed > S(0)) {
       a -= gyr.cross(Vec3<S>(speed, 0, 0));
     } else if (p.turn_rate_threshold_rad_s > S(0)) {
-      const S t = std::fabs(turn_rate_lp_);
+      const S t = sm::fabs(turn_rate_lp_);
       if (t > p.turn_rate_threshold_rad_s) *trust = p.turn_rate_threshold_rad_s / t;
     }
     if (!a.isFinite()) a = acc;
@@ -241,7 +241,7 @@ class RestDetector {
     const S tg = p.rest_gyro_threshold_rad_s, ta = p.rest_acc_threshold_mps2;
     const bool still = (gyr - gyr_lp_).squaredNorm() < tg * tg && gyr_lp_.squaredNorm() < tg * tg &&
                        (acc - acc_lp_).squaredNorm() < ta * ta &&
-                       std::fabs(acc.norm() - gravity) < ta;
+                       sm::fabs(acc.norm() - gravity) < ta;
     rest_time_s_ = still ? rest_time_s_ + dt : S(0);
     return rest_time_s_ >= p.rest_min_time_s;
   }
@@ -369,14 +369,14 @@ class MagFieldMonitor {
   void setRef(S norm, S sin_dip) {
     ref_norm_ = norm;
     ref_sin_dip_ = clampValue(sin_dip, S(-1), S(1));
-    ref_cos_dip_ = std::sqrt(S(1) - ref_sin_dip_ * ref_sin_dip_);
+    ref_cos_dip_ = sm::sqrt(S(1) - ref_sin_dip_ * ref_sin_dip_);
     have_ref_ = true;
   }
   // Dip compared through sin(dip): d(sin) = cos(dip) d(dip), so the angle threshold maps
   // to cos(dip) * threshold (no asin in the hot path).
   static bool departs(const MagRejectParams<S>& p, S norm, S sin_dip, S rn, S rs, S rc) {
     const S dip_tol = p.mag_dip_threshold_rad * (rc > S(0.2) ? rc : S(0.2));
-    return std::fabs(norm - rn) > p.mag_norm_threshold * rn || std::fabs(sin_dip - rs) > dip_tol;
+    return sm::fabs(norm - rn) > p.mag_norm_threshold * rn || sm::fabs(sin_dip - rs) > dip_tol;
   }
 
   bool have_ref_ = false, have_candidate_ = false, disturbed_ = false;
@@ -390,7 +390,7 @@ class MagFieldMonitor {
 // linearly to 0 at `zero` (both as fractions of g).
 template <typename S>
 S accelNormWeight(S acc_norm, S gravity, S full, S zero) {
-  const S dev = std::fabs(acc_norm - gravity) / gravity;
+  const S dev = sm::fabs(acc_norm - gravity) / gravity;
   if (dev <= full) return S(1);
   if (dev >= zero || !(zero > full)) return S(0);
   return (zero - dev) / (zero - full);

@@ -7,7 +7,7 @@
 // wrapped angle difference so that +-180 deg does not jump. 6D: yaw from the gyro only.
 #pragma once
 
-#include <cmath>
+#include "imu_fusion/orientation/scalar_math.h"
 
 #include "imu_fusion/orientation/common.h"
 #include "imu_fusion/orientation/euler_kinematics.h"
@@ -53,7 +53,7 @@ class Complementary {
   void setForwardSpeed(S) {}
 
   void update(const S* gyr, const S* acc, S dt) {
-    if (!validGyro(p_.common, gyr) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (!validGyro(p_.common, gyr) || !sm::isFinite(dt) || !(dt > S(0))) return;
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     const bool acc_ok = validAcc(p_.common, acc);
     if (!s_.initialised) {
@@ -79,7 +79,7 @@ class Complementary {
       pred = normalizeEuler(pred);
     }
     unc_.step(dt, acc_ok ? S(1) : S(0));
-    if (std::isfinite(pred.roll_rad) && std::isfinite(pred.pitch_rad) && std::isfinite(pred.yaw_rad)) s_.e = pred;
+    if (sm::isFinite(pred.roll_rad) && sm::isFinite(pred.pitch_rad) && sm::isFinite(pred.yaw_rad)) s_.e = pred;
   }
 
   void updateMag(const S* mag) {

@@ -21,7 +21,7 @@
 // accelerometer's trust factor slows the low-pass (trusting it less).
 #pragma once
 
-#include <cmath>
+#include "imu_fusion/orientation/scalar_math.h"
 
 #include "imu_fusion/orientation/common.h"
 #include "imu_fusion/orientation/quaternion.h"
@@ -99,7 +99,7 @@ class Decoupled {
   void setForwardSpeed(S speed_mps) { pre_.setForwardSpeed(speed_mps); }
 
   void update(const S* gyr, const S* acc, S dt) {
-    if (!validGyro(p_.common, gyr) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (!validGyro(p_.common, gyr) || !sm::isFinite(dt) || !(dt > S(0))) return;
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     const Vec3<S> g = Vec3<S>::fromArray(gyr);
     const bool acc_ok = validAcc(p_.common, acc);
@@ -116,7 +116,7 @@ class Decoupled {
       s_.initialised = true;
       return;
     }
-    if (std::fabs(dt - c_.dt) > S(0.01) * c_.dt) updateCoefficients(dt);  // jitter < 1 %: keep
+    if (sm::fabs(dt - c_.dt) > S(0.01) * c_.dt) updateCoefficients(dt);  // jitter < 1 %: keep
     s_.last_gyr = g;
     s_.time_since_mag_s += dt;
 
@@ -175,7 +175,7 @@ class Decoupled {
     S dt = s_.time_since_mag_s;
     s_.time_since_mag_s = S(0);
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
-    const S measured = std::atan2(me.x, me.y);
+    const S measured = sm::atan2(me.x, me.y);
     if (!s_.heading_aligned) {
       s_.delta_rad = measured;
       s_.heading_aligned = true;

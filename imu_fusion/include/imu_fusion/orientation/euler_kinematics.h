@@ -2,7 +2,7 @@
 // Kalman filter): XYZ roll/pitch/yaw as in quaternion.h (eq. 3.8), ENU earth frame.
 #pragma once
 
-#include <cmath>
+#include "imu_fusion/orientation/scalar_math.h"
 
 #include "imu_fusion/orientation/quaternion.h"
 
@@ -13,11 +13,11 @@ namespace orientation {
 // gimbal lock at pitch = +-90 deg gives large but finite rates.
 template <typename S>
 Euler<S> eulerRates(const Euler<S>& e, const Vec3<S>& w) {
-  const S sr = std::sin(e.roll_rad), cr = std::cos(e.roll_rad);
-  S cp = std::cos(e.pitch_rad);
+  const S sr = sm::sin(e.roll_rad), cr = sm::cos(e.roll_rad);
+  S cp = sm::cos(e.pitch_rad);
   const S floor = S(1e-3);
-  if (std::fabs(cp) < floor) cp = cp < S(0) ? -floor : floor;
-  const S tp = std::sin(e.pitch_rad) / cp;
+  if (sm::fabs(cp) < floor) cp = cp < S(0) ? -floor : floor;
+  const S tp = sm::sin(e.pitch_rad) / cp;
   Euler<S> r;
   r.roll_rad = w.x + (sr * w.y + cr * w.z) * tp;
   r.pitch_rad = cr * w.y - sr * w.z;
@@ -47,8 +47,8 @@ Euler<S> normalizeEuler(Euler<S> e) {
 // Roll and pitch of the accelerometer (specific force, up at rest).
 template <typename S>
 void accAngles(const Vec3<S>& a, S* roll, S* pitch) {
-  *roll = std::atan2(a.y, a.z);
-  *pitch = std::atan2(-a.x, std::sqrt(a.y * a.y + a.z * a.z));
+  *roll = sm::atan2(a.y, a.z);
+  *pitch = sm::atan2(-a.x, sm::sqrt(a.y * a.y + a.z * a.z));
 }
 
 // Tilt-compensated magnetic yaw (ENU: yaw 0 = sensor x pointing east, field north on +y).
@@ -59,8 +59,8 @@ bool magYaw(const Vec3<S>& m, S roll, S pitch, S* yaw) {
   e.pitch_rad = pitch;
   const Vec3<S> ml = quatFromEuler(e).rotate(m);
   if (!(ml.x * ml.x + ml.y * ml.y > S(0))) return false;
-  *yaw = std::atan2(ml.x, ml.y);
-  return std::isfinite(*yaw);
+  *yaw = sm::atan2(ml.x, ml.y);
+  return sm::isFinite(*yaw);
 }
 
 }  // namespace orientation

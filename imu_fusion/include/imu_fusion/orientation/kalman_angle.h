@@ -5,7 +5,7 @@
 // r_measure are per-second variances (rate independent). 6D: yaw from the gyro only.
 #pragma once
 
-#include <cmath>
+#include "imu_fusion/orientation/scalar_math.h"
 
 #include "imu_fusion/orientation/common.h"
 #include "imu_fusion/orientation/euler_kinematics.h"
@@ -64,8 +64,8 @@ struct AngleKalman {
     p11 -= k1 * p01_;
   }
   bool finite() const {
-    return std::isfinite(angle) && std::isfinite(bias) && std::isfinite(p00) && std::isfinite(p01) &&
-           std::isfinite(p10) && std::isfinite(p11);
+    return sm::isFinite(angle) && sm::isFinite(bias) && sm::isFinite(p00) && sm::isFinite(p01) &&
+           sm::isFinite(p10) && sm::isFinite(p11);
   }
 };
 
@@ -87,7 +87,7 @@ class KalmanAngle {
   void setForwardSpeed(S) {}
 
   void update(const S* gyr, const S* acc, S dt) {
-    if (!validGyro(p_.common, gyr) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (!validGyro(p_.common, gyr) || !sm::isFinite(dt) || !(dt > S(0))) return;
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     const bool acc_ok = validAcc(p_.common, acc);
     if (!s_.initialised) {
@@ -147,11 +147,11 @@ class KalmanAngle {
   Vec3<S> gyroBias() const { return Vec3<S>(s_.roll.bias, s_.pitch.bias, s_.yaw.bias); }
   S tiltStd() const {
     const S v = s_.roll.p00 > s_.pitch.p00 ? s_.roll.p00 : s_.pitch.p00;
-    return clampValue(std::sqrt(v > S(0) ? v : S(0)), S(0), pi<S>());
+    return clampValue(sm::sqrt(v > S(0) ? v : S(0)), S(0), pi<S>());
   }
   S headingStd() const {
     if (!s_.heading_aligned) return pi<S>();
-    return clampValue(std::sqrt(s_.yaw.p00 > S(0) ? s_.yaw.p00 : S(0)), S(0), pi<S>());
+    return clampValue(sm::sqrt(s_.yaw.p00 > S(0) ? s_.yaw.p00 : S(0)), S(0), pi<S>());
   }
   bool initialised() const { return s_.initialised; }
   const State& state() const { return s_; }

@@ -5,7 +5,7 @@
 // asynchronous magnetometer step, and robust handling of bad input.
 #pragma once
 
-#include <cmath>
+#include "imu_fusion/orientation/scalar_math.h"
 
 #include "imu_fusion/orientation/common.h"
 #include "imu_fusion/orientation/quaternion.h"
@@ -71,7 +71,7 @@ class Madgwick {
 
  private:
   void step(const S* gyr_in, const S* acc_in, const S* mag_in, S dt) {
-    if (!validGyro(p_.common, gyr_in) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (!validGyro(p_.common, gyr_in) || !sm::isFinite(dt) || !(dt > S(0))) return;
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     const Vec3<S> g = Vec3<S>::fromArray(gyr_in);
     const bool acc_ok = validAcc(p_.common, acc_in);
@@ -143,7 +143,7 @@ class Madgwick {
   static void magGradient(const Quat<S>& q, const Vec3<S>& m, Quat<S>* out) {
     const S q0 = q.w, q1 = q.x, q2 = q.y, q3 = q.z;
     const Vec3<S> h = q.rotate(m);
-    const S bx = std::sqrt(h.x * h.x + h.y * h.y), bz = h.z;
+    const S bx = sm::sqrt(h.x * h.x + h.y * h.y), bz = h.z;
     const S f4 = S(2) * bx * (S(0.5) - q2 * q2 - q3 * q3) + S(2) * bz * (q1 * q3 - q0 * q2) - m.x;
     const S f5 = S(2) * bx * (q1 * q2 - q0 * q3) + S(2) * bz * (q0 * q1 + q2 * q3) - m.y;
     const S f6 = S(2) * bx * (q0 * q2 + q1 * q3) + S(2) * bz * (S(0.5) - q1 * q1 - q2 * q2) - m.z;
@@ -161,7 +161,7 @@ class Madgwick {
     Quat<S> q_enu = quaternion();
     const Vec3<S> me = q_enu.rotate(m);
     if (!(me.x * me.x + me.y * me.y > S(0))) return false;
-    s_.q_nwu = nwuFromEnu((Quat<S>::aboutZ(std::atan2(me.x, me.y)) * q_enu).normalized());
+    s_.q_nwu = nwuFromEnu((Quat<S>::aboutZ(sm::atan2(me.x, me.y)) * q_enu).normalized());
     s_.heading_aligned = true;
     s_.time_since_mag_s = S(0);
     unc_.magAccepted();

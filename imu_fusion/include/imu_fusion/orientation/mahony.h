@@ -19,7 +19,7 @@
 // of e dt so the gain does not depend on the sample rate (Ki_thesis = Ki * T_sample).
 #pragma once
 
-#include <cmath>
+#include "imu_fusion/orientation/scalar_math.h"
 
 #include "imu_fusion/orientation/common.h"
 #include "imu_fusion/orientation/quaternion.h"
@@ -153,7 +153,7 @@ class Mahony {
 
  private:
   void step(const S* gyr_in, const S* acc_in, const S* mag_in, S dt) {
-    if (!validGyro(p_.common, gyr_in) || !std::isfinite(dt) || !(dt > S(0))) return;
+    if (!validGyro(p_.common, gyr_in) || !sm::isFinite(dt) || !(dt > S(0))) return;
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     const Vec3<S> g = Vec3<S>::fromArray(gyr_in);
     const bool acc_ok = validAcc(p_.common, acc_in);
@@ -193,7 +193,7 @@ class Mahony {
         w_a = accelNormWeight(n, p_.common.gravity_mps2, p_.acc_full_weight_band, p_.acc_zero_weight_band) * trust;
         const S r = p_.integral_max_rate_rad_s;
         gentle = g.squaredNorm() < r * r &&
-                 std::fabs(n - p_.common.gravity_mps2) < p_.integral_acc_band * p_.common.gravity_mps2;
+                 sm::fabs(n - p_.common.gravity_mps2) < p_.integral_acc_band * p_.common.gravity_mps2;
         const Vec3<S> an = a * (S(1) / n);
         e = an.cross(v) * w_a;  // eq. 3.15, accelerometer part
       }
@@ -262,7 +262,7 @@ class Mahony {
     const S f = mag_mon_.update(p_.mag, n, hz, dt, s_.last_gyr.squaredNorm() > moving_rate * moving_rate);
     if (!(f > S(0))) { *e_out = Vec3<S>(); return true; }
     unc_.magAccepted();
-    const S bxy = std::sqrt(hx * hx + hy * hy);
+    const S bxy = sm::sqrt(hx * hx + hy * hy);
     const S bz = hz;
     // Eq. 3.13: the reference field seen from the sensor.
     const S wx = S(2) * (bxy * (S(0.5) - q2 * q2 - q3 * q3) + bz * (q1 * q3 - q0 * q2));
@@ -286,7 +286,7 @@ class Mahony {
     Quat<S> q_enu = quaternion();
     const Vec3<S> me = q_enu.rotate(m);
     if (!(me.x * me.x + me.y * me.y > S(0))) return false;
-    q_enu = (Quat<S>::aboutZ(std::atan2(me.x, me.y)) * q_enu).normalized();
+    q_enu = (Quat<S>::aboutZ(sm::atan2(me.x, me.y)) * q_enu).normalized();
     s_.q_nwu = nwuFromEnu(q_enu);
     s_.heading_aligned = true;
     s_.time_since_mag_s = S(0);

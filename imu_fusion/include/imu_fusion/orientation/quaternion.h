@@ -11,7 +11,7 @@
 // or double (host).
 #pragma once
 
-#include <cmath>
+#include "imu_fusion/orientation/scalar_math.h"
 
 namespace imu_fusion {
 namespace orientation {
@@ -33,8 +33,8 @@ struct Vec3 {
     return Vec3(y * o.z - z * o.y, z * o.x - x * o.z, x * o.y - y * o.x);
   }
   S squaredNorm() const { return x * x + y * y + z * z; }
-  S norm() const { return std::sqrt(squaredNorm()); }
-  bool isFinite() const { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
+  S norm() const { return sm::sqrt(squaredNorm()); }
+  bool isFinite() const { return sm::isFinite(x) && sm::isFinite(y) && sm::isFinite(z); }
   // Unit vector; the zero vector stays zero (callers check the norm first).
   Vec3 normalized() const {
     const S n = norm();
@@ -52,8 +52,8 @@ struct Quat {
   // Rotation by angle_rad about a unit axis.
   static Quat fromAxisAngle(const Vec3<S>& axis, S angle_rad) {
     const S h = angle_rad * S(0.5);
-    const S s = std::sin(h);
-    return Quat(std::cos(h), axis.x * s, axis.y * s, axis.z * s);
+    const S s = sm::sin(h);
+    return Quat(sm::cos(h), axis.x * s, axis.y * s, axis.z * s);
   }
   // Exponential map of a rotation vector (axis * angle), exact for any angle.
   static Quat fromRotationVector(const Vec3<S>& v) {
@@ -70,7 +70,7 @@ struct Quat {
     const S s = S(0.5) - t2 * (S(1) / 48) + t2 * t2 * (S(1) / 3840) - t2 * t2 * t2 * (S(1) / 645120);
     return Quat(c, v.x * s, v.y * s, v.z * s);
   }
-  static Quat aboutZ(S angle_rad) { return Quat(std::cos(angle_rad / 2), 0, 0, std::sin(angle_rad / 2)); }
+  static Quat aboutZ(S angle_rad) { return Quat(sm::cos(angle_rad / 2), 0, 0, sm::sin(angle_rad / 2)); }
 
   Quat operator*(const Quat& o) const {
     return Quat(w * o.w - x * o.x - y * o.y - z * o.z,
@@ -79,13 +79,13 @@ struct Quat {
                 w * o.z + x * o.y - y * o.x + z * o.w);
   }
   Quat conjugate() const { return Quat(w, -x, -y, -z); }
-  S norm() const { return std::sqrt(w * w + x * x + y * y + z * z); }
+  S norm() const { return sm::sqrt(w * w + x * x + y * y + z * z); }
   bool isFinite() const {
-    return std::isfinite(w) && std::isfinite(x) && std::isfinite(y) && std::isfinite(z);
+    return sm::isFinite(w) && sm::isFinite(x) && sm::isFinite(y) && sm::isFinite(z);
   }
   Quat normalized() const {
     const S n = norm();
-    if (!(n > S(0)) || !std::isfinite(n)) return Quat();
+    if (!(n > S(0)) || !sm::isFinite(n)) return Quat();
     const S inv = S(1) / n;
     return Quat(w * inv, x * inv, y * inv, z * inv);
   }
@@ -110,9 +110,9 @@ constexpr S pi() { return S(3.14159265358979323846); }
 // Wraps an angle into [-pi, pi).
 template <typename S>
 S wrapAngle(S a) {
-  if (!std::isfinite(a)) return S(0);
+  if (!sm::isFinite(a)) return S(0);
   if (a >= -pi<S>() && a < pi<S>()) return a;
-  a = std::fmod(a + pi<S>(), S(2) * pi<S>());
+  a = sm::fmod(a + pi<S>(), S(2) * pi<S>());
   if (a < S(0)) a += S(2) * pi<S>();
   return a - pi<S>();
 }
@@ -124,18 +124,18 @@ S clampValue(S v, S lo, S hi) { return v < lo ? lo : (v > hi ? hi : v); }
 template <typename S>
 Euler<S> eulerFromQuat(const Quat<S>& q) {
   Euler<S> e;
-  e.roll_rad = std::atan2(S(2) * (q.w * q.x + q.y * q.z), S(1) - S(2) * (q.x * q.x + q.y * q.y));
-  e.pitch_rad = std::asin(clampValue(S(2) * (q.w * q.y - q.z * q.x), S(-1), S(1)));
-  e.yaw_rad = std::atan2(S(2) * (q.w * q.z + q.x * q.y), S(1) - S(2) * (q.y * q.y + q.z * q.z));
+  e.roll_rad = sm::atan2(S(2) * (q.w * q.x + q.y * q.z), S(1) - S(2) * (q.x * q.x + q.y * q.y));
+  e.pitch_rad = sm::asin(clampValue(S(2) * (q.w * q.y - q.z * q.x), S(-1), S(1)));
+  e.yaw_rad = sm::atan2(S(2) * (q.w * q.z + q.x * q.y), S(1) - S(2) * (q.y * q.y + q.z * q.z));
   return e;
 }
 
 // Thesis eqs. 3.9, 3.10 and the normalisation that follows them.
 template <typename S>
 Quat<S> quatFromEuler(const Euler<S>& e) {
-  const Quat<S> qr(std::cos(e.roll_rad / 2), std::sin(e.roll_rad / 2), 0, 0);
-  const Quat<S> qp(std::cos(e.pitch_rad / 2), 0, std::sin(e.pitch_rad / 2), 0);
-  const Quat<S> qy(std::cos(e.yaw_rad / 2), 0, 0, std::sin(e.yaw_rad / 2));
+  const Quat<S> qr(sm::cos(e.roll_rad / 2), sm::sin(e.roll_rad / 2), 0, 0);
+  const Quat<S> qp(sm::cos(e.pitch_rad / 2), 0, sm::sin(e.pitch_rad / 2), 0);
+  const Quat<S> qy(sm::cos(e.yaw_rad / 2), 0, 0, sm::sin(e.yaw_rad / 2));
   return (qy * qp * qr).normalized();
 }
 
@@ -166,10 +166,10 @@ bool quatFromAccMag(const Vec3<S>& acc, const Vec3<S>* mag, Quat<S>* out) {
   Quat<S> q = quatFromTwoVectors(up, Vec3<S>(0, 0, 1));
   if (mag != nullptr && mag->isFinite()) {
     const Vec3<S> m_e = q.rotate(*mag);  // field in the tilted-level frame
-    const S horiz = std::sqrt(m_e.x * m_e.x + m_e.y * m_e.y);
+    const S horiz = sm::sqrt(m_e.x * m_e.x + m_e.y * m_e.y);
     if (horiz > S(1e-3) * mag->norm() && horiz > S(0)) {
       // Heading correction: rotate about z so that the horizontal field points to +y.
-      q = Quat<S>::aboutZ(std::atan2(m_e.x, m_e.y)) * q;
+      q = Quat<S>::aboutZ(sm::atan2(m_e.x, m_e.y)) * q;
     }
   }
   *out = q.normalized();
@@ -179,7 +179,7 @@ bool quatFromAccMag(const Vec3<S>& acc, const Vec3<S>* mag, Quat<S>* out) {
 // Angle of rotation of q (0..pi).
 template <typename S>
 S rotationAngle(const Quat<S>& q) {
-  return S(2) * std::acos(clampValue(std::fabs(q.w) / q.norm(), S(0), S(1)));
+  return S(2) * sm::acos(clampValue(sm::fabs(q.w) / q.norm(), S(0), S(1)));
 }
 
 // Earth-frame frame conversions of a sensor-to-earth orientation. NWU (x north, y west,

@@ -4,7 +4,7 @@
 // time since the last accepted magnetometer correction allows (gyro drift grows it).
 #pragma once
 
-#include <cmath>
+#include "imu_fusion/orientation/scalar_math.h"
 
 #include "imu_fusion/orientation/common.h"
 
