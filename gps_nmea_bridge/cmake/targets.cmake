@@ -64,3 +64,14 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/skytraq_log_through_node.test DEPENDENCIES gps_nmea_bridge_node nmea_dump)
   add_rostest(test/serial_reconnect.test DEPENDENCIES gps_nmea_bridge_node)
 endif()
+
+# libFuzzer target over the whole decoding chain (issue 10's `make fuzz` can run it):
+# configure with CMAKE_CXX_COMPILER=clang++ and -DGPS_NMEA_FUZZ=ON; seed it with the
+# logs in ${IMU_STACK_DATA_DIR}/nmea.
+option(GPS_NMEA_FUZZ "build the gps_nmea_fuzz libFuzzer target (clang only)" OFF)
+if(GPS_NMEA_FUZZ AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  add_executable(gps_nmea_fuzz test/fuzz_nmea_stream.cpp)
+  target_link_libraries(gps_nmea_fuzz gps_nmea_parser)
+  target_compile_options(gps_nmea_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(gps_nmea_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()

@@ -70,7 +70,7 @@ bool EpochAssembler::starts_new_epoch(const Sentence& s, uint32_t kind,
   if (s.type == SentenceType::kGSV) return false;
   if (s.type == SentenceType::kGSA) {
     const bool previous_was_gsa = (last_kind_ & 0xff) == static_cast<uint32_t>(SentenceType::kGSA) + 1;
-    return has_gsa_ && !previous_was_gsa;
+    return seen(kind) && !previous_was_gsa;
   }
   return seen(kind);
 }
@@ -173,7 +173,6 @@ void EpochAssembler::merge(const Sentence& s) {
     }
     case SentenceType::kGSA: {
       const Gsa& g = s.gsa;
-      has_gsa_ = true;
       if (g.fix_type && (!gsa_fix_type_ || *g.fix_type > *gsa_fix_type_)) gsa_fix_type_ = g.fix_type;
       if (!g.fix_type || *g.fix_type >= 2) {  // a no-fix GSA's DOPs mean nothing
         fill(&fix_.pdop, dop_value(g.pdop));
@@ -266,7 +265,6 @@ void EpochAssembler::note_epoch_end(bool /*early*/) {
   time_key_ms_.reset();
   kind_count_ = 0;
   last_kind_ = 0;
-  has_gsa_ = false;
   invalid_said_ = false;
   gsa_fix_type_.reset();
   gsa_prn_count_ = 0;

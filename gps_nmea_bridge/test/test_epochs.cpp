@@ -206,3 +206,30 @@ TEST(Epochs, VtgSpeedInKmhWhenKnotsAbsent) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Epochs, GsaPerSystemInterleavedWithGsv) {
+  // GPS and GLONASS GSA each followed by its GSVs, GSA first in the cycle.
+  SentenceFeed run;
+  for (int t = 600; t < 604; ++t) {
+    const std::string ts = hhmmss(t);
+    run.feed({"$GPGSA,A,3,01,11,31,,,,,,,,,,1.2,0.6,1.0",
+              "$GPGSV,1,1,03,01,53,280,36,11,29,301,24,31,55,223,37",
+              "$GLGSA,A,3,67,83,,,,,,,,,,,1.2,0.6,1.0",
+              "$GLGSV,1,1,02,67,37,078,27,83,62,349,26",
+              "$GNGGA," + ts + ",4846.4008666,N,00854.7249096,E,1,05,0.6,419.2,M,47.5,M,,",
+              "$GNRMC," + ts + ",A,4846.4008666,N,00854.7249096,E,1.0,45.0,200420,,,A"});
+  }
+  run.finish();
+  ASSERT_EQ(run.fixes.size(), 4u);
+  for (std::size_t i = 0; i < run.fixes.size(); ++i) {
+    const Fix& f = run.fixes[i];
+    EXPECT_EQ(f.sentence_count, 6) << i;
+    EXPECT_DOUBLE_EQ(*f.time_s, 600.0 + i);
+    EXPECT_EQ(*f.sats_in_view, 5);
+    EXPECT_EQ(f.systems, kGps | kGlonass);
+  }
+}
+
+}  // namespace

@@ -6,8 +6,9 @@
 // 2. A sentence of a kind (talker + type) the open epoch already holds closes it: the
 //    receiver has started its next cycle. This catches receivers that lead a cycle with
 //    a time-less sentence (VTG before RMC), repeat a frozen time while searching, or
-//    send no time at all. GSV never counts (several per cycle); GSA counts as one group
-//    of consecutive sentences (NMEA 4.x sends one per system).
+//    send no time at all. GSV never counts (several per cycle); a GSA counts only when
+//    it does not follow another GSA (NMEA 4.x sends one per system, some receivers
+//    with the same talker and no system id, others interleaved with their GSVs).
 // 3. Once two consecutive epochs ended with the same kind of sentence, that kind is
 //    taken as the receiver's last of a cycle and closes the epoch at once, so a fix is
 //    not held back until the next cycle begins (a full cycle: 1 s at 1 Hz). A timed
@@ -79,8 +80,14 @@ class EpochAssembler {
 
  private:
   static constexpr int kMaxKinds = 24;
+  // Talker, type and (GSA, NMEA 4.11) system id: the identity of a sentence in a cycle.
   static uint32_t kind_of(const Sentence& s) {
-    return (static_cast<uint32_t>(static_cast<unsigned char>(s.talker[0])) << 16) |
+    uint32_t system_id = 0;
+    if (s.type == SentenceType::kGSA && s.gsa.system_id) {
+      system_id = static_cast<uint32_t>(*s.gsa.system_id) & 0xffu;
+    }
+    return (system_id << 24) |
+           (static_cast<uint32_t>(static_cast<unsigned char>(s.talker[0])) << 16) |
            (static_cast<uint32_t>(static_cast<unsigned char>(s.talker[1])) << 8) |
            (static_cast<uint32_t>(s.type) + 1);
   }
@@ -102,7 +109,6 @@ class EpochAssembler {
   std::array<uint32_t, kMaxKinds> kinds_{};
   int kind_count_ = 0;
   uint32_t last_kind_ = 0;
-  bool has_gsa_ = false;
   bool invalid_said_ = false;    // a sentence reported "no valid position"
   std::optional<int> gsa_fix_type_;
   int gsa_prn_count_ = 0;
