@@ -2,16 +2,19 @@
 """rostest: a log played through gps_nmea_bridge_node (by nmea_log_player) gives the
 same fixes as nmea_dump on the same log: count, position, ellipsoidal altitude, status,
 and velocity where speed and course are known."""
+import calendar
 import json
 import math
 import os
 import subprocess
 import sys
+import time
 import unittest
 
 import rospkg
 import rospy
 import rostest
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import NavSatFix, NavSatStatus
 
@@ -30,9 +33,11 @@ class LogThroughNode(unittest.TestCase):
             self.skipTest('no data: %s (set IMU_STACK_DATA_DIR)' % log)
         expected, counters = dump(log)
         self.assertGreater(len(expected), 10)
-        fixes, vels = [], []
+        fixes, vels, diags = [], [], []
         rospy.Subscriber('gps/fix', NavSatFix, fixes.append)
         rospy.Subscriber('gps/vel', TwistStamped, vels.append)
+        rospy.Subscriber('/diagnostics', DiagnosticArray, diags.append)
+        use_gnss_time = bool(rospy.get_param('~use_gnss_time', False))
         timeout = rospy.get_time() + float(rospy.get_param('~timeout_s', 60.0))
         while len(fixes) < len(expected) and rospy.get_time() < timeout and not rospy.is_shutdown():
             rospy.sleep(0.1)
@@ -65,10 +70,35 @@ class LogThroughNode(unittest.TestCase):
             course = math.radians(want['course_deg'])
             self.assertAlmostEqual(got.twist.linear.x, want['speed_mps'] * math.sin(course), places=9)
             self.assertAlmostEqual(got.twist.linear.y, want['speed_mps'] * math.cos(course), places=9)
-        # Stamps: the player stamps each sentence when it publishes; a fix carries the
-        # stamp of its epoch's first sentence, so they increase.
-        stamps = [f.header.stamp.to_sec() for f in fixes]
-        self.assertEqual(stamps, sorted(stamps))
+        if use_gnss_time:
+            # Stamps are the receiver's UTC time where it said date and time.
+            for got, want in zip(fixes, expected):
+                if want['time'] is None:
+                    continue
+                whole, frac = want['time'][:-1].split('.')
+                utc = calendar.timegm(time.strptime(whole, '%Y-%m-%dT%H:%M:%S')) + float('0.' + frac)
+                self.assertAlmostEqual(got.header.stamp.to_sec(), utc, places=3)
+        else:
+            # The player stamps each sentence when it publishes; a fix carries the
+            # stamp of its epoch's first sentence, so they increase.
+            stamps = [f.header.stamp.to_sec() for f in fixes]
+            self.assertEqual(stamps, sorted(stamps))
+
+        # Diagnostics count what nmea_dump counted.
+        def diag_value(key):
+            for array in reversed(diags):
+                for status in array.status:
+                    if 'GPS' in status.name:
+                        for kv in status.values:
+                            if kv.key == key:
+                                return kv.value
+            return None
+        deadline = rospy.get_time() + 5.0
+        while diag_value('sentences') != str(counters['sentences']) and rospy.get_time() < deadline:
+            rospy.sleep(0.2)
+        self.assertEqual(diag_value('sentences'), str(counters['sentences']))
+        self.assertEqual(diag_value('bad checksum'), str(counters['bad_checksum']))
+        self.assertEqual(diag_value('epochs'), str(counters['epochs']))
 
 
 if __name__ == '__main__':
