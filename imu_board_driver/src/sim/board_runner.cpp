@@ -119,14 +119,15 @@ bool BoardRunner::run(const RunnerHooks& hooks, std::string& error) {
       nanosleep(&timeout, nullptr);
     }
   }
-  // flush what is left, briefly
-  for (int i = 0; i < 50 && link_.isOpen() && !queue_.empty(); ++i) {
-    ssize_t n = link_.writeSome(queue_.data(), queue_.size());
-    if (n > 0) queue_.consume(static_cast<size_t>(n));
-    else {
-      struct timespec ts = {0, 2000000};
-      nanosleep(&ts, nullptr);
+  // Write what is left and give the driver up to a second to read it before the pty
+  // goes (closing it throws away what the driver has not read yet).
+  for (int i = 0; i < 500 && link_.isOpen() && (!queue_.empty() || link_.unread() > 0); ++i) {
+    if (!queue_.empty()) {
+      ssize_t n = link_.writeSome(queue_.data(), queue_.size());
+      if (n > 0) queue_.consume(static_cast<size_t>(n));
     }
+    struct timespec ts = {0, 2000000};
+    nanosleep(&ts, nullptr);
   }
   link_.close();
   return true;

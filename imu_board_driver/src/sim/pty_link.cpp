@@ -6,6 +6,7 @@
 #include <fcntl.h>
 #include <stdio.h>
 #include <sys/stat.h>
+#include <sys/ioctl.h>
 #include <termios.h>
 #include <unistd.h>
 
@@ -84,6 +85,12 @@ ssize_t PtyLink::writeSome(const char* data, size_t n) {
   ssize_t r = ::write(master_, data, n);
   if (r < 0 && (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)) return 0;
   return r;
+}
+
+size_t PtyLink::unread() const {
+  int n = 0;
+  if (slave_ < 0 || ::ioctl(slave_, FIONREAD, &n) != 0 || n < 0) return 0;
+  return static_cast<size_t>(n);
 }
 
 ssize_t PtyLink::readSome(char* data, size_t n) {

@@ -210,9 +210,11 @@ void SimulatedBoard::runUntil(double t_end_s, OutputQueue& out) {
       queueGps(gps_.fix(tr.state, t, tf_lap), t);
       next_gps_s_ += 1.0 / config_.gps.rate_hz;
     }
+    // The GPS is relayed once the board works (streaming, polled, or started by the
+    // button); while it waits for its first S1 the line stays quiet.
     while (sentence_head_ < sentences_.size() && sentences_[sentence_head_].at_s <= t + 1e-9) {
       const PendingSentence& p = sentences_[sentence_head_++];
-      emitText('G', p.text, p.len, t, out);
+      if (flight_started_) emitText('G', p.text, p.len, t, out);
     }
 
     // Frames of this sample.

@@ -29,6 +29,8 @@ class PtyLink {
   // Non-blocking; bytes written / read, 0 when it would block, -1 on error (errno).
   ssize_t writeSome(const char* data, size_t n);
   ssize_t readSome(char* data, size_t n);
+  // Bytes written but not yet read by the driver (the slave's input queue).
+  size_t unread() const;
 
  private:
   int master_ = -1;
