@@ -17,10 +17,12 @@ gps_reference_max_stddev_m: 10.0   # m, a "good" fix has a vertical sigma below 
 gps_reference_timeout_s: 120.0     # s without good fixes -> reference_altitude_m (gps mode). Default 120
 use_measured_temperature: false    # ISA reference temperature from the sensor instead of the standard. Default false
 
-# Temperature compensation p_corr = p - coeff * (T - T_ref). The driver already applies
-# calibration.yaml's baro coefficient; set this only when it does not. Default 0 / 25
-temperature_coeff_pa_per_k: 0.0
-temperature_ref_c: 25.0
+# Temperature compensation p_corr = p - coeff * (T - T_ref), coeff = d(p_measured)/dT.
+# The driver can apply the same correction (calibration.yaml, baro:): use ONE of the
+# two. Here 3 Pa/K from 20 degC, the virtual board's BMP085 (virtual_board
+# --print_truth_calibration); calibration.yaml's baro coefficient is 0. Default 0 / 25
+temperature_coeff_pa_per_k: 3.0
+temperature_ref_c: 20.0
 
 # GPS: NavSatFix.altitude is ellipsoidal (REP/system.md); MSL = altitude - geoid_separation_m.
 gps_altitude_reference: ellipsoid  # ellipsoid | msl. Default ellipsoid

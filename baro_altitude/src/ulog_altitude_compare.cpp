@@ -108,7 +108,7 @@ UlogComparison compareWithEkf2(const ULogReader& log, const AltitudeEstimatorCon
 
   AltitudeEstimator<double> est(config);
   unsigned seq = 0;
-  double t0 = NAN, fused0 = 0, baro0 = 0, ekf0 = 0, se_f = 0, se_b = 0, se_g = 0, msl_sum = 0;
+  double t0 = NAN, ekf0 = 0, se_f = 0, se_b = 0, se_g = 0, msl_sum = 0;
   unsigned n_g = 0;
   double ekf_min = 1e9, ekf_max = -1e9;
   double gps0 = NAN;
@@ -136,11 +136,11 @@ UlogComparison compareWithEkf2(const ULogReader& log, const AltitudeEstimatorCon
     const double ekf = interpolate(et, ez, t);
     if (!std::isfinite(t0)) {
       t0 = t;
-      fused0 = s.altitude_msl_m;
-      baro0 = est.baroSolution().altitude_msl_m;
       ekf0 = ekf;
     }
-    UlogComparison::Sample smp{t, s.altitude_msl_m - fused0, est.baroSolution().altitude_msl_m - baro0, ekf - ekf0};
+    // Heights above the start point (the core's own; they stay put when the GPS
+    // reference replaces the provisional one).
+    UlogComparison::Sample smp{t, s.altitude_relative_m, est.baroSolution().altitude_relative_m, ekf - ekf0};
     r.samples.push_back(smp);
     se_f += (smp.fused_rel_m - smp.ekf_rel_m) * (smp.fused_rel_m - smp.ekf_rel_m);
     se_b += (smp.baro_rel_m - smp.ekf_rel_m) * (smp.baro_rel_m - smp.ekf_rel_m);

@@ -148,6 +148,39 @@ TEST(AltitudeEstimator, GpsReferenceAveragesGoodFixes) {
   }
   ASSERT_TRUE(est.reference().altitudeReady());
   EXPECT_NEAR(est.reference().referenceAltitudeM(), 432.0, 0.5);
+  EXPECT_NEAR(est.solution().altitude_msl_m, 432.0, 0.5);
+  EXPECT_NEAR(est.baroSolution().altitude_msl_m, 432.0, 0.5);
+  EXPECT_NEAR(est.solution().altitude_relative_m, 0.0, 0.2);
+}
+
+TEST(AltitudeEstimator, GpsReferenceModeOutputsBeforeTheFixesAreAveraged) {
+  auto c = quickConfig();  // provisional reference: 100 m
+  c.reference.mode = ReferenceMode::kGps;
+  c.reference.gps_reference_time_s = 3.0;
+  AltitudeEstimator<double> est(c);
+  int64_t t = 0;
+  for (; t <= 2 * kUs; t += 50000) ASSERT_EQ(est.addPressure(t, 100000.0), InputError::kNone);
+  // No GPS yet: barometer only, relative to start, on the provisional altitude.
+  ASSERT_TRUE(est.solution().valid);
+  EXPECT_EQ(est.solution().source, Source::kBaroOnly);
+  EXPECT_NEAR(est.solution().altitude_msl_m, 100.0, 1e-6);
+  // While the fixes are being averaged they do not enter the blend.
+  for (; t <= 4 * kUs; t += 50000) {
+    est.addPressure(t, 100000.0);
+    if (t % 200000 == 0) est.addGps(t, 432.0, 4.0, 1.0);
+  }
+  EXPECT_FALSE(est.reference().altitudeReady());
+  EXPECT_EQ(est.solution().source, Source::kBaroOnly);
+  EXPECT_EQ(est.solution().gps_rejected_count, 0u);
+  for (; t <= 8 * kUs; t += 50000) {
+    est.addPressure(t, 100000.0);
+    if (t % 200000 == 0) est.addGps(t, 432.0, 4.0, 1.0);
+  }
+  ASSERT_TRUE(est.reference().altitudeReady());
+  EXPECT_EQ(est.solution().source, Source::kBlend);
+  EXPECT_NEAR(est.solution().altitude_msl_m, 432.0, 0.1);
+  EXPECT_NEAR(est.solution().altitude_relative_m, 0.0, 0.1);
+  EXPECT_EQ(est.solution().gps_rejected_count, 0u);
 }
 
 TEST(AltitudeEstimator, QnhReference) {

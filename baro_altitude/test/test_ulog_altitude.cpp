@@ -86,8 +86,8 @@ TEST(UlogAltitude, FusedAltitudeFollowsEkf2) {
   std::printf("sample_log_small: %u outputs over %.2f s, RMSE vs EKF2: fused %.3f m, baro-only %.3f m, GPS %.3f m\n",
               r.outputs, r.duration_s, r.fused_rmse_m, r.baro_rmse_m, r.gps_rmse_m);
   EXPECT_EQ(r.rejected_inputs, 0u);
-  EXPECT_GT(r.outputs, 80u);
-  // Measured 0.535 m (fused), 0.553 m (barometer only), 1.09 m (GPS) on this 1 m hop.
+  EXPECT_GT(r.outputs, 100u);
+  // Measured 0.554 m (fused), 0.592 m (barometer only), 1.89 m (GPS), worst 0.85 m on this 1 m hop.
   EXPECT_LT(r.fused_rmse_m, 0.65);
   EXPECT_LT(r.fused_rmse_m, r.gps_rmse_m);
   EXPECT_LT(r.fused_max_abs_m, 1.0);

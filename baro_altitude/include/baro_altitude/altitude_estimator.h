@@ -145,10 +145,8 @@ class AltitudeEstimator {
     if (e != InputError::kNone) return e;
     if (reference_.pressureReady()) {
       // Reject an absurd altitude before anything is stored.
-      if (reference_.altitudeReady()) {
-        e = checkAltitude(reference_.altitude(p));
-        if (e != InputError::kNone) return e;
-      }
+      e = checkAltitude(reference_.altitude(p));
+      if (e != InputError::kNone) return e;
     }
     last_pressure_us_ = t_us;
     have_baro_ = true;
@@ -163,15 +161,14 @@ class AltitudeEstimator {
         reference_.setAltitude(fused_.altitude() - reference_.heightAboveReference(p));
       }
     }
-    if (!reference_.altitudeReady()) {
-      // kGps waiting for fixes: fall back after the timeout.
-      if (secondsBetween(first_input_us_, t_us) >= config_.gps_reference_timeout_s) {
-        reference_.setAltitude(config_.reference.reference_altitude_m);
-        reference_fallback_ = true;
-      } else {
-        return InputError::kNone;
-      }
+    if (!reference_.altitudeReady() &&
+        secondsBetween(first_input_us_, t_us) >= config_.gps_reference_timeout_s) {
+      // kGps without good fixes for too long: keep the provisional altitude for good.
+      reference_.setAltitude(config_.reference.reference_altitude_m);
+      reference_fallback_ = true;
     }
+    // kGps still averaging fixes: the provisional reference (reference_altitude_m)
+    // gives barometer-only output relative to start until the GPS one is known.
     const Scalar h_baro = reference_.altitude(p);
     e = checkAltitude(h_baro);
     if (e != InputError::kNone) return e;
@@ -198,7 +195,8 @@ class AltitudeEstimator {
     }
     if (have_gps_used_ && !bias_opened_) openBias();
     if (config_.mode == BlendMode::kHdopWeighted) {
-      const bool gps_fresh = have_gps_ && secondsBetween(last_gps_us_, t_us) <= config_.gps_timeout_s;
+      const bool gps_fresh = have_gps_ && referenceAllowsGps() &&
+                             secondsBetween(last_gps_us_, t_us) <= config_.gps_timeout_s;
       const Scalar dt = hdop_.initialized() ? secondsBetween(last_baro_used_us_, t_us) : Scalar(0);
       hdop_.step(dt, h_baro, gps_fresh, last_gps_altitude_m_, last_gps_variance_m2_, last_gps_hdop_);
       if (hdop_.gpsUsedLastStep()) {
@@ -233,8 +231,13 @@ class AltitudeEstimator {
     last_gps_hdop_ = isFinite(hdop) && hdop > Scalar(0) ? hdop : Scalar(-1);
     touch(t_us);
 
-    if (reference_.pressureReady() && !reference_.altitudeReady())
+    if (reference_.pressureReady() && !reference_.altitudeReady()) {
+      // kGps: this fix goes into the reference average, not into the filter.
+      const Scalar provisional_m = reference_.referenceAltitudeM();
       reference_.addGps(t_us, altitude_msl_m, var, last_pressure_pa_);
+      if (reference_.altitudeReady()) shiftAltitude(reference_.referenceAltitudeM() - provisional_m);
+      return InputError::kNone;
+    }
 
     const bool baro_alive = have_baro_ && secondsBetween(last_pressure_us_, t_us) <= config_.baro_timeout_s;
     if (!fused_.initialized()) {
@@ -379,6 +382,20 @@ class AltitudeEstimator {
     fused_.predict(secondsBetween(filter_us_, t_us), accel_up_mps2_, accel);
     filter_us_ = t_us;
     return InputError::kNone;
+  }
+
+  // kGps: until the reference is averaged the GPS may not enter the blend.
+  bool referenceAllowsGps() const {
+    return !(reference_.pressureReady() && !reference_.altitudeReady());
+  }
+
+  // The reference altitude moved by delta (kGps reference done): move every
+  // altitude with it; heights relative to start do not change.
+  void shiftAltitude(Scalar delta_m) {
+    fused_.shiftAltitude(delta_m);
+    baro_only_.shiftAltitude(delta_m);
+    hdop_.shiftAltitude(delta_m);
+    start_altitude_m_ += delta_m;
   }
 
   void openBias() {

@@ -9,7 +9,8 @@
 //   kGps            average likewise; the start altitude is the mean, over
 //                   gps_reference_time_s of good fixes, of (GPS MSL altitude -
 //                   barometric height above the start pressure), which stays
-//                   right if the aircraft moves during the averaging
+//                   right if the aircraft moves during the averaging. Until
+//                   then reference_altitude_m serves as a provisional value.
 // The reference temperature of the ISA formula is the standard temperature at
 // the reference altitude, or the mean measured temperature over the averaging
 // window when use_measured_temperature is set.
@@ -40,7 +41,13 @@ class BaroReference {
  public:
   explicit BaroReference(const BaroReferenceConfig<Scalar>& config = BaroReferenceConfig<Scalar>())
       : config_(config) { reset(); }
-  void setConfig(const BaroReferenceConfig<Scalar>& config) { config_ = config; }
+  void setConfig(const BaroReferenceConfig<Scalar>& config) {
+    config_ = config;
+    if (!altitude_ready_) {  // the provisional reference follows the configuration
+      reference_altitude_m_ = config_.reference_altitude_m;
+      reference_temperature_k_ = isa::standardTemperatureK(config_.reference_altitude_m);
+    }
+  }
   const BaroReferenceConfig<Scalar>& config() const { return config_; }
 
   void reset() {

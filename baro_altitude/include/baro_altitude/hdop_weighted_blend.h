@@ -38,6 +38,7 @@ class HdopWeightedBlend {
   void setConfig(const HdopBlendConfig<Scalar>& config) { config_ = config; }
   void reset() { initialized_ = false; gps_used_ = false; }
   bool initialized() const { return initialized_; }
+  void shiftAltitude(Scalar delta_m) { altitude_m_ += delta_m; }
 
   void initialize(Scalar altitude_m, Scalar variance_m2) {
     altitude_m_ = altitude_m;

@@ -90,6 +90,9 @@ class KalmanAltitude {
 
   bool initialized() const { return initialized_; }
 
+  // Move the altitude (a new reference level), nothing else.
+  void shiftAltitude(Scalar delta_m) { x_[kH] += delta_m; }
+
   // Propagate by dt seconds. accel_up_mps2 is the vertical acceleration input
   // (gravity removed); pass have_accel=false when there is none.
   void predict(Scalar dt_s, Scalar accel_up_mps2, bool have_accel) {
