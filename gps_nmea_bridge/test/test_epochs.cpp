@@ -233,3 +233,26 @@ TEST(Epochs, GsaPerSystemInterleavedWithGsv) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Epochs, CycleEndingWithAGsvGroupClosesAfterItsLastPart) {
+  SentenceFeed run;
+  for (int t = 700; t < 705; ++t) {
+    const std::string ts = hhmmss(t);
+    run.feed({"$GPRMC," + ts + ",A,5155.55442,N,00434.65873,E,1.0,90.0,210810,,,A",
+              "$GPGGA," + ts + ",5155.55442,N,00434.65873,E,1,06,2.51,-4.0,M,46.0,M,,",
+              "$GPGSV,3,1,09,05,04,187,,08,11,078,29,09,43,270,37,12,03,212,",
+              "$GPGSV,3,2,09,15,78,214,34,17,25,106,18,18,32,294,39,22,13,324,20",
+              "$GPGSV,3,3,09,24,04,342,"});
+  }
+  run.finish();
+  ASSERT_EQ(run.fixes.size(), 5u);
+  for (std::size_t i = 0; i < run.fixes.size(); ++i) {
+    EXPECT_EQ(run.fixes[i].sentence_count, 5) << i;
+    EXPECT_EQ(*run.fixes[i].sats_in_view, 9);
+  }
+  EXPECT_EQ(run.emitted_after[3], 20);  // at the third GSV of the fourth cycle
+}
+
+}  // namespace

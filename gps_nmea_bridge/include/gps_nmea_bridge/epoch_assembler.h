@@ -152,7 +152,10 @@ void EpochAssembler::add(const Sentence& sentence, double stamp, OnFix&& on_fix)
   merge(sentence);
   if (kind_count_ < kMaxKinds && !seen(kind)) kinds_[kind_count_++] = kind;
   last_kind_ = kind;
-  if (learned_end_ != 0 && kind == learned_end_) {
+  // A GSV group ends a cycle only with its last part.
+  const bool group_done = sentence.type != SentenceType::kGSV ||
+                          sentence.gsv.message_number == sentence.gsv.message_count;
+  if (learned_end_ != 0 && kind == learned_end_ && group_done) {
     emit(on_fix);
     closed_early_ = true;
   }
