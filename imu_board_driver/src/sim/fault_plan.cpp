@@ -69,6 +69,7 @@ bool FaultPlan::parse(const std::string& spec, std::string& error) {
 
 std::string FaultPlan::describe() const {
   std::ostringstream out;
+  out.precision(12);
   for (size_t i = 0; i < faults.size(); ++i)
     out << (i ? ", " : "") << faultKindName(faults[i].kind) << "@" << faults[i].at_s << ":" << faults[i].amount;
   return out.str();
