@@ -14,8 +14,9 @@
   <depend>diagnostic_updater</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
+  <depend>nav_msgs</depend>   <!-- virtual_board: truth as nav_msgs/Odometry -->
+  <depend>rosbag</depend>     <!-- virtual_board: replay of a bag -->
   <depend>message_generation</depend>
   <depend>message_runtime</depend>
   <test_depend>rostest</test_depend>
-  <test_depend>rosbag</test_depend>
 </package>

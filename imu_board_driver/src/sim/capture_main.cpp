@@ -4,7 +4,7 @@
 // calibration tests and offline experiments.
 //
 //   virtual_board_capture --out=flight.raw --duration_s=150 --seed=3 --truth_csv=truth.csv
-//   virtual_board_capture --print-truth-calibration
+//   virtual_board_capture --print-truth-calibration --seed=7   (only the YAML; add --out=... for frames too)
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
@@ -27,6 +27,7 @@ static void usage() {
 int main(int argc, char** argv) {
   VirtualBoardOptions opt;
   std::string out_path = "-";
+  bool out_given = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--help" || a == "-h") { usage(); return 0; }
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
     }
     std::string name = a.substr(2, a.find('=') - 2), value = a.substr(a.find('=') + 1);
     std::replace(name.begin(), name.end(), '-', '_');
-    if (name == "out") { out_path = value; continue; }
+    if (name == "out") { out_path = value; out_given = true; continue; }
     std::string error;
     if (!opt.set(name, value, error)) {
       std::fprintf(stderr, "virtual_board_capture: %s\n", error.c_str());
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
     if (opt.print_truth_calibration) {
       board.truthCalibration().writeYaml(std::cout);
       std::cout.flush();
-      if (out_path == "-" && argc == 2) return 0;  // only the calibration was asked for
+      if (!out_given) return 0;  // only the calibration was asked for
     }
     TruthCsvWriter csv;
     if (!opt.truth_csv.empty() && !csv.open(opt.truth_csv, opt.truth_csv_every_n, error)) {
