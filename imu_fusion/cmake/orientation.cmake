@@ -33,3 +33,9 @@ if(CATKIN_ENABLE_TESTING)
     BROAD_TO_FLAT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/broad_to_flat"
     BROAD_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/broad_flat")
 endif()
+
+# The AHRS node.
+add_executable(ahrs_node src/ahrs_node.cpp src/ahrs_ros.cpp)
+target_link_libraries(ahrs_node imu_fusion_orientation ${catkin_LIBRARIES})
+add_dependencies(ahrs_node ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
+install(TARGETS ahrs_node broad_eval_core RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -27,8 +27,8 @@ struct ComplementaryParams {
 
   template <class V>
   void visit(V&& v) {
-    v("tau_acc_s", tau_acc_s, "accelerometer blend time constant, s");
-    v("tau_mag_s", tau_mag_s, "magnetometer blend time constant, s");
+    v("comp_tau_acc_s", tau_acc_s, "complementary: accelerometer blend time constant, s");
+    v("comp_tau_mag_s", tau_mag_s, "complementary: magnetometer blend time constant, s");
     common.visit(v);
     uncertainty.visit(v);
   }

@@ -33,7 +33,7 @@ struct KalmanAngleParams {
     v("q_bias", q_bias, "rate bias process noise, rad^2/s^3");
     v("r_acc", r_acc, "accelerometer angle measurement variance, rad^2");
     v("r_mag", r_mag, "magnetometer yaw measurement variance, rad^2");
-    v("bias_limit_rad_s", bias_limit_rad_s, "largest estimated rate bias, rad/s");
+    v("kalman_bias_limit_rad_s", bias_limit_rad_s, "kalman: largest estimated rate bias, rad/s");
     common.visit(v);
   }
 };
@@ -143,8 +143,10 @@ class KalmanAngle {
     return e;
   }
   Quat<S> quaternion() const { return quatFromEuler(euler()); }
-  // Biases of the Euler angle rates (roll, pitch, yaw), rad/s.
-  Vec3<S> gyroBias() const { return Vec3<S>(s_.roll.bias, s_.pitch.bias, s_.yaw.bias); }
+  // The filter estimates biases of the Euler angle rates, not of the gyro axes, so it
+  // reports no gyro bias (the node then passes the gyro through uncorrected).
+  Vec3<S> gyroBias() const { return Vec3<S>(); }
+  Vec3<S> eulerRateBias() const { return Vec3<S>(s_.roll.bias, s_.pitch.bias, s_.yaw.bias); }
   S tiltStd() const {
     const S v = s_.roll.p00 > s_.pitch.p00 ? s_.roll.p00 : s_.pitch.p00;
     return clampValue(sm::sqrt(v > S(0) ? v : S(0)), S(0), pi<S>());

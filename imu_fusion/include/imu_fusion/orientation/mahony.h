@@ -57,7 +57,7 @@ struct MahonyParams {
   // 3-axis magnetometer error.
   S mag_heading_only = S(1);
   // At rest the bias estimate follows the low-passed gyro with this time constant, s.
-  S rest_bias_tau_s = S(2.0);
+  S rest_bias_tau_s = S(3.0);
   // After the accelerometer was rejected for longer than recovery_trigger_s, kp is
   // multiplied by up to recovery_factor, decaying over recovery_time_s.
   S recovery_trigger_s = S(1.0);
