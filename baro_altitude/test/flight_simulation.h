@@ -9,7 +9,9 @@
 // 0.3 m white noise. GPS (gps_rate_hz): white vertical noise uere_m * VDOP with
 // VDOP = 1.5 HDOP, HDOP 1.0 with bursts to 4 (200..230 s, 700..720 s), reported
 // variance (uere VDOP)^2, an optional outage and an optional jump. IMU (100 Hz):
-// vertical acceleration with 0.05 m/s^2 noise and a 0.02 m/s^2 bias.
+// vertical acceleration with 0.05 m/s^2 noise and a 0.02 m/s^2 bias. GPS fixes
+// can reach the estimator gps_delivery_delay_s after their stamp (after later
+// barometer samples), as with a receiver that reports an epoch late.
 #ifndef BARO_ALTITUDE_TEST_FLIGHT_SIMULATION_H
 #define BARO_ALTITUDE_TEST_FLIGHT_SIMULATION_H
 
@@ -34,6 +36,7 @@ struct SimConfig {
   double uere_m = 2.0;
   double outage_start_s = -1.0, outage_end_s = -1.0;
   double jump_start_s = -1.0, jump_end_s = -1.0, jump_m = 50.0;
+  double gps_delivery_delay_s = 0.0;  // a fix reaches the estimator this long after its stamp
   unsigned seed = 42;
 };
 
@@ -101,6 +104,8 @@ class FlightSimulation {
     const long gps_every = std::lround(1000.0 / c_.gps_rate_hz);
     const long imu_every = std::lround(1000.0 / c_.imu_rate_hz);
     const long temp_every = 1000;  // 1 Hz temperature
+    std::vector<Event> pending_gps;  // fixes stamped but not yet delivered
+    const int64_t delay_us = static_cast<int64_t>(c_.gps_delivery_delay_s * 1e6);
     for (int k = 0; k < steps; ++k) {
       const double t = k * dt;
       const double v = commandedSpeed(t);
@@ -109,6 +114,10 @@ class FlightSimulation {
       v_prev = v;
       truth_.push_back({t, h, v});
       const int64_t t_us = static_cast<int64_t>(k) * 1000;
+      while (!pending_gps.empty() && pending_gps.front().t_us + delay_us <= t_us) {
+        events_.push_back(pending_gps.front());
+        pending_gps.erase(pending_gps.begin());
+      }
       if (k % imu_every == 0) {
         events_.push_back({EventType::kAccel, t_us, a + 0.02 + 0.05 * n01(rng), 0.0, 0.0});
       }
@@ -129,7 +138,7 @@ class FlightSimulation {
           const double sigma = c_.uere_m * 1.5 * hdop;
           double z = h + sigma * n01(rng);
           if (t >= c_.jump_start_s && t < c_.jump_end_s) z += c_.jump_m;
-          events_.push_back({EventType::kGps, t_us, z, sigma * sigma, hdop});
+          pending_gps.push_back({EventType::kGps, t_us, z, sigma * sigma, hdop});
         }
       }
     }

@@ -193,3 +193,28 @@ TEST(AltitudeEstimator, QnhReference) {
   EXPECT_NEAR(est.solution().altitude_msl_m, 300.0, 0.01);
   EXPECT_NEAR(est.solution().altitude_relative_m, 0.0, 0.01);
 }
+
+TEST(AltitudeEstimator, LateFixDuringClimbIsComparedWithTheAltitudeOfItsStamp) {
+  // Steady 2 m/s climb, exact barometer and GPS; every fix arrives 0.5 s after its
+  // stamp. Compared with the current altitude it would read 1 m low and push the
+  // bias to +1 m; compared at its own time it agrees.
+  auto c = quickConfig();
+  c.reference.reference_altitude_m = 0.0;
+  c.gps_min_stddev_m = 0.1;
+  AltitudeEstimator<double> est(c);
+  const double t_ref_k = isa::standardTemperatureK(0.0);
+  auto altitude_at = [](int64_t t_us) { return t_us < 2 * kUs ? 0.0 : 2.0 * (t_us - 2 * kUs) * 1e-6; };
+  for (int64_t t = 0; t <= 120 * kUs; t += 50000) {
+    ASSERT_EQ(est.addPressure(t, isa::pressureFromAltitude(altitude_at(t), 100000.0, 0.0, t_ref_k)),
+              InputError::kNone);
+    const int64_t stamp = t - 500000;
+    if (stamp >= 0 && stamp % 200000 == 0) {
+      ASSERT_EQ(est.addGps(stamp, altitude_at(stamp), 0.01, 1.0), InputError::kNone);
+    }
+  }
+  const auto s = est.solution();
+  EXPECT_EQ(s.source, Source::kBlend);
+  EXPECT_NEAR(s.baro_bias_m, 0.0, 0.1);
+  EXPECT_NEAR(s.altitude_msl_m, altitude_at(120 * kUs), 0.1);
+  EXPECT_NEAR(s.vertical_speed_mps, 2.0, 0.05);
+}

@@ -41,6 +41,20 @@ TEST(AltitudeSimulation, GpsAtOneHertzStillBeatsBoth) {
   EXPECT_LT(fused, r.gps_rmse_m);
 }
 
+TEST(AltitudeSimulation, LateGpsFixesAreComparedAtTheirOwnTime) {
+  // Fixes delivered 0.3 s after their stamp, behind 7 barometer samples.
+  SimConfig sc;
+  FlightSimulation on_time(sc);
+  sc.gps_delivery_delay_s = 0.3;
+  FlightSimulation late(sc);
+  const double a = rmse(runEstimator<double>(on_time, simConfigFor<double>(sc)), false, kSettle_s);
+  const RunResult r = runEstimator<double>(late, simConfigFor<double>(sc));
+  const double b = rmse(r, false, kSettle_s);
+  std::printf("GPS 0.3 s late: fused RMSE %.3f m (on time %.3f m)\n", b, a);
+  EXPECT_EQ(r.rejected_inputs, 0u);
+  EXPECT_LT(b, 1.1 * a);
+}
+
 TEST(AltitudeSimulation, SixtySecondGpsOutageStaysWithinOneMetre) {
   SimConfig sc;
   sc.outage_start_s = 400.0;

@@ -255,7 +255,8 @@ class AltitudeEstimator {
     if (e != InputError::kNone) return e;
     const bool force = fused_.consecutiveRejections() > 0 &&
                        secondsBetween(first_rejection_us_, t_us) >= config_.gps_reacquire_after_s;
-    last_gps_result_ = fused_.updateGps(altitude_msl_m, var, force);
+    const Scalar lag_s = t_us < filter_us_ ? secondsBetween(t_us, filter_us_) : Scalar(0);
+    last_gps_result_ = fused_.updateGps(altitude_msl_m, var, force, lag_s);
     if (last_gps_result_ == GpsUpdateResult::kRejected && fused_.consecutiveRejections() == 1)
       first_rejection_us_ = t_us;
     if (config_.mode == BlendMode::kKalman || !baro_alive) {

@@ -143,13 +143,16 @@ class KalmanAltitude {
   }
 
   // GPS altitude MSL with its variance. The fix is gated by the innovation
-  // unless force_accept (re-acquisition after a long disagreement).
-  GpsUpdateResult updateGps(Scalar gps_altitude_m, Scalar variance_m2, bool force_accept = false) {
+  // unless force_accept (re-acquisition after a long disagreement). lag_s > 0:
+  // the fix is that much older than the state (it arrives after later barometer
+  // samples); it is compared with the altitude then, h - v lag: H = [1 -lag 0 0].
+  GpsUpdateResult updateGps(Scalar gps_altitude_m, Scalar variance_m2, bool force_accept = false,
+                            Scalar lag_s = Scalar(0)) {
     if (!initialized_ || !(variance_m2 > Scalar(0))) return GpsUpdateResult::kInvalid;
-    const Scalar y = gps_altitude_m - x_[kH];
+    const Scalar y = gps_altitude_m - (x_[kH] - lag_s * x_[kV]);
     Scalar ph[kN];
-    for (int i = 0; i < kN; ++i) ph[i] = P_[i][kH];  // H = [1 0 0 0]
-    Scalar s = ph[kH] + variance_m2;
+    for (int i = 0; i < kN; ++i) ph[i] = P_[i][kH] - lag_s * P_[i][kV];
+    Scalar s = ph[kH] - lag_s * ph[kV] + variance_m2;
     GpsUpdateResult result = GpsUpdateResult::kAccepted;
     last_gps_nis_ = y * y / s;
     if (last_gps_nis_ > config_.gps_gate_chi2) {
@@ -161,8 +164,8 @@ class KalmanAltitude {
       --rejected_count_;
       P_[kH][kH] += y * y;
       P_[kB][kB] += y * y;
-      for (int i = 0; i < kN; ++i) ph[i] = P_[i][kH];
-      s = ph[kH] + variance_m2;
+      for (int i = 0; i < kN; ++i) ph[i] = P_[i][kH] - lag_s * P_[i][kV];
+      s = ph[kH] - lag_s * ph[kV] + variance_m2;
       result = GpsUpdateResult::kReacquired;
     }
     consecutive_rejections_ = 0;
