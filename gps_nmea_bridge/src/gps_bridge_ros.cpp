@@ -69,7 +69,10 @@ GpsBridgeRos::GpsBridgeRos(ros::NodeHandle& nh, ros::NodeHandle& pnh) : updater_
 
   updater_.setHardwareID(port_.empty() ? "nmea-topic" : port_);
   updater_.add("GPS", this, &GpsBridgeRos::diagnose);
-  diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_.update(); });
+  diag_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) {
+    updater_.update();
+    warn_about_damage();
+  });
   quiet_timer_ = nh.createTimer(ros::Duration(0.05), &GpsBridgeRos::on_quiet_timer, this);
 
   if (port_.empty()) {
@@ -207,6 +210,24 @@ void GpsBridgeRos::on_fix(const Fix& fix) {
     time_pub_.publish(tr);
   }
   last_fix_ = fix;
+}
+
+void GpsBridgeRos::warn_about_damage() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto& p = stream_.parser().counters();
+  const auto& s = stream_.splitter().counters();
+  const uint64_t damaged = p.bad_checksum + p.malformed + s.truncated + s.overlong;
+  if (damaged == damaged_reported_) return;
+  ROS_WARN_THROTTLE(10.0,
+                    "gps_nmea_bridge: damaged NMEA input (so far %llu bad checksums, %llu "
+                    "malformed, %llu cut off, %llu over-long sentences, %llu noise bytes): wrong "
+                    "baud rate or a noisy line? Dropped; see diagnostics",
+                    static_cast<unsigned long long>(p.bad_checksum),
+                    static_cast<unsigned long long>(p.malformed),
+                    static_cast<unsigned long long>(s.truncated),
+                    static_cast<unsigned long long>(s.overlong),
+                    static_cast<unsigned long long>(s.noise_bytes));
+  damaged_reported_ = damaged;
 }
 
 void GpsBridgeRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {

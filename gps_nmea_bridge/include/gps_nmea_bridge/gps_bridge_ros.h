@@ -31,6 +31,7 @@ class GpsBridgeRos {
   void on_fix(const Fix& fix);
   void on_quiet_timer(const ros::TimerEvent&);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void warn_about_damage();
   std::optional<double> geoid_separation(const Fix& fix);
 
   // Parameters (README.md).
@@ -58,6 +59,7 @@ class GpsBridgeRos {
   uint64_t fixes_published_ = 0;
   uint64_t port_reopens_ = 0;
   std::string port_state_;
+  uint64_t damaged_reported_ = 0;  // bad + malformed + truncated + over-long, last warned
 
   std::atomic<bool> stop_{false};
   std::thread serial_thread_;
