@@ -1,0 +1,150 @@
+// Error-state Kalman filter (ESKF) for strapdown INS aided by position, velocity, height
+// and attitude measurements. Nominal state: position and velocity in the world frame
+// (ENU, m and m/s), orientation q (body FLU -> world), gyroscope and accelerometer biases
+// in the body frame, the barometer offset (baro altitude - map up, m) and the GPS
+// position error (m, ENU, Gauss-Markov). Error state (19): [dp dv dtheta dbg dba dbb dgps],
+// dtheta a small rotation in the body frame (q_true = q * Exp(dtheta)). Math in the style of Sola, "Quaternion
+// kinematics for the error-state Kalman filter" (2017), written from the equations.
+#pragma once
+
+#include "imu_fusion/navigation/nav_types.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+
+namespace imu_fusion {
+namespace navigation {
+
+/// Continuous-time noise densities of the strapdown model.
+struct ProcessNoise {
+  double accel_noise_density_mps2_rthz = 0.004;       ///< velocity random walk
+  double gyro_noise_density_rps_rthz = 0.001;         ///< angle random walk
+  double accel_bias_random_walk_mps3_rthz = 2.0e-4;   ///< accel bias instability
+  double gyro_bias_random_walk_rps2_rthz = 2.0e-5;    ///< gyro bias instability
+  double baro_bias_random_walk_m_rthz = 0.05;         ///< weather and heating drift
+  double gps_bias_stddev_h_m = 0.7;                   ///< correlated GPS error, horizontal
+  double gps_bias_stddev_v_m = 1.0;                   ///< correlated GPS error, vertical
+  double gps_bias_time_constant_s = 60.0;
+};
+
+struct NominalState {
+  Vec3 position_m = Vec3::Zero();
+  Vec3 velocity_mps = Vec3::Zero();
+  Quat orientation = Quat::Identity();  ///< world <- body
+  Vec3 gyro_bias_rps = Vec3::Zero();
+  Vec3 accel_bias_mps2 = Vec3::Zero();
+  double baro_bias_m = 0.0;             ///< baro altitude (MSL) - map up
+  Vec3 gps_bias_m = Vec3::Zero();       ///< GPS position error, ENU
+};
+
+/// Result of one Kalman update.
+struct UpdateOutcome {
+  bool accepted = false;
+  bool numerical_failure = false;
+  double mahalanobis2 = 0.0;  ///< y' S^-1 y
+};
+
+class ErrorStateFilter {
+ public:
+  enum Block { kPos = 0, kVel = 3, kAtt = 6, kGyroBias = 9, kAccelBias = 12, kBaroBias = 15, kGpsBias = 16 };
+
+  void setProcessNoise(const ProcessNoise& n) { noise_ = n; }
+  void setGravity(double g_mps2) { gravity_mps2_ = g_mps2; }
+  double gravity() const { return gravity_mps2_; }
+
+  void initialise(const NominalState& x, const ErrorCovariance& P);
+
+  /// Strapdown step. Inputs are the body-frame specific force (lever-arm term already
+  /// removed) and angular rate, both still containing the sensor biases.
+  void predict(const Vec3& specific_force_body_mps2, const Vec3& angular_rate_body_rps, double dt_s);
+
+  /// Grow the covariance over a gap without IMU data (the state moves at constant
+  /// velocity, attitude held).
+  void bridgeGap(double dt_s);
+
+  /// Generic update with innovation y = z - h(x), Jacobian H (w.r.t. the error state)
+  /// and noise R. `gate_m2` is the chi-square threshold on y' S^-1 y (<= 0: no gate).
+  template <int M>
+  UpdateOutcome update(const Eigen::Matrix<double, M, 1>& y,
+                       const Eigen::Matrix<double, M, kErrorStates>& H,
+                       const Eigen::Matrix<double, M, M>& R, double gate_m2);
+
+  /// Overwrite position/velocity (e.g. GPS re-acquisition), resetting their covariance
+  /// and cross-correlations; the GPS error state restarts at zero.
+  void reseedPositionVelocity(const Vec3& p_m, const Mat3& Pp, const Vec3* v_mps, const Mat3* Pv);
+  /// Start the baro offset at `b_m` with variance `var_m2`, uncorrelated with the rest.
+  void seedBaroBias(double b_m, double var_m2);
+
+  const NominalState& state() const { return x_; }
+  const ErrorCovariance& covariance() const { return P_; }
+  Vec3 gravityVector() const { return Vec3(0.0, 0.0, -gravity_mps2_); }
+  /// Bias-corrected angular rate of the last prediction, body frame.
+  const Vec3& lastAngularRate() const { return last_rate_body_rps_; }
+  /// World-frame acceleration (gravity removed) of the last prediction.
+  const Vec3& lastAccelerationWorld() const { return last_accel_world_mps2_; }
+
+ private:
+  void addMarkovNoise(double dt_s, double gm_phi);
+  void inject(const Eigen::Matrix<double, kErrorStates, 1>& dx);
+  bool finite() const;
+
+  NominalState x_;
+  ErrorCovariance P_ = ErrorCovariance::Identity();
+  ProcessNoise noise_;
+  double gravity_mps2_ = 9.80665;
+  Vec3 last_rate_body_rps_ = Vec3::Zero();
+  Vec3 last_accel_world_mps2_ = Vec3::Zero();
+};
+
+/// Skew-symmetric (cross-product) matrix: skew(a) * b = a x b.
+inline Mat3 skew(const Vec3& a) {
+  Mat3 m;
+  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return m;
+}
+
+/// Quaternion of the rotation vector `theta` (exponential map).
+Quat quatExp(const Vec3& theta);
+/// Rotation vector of a unit quaternion (logarithm map), shortest way.
+Vec3 quatLog(const Quat& q);
+
+template <int M>
+UpdateOutcome ErrorStateFilter::update(const Eigen::Matrix<double, M, 1>& y,
+                                       const Eigen::Matrix<double, M, kErrorStates>& H,
+                                       const Eigen::Matrix<double, M, M>& R, double gate_m2) {
+  UpdateOutcome out;
+  const Eigen::Matrix<double, kErrorStates, M> PHt = P_ * H.transpose();
+  const Eigen::Matrix<double, M, M> S = H * PHt + R;
+  const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
+  if (llt.info() != Eigen::Success) {
+    out.numerical_failure = true;
+    return out;
+  }
+  const Eigen::Matrix<double, M, 1> Sinv_y = llt.solve(y);
+  out.mahalanobis2 = y.dot(Sinv_y);
+  if (!std::isfinite(out.mahalanobis2)) {
+    out.numerical_failure = true;
+    return out;
+  }
+  if (gate_m2 > 0.0 && out.mahalanobis2 > gate_m2) return out;
+
+  const Eigen::Matrix<double, kErrorStates, M> K = llt.solve(PHt.transpose()).transpose();
+  const Eigen::Matrix<double, kErrorStates, 1> dx = K * y;
+  const NominalState x_before = x_;
+  const ErrorCovariance P_before = P_;
+  // Joseph form: stays symmetric positive semi-definite under rounding.
+  const ErrorCovariance IKH = ErrorCovariance::Identity() - K * H;
+  P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
+  inject(dx);
+  if (!finite()) {
+    x_ = x_before;
+    P_ = P_before;
+    out.numerical_failure = true;
+    return out;
+  }
+  out.accepted = true;
+  return out;
+}
+
+}  // namespace navigation
+}  // namespace imu_fusion

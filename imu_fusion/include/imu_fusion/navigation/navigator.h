@@ -1,0 +1,203 @@
+// INS/GPS/baro/magnetometer navigation: the error-state filter plus everything around it
+// that is still ROS-free: sensor-to-body mounting, lever arms, initialisation, datum,
+// input checks (finite, time order, staleness), chi-square gating with counters, the
+// continuous odom frame, and the naive double-integration baseline.
+#pragma once
+
+#include "imu_fusion/navigation/error_state_filter.h"
+#include "imu_fusion/navigation/local_datum.h"
+#include "imu_fusion/navigation/naive_integrator.h"
+#include "imu_fusion/navigation/nav_types.h"
+#include "imu_fusion/navigation/odom_frame.h"
+
+namespace imu_fusion {
+namespace navigation {
+
+struct NavigatorConfig {
+  ProcessNoise process_noise;
+
+  // Gravity: this magnitude, or WGS 84 normal gravity at the datum.
+  double gravity_mps2 = 9.80665;
+  bool gravity_from_latitude = false;
+
+  // Mounting. body_from_imu rotates imu_link vectors into base_link.
+  Quat body_from_imu = Quat::Identity();
+  /// Accelerometer position relative to the gyroscope / rotation centre, imu frame (m):
+  /// the board's 5, 3, 0 mm (thesis, table 2). Its rigid-body term is removed.
+  Vec3 accel_lever_arm_m = Vec3(0.005, 0.003, 0.0);
+  double angular_accel_time_constant_s = 0.02;  ///< low-pass of the differentiated gyro
+  /// GPS antenna position in the body frame (m).
+  Vec3 gps_antenna_lever_arm_m = Vec3::Zero();
+
+  // Datum of the map frame: fixed, or the first good fix.
+  bool datum_fixed = false;
+  double datum_latitude_deg = 0.0, datum_longitude_deg = 0.0, datum_altitude_m = 0.0;
+
+  // Initialisation.
+  double init_window_s = 1.0;               ///< rest window for attitude and gyro bias
+  double init_rest_max_gyro_std_rps = 0.02; ///< still enough to take the mean gyro as bias
+  double init_rest_max_accel_std_mps2 = 0.2;
+  double init_tilt_stddev_rad = 0.03;
+  double init_yaw_stddev_rad = 0.15;        ///< with magnetometer or AHRS yaw
+  double init_velocity_stddev_mps = 0.5;    ///< when no GPS velocity is at hand
+  double init_gyro_bias_stddev_rps = 0.035; ///< when not estimated at rest
+  double init_accel_bias_stddev_mps2 = 0.3;
+
+  // Gating: probability of the chi-square gate (per measurement's dimension).
+  double gate_probability = 0.9995;
+  int gps_reacquire_after_rejections = 10;  ///< consecutive rejected fixes -> re-seed
+
+  // GPS.
+  double gps_default_stddev_m = 5.0;        ///< when the fix has no covariance
+  double gps_horizontal_stddev_floor_m = 0.5;
+  double gps_vertical_stddev_floor_m = 1.0;
+  bool use_gps_velocity = true;
+  double gps_velocity_stddev_mps = 0.15;    ///< TwistStamped has no covariance
+  double gps_velocity_stddev_floor_mps = 0.05;
+
+  // Course over ground as heading aid.
+  bool use_gps_heading = true;
+  double gps_heading_min_speed_mps = 5.0;
+  double crab_angle_tolerance_rad = 0.1;    ///< 1-sigma of yaw vs course (wind, sideslip)
+
+  // Barometric altitude.
+  bool use_baro = true;
+  double baro_default_stddev_m = 0.5;
+  double baro_stddev_floor_m = 0.2;
+
+  // Magnetometer heading.
+  bool use_mag = true;
+  double declination_rad = 0.0;             ///< magnetic declination, east positive
+  double mag_default_stddev_t = 5.0e-7;
+  double mag_heading_stddev_floor_rad = 0.03;
+  double mag_field_tolerance = 0.25;        ///< |B| deviation (fraction) counted as disturbed
+  double mag_update_period_s = 0.1;
+
+  // AHRS orientation (imu/data).
+  bool use_orientation = true;
+  double orientation_default_stddev_rad = 0.05;
+  double orientation_stddev_floor_rad = 0.01;
+  double orientation_update_period_s = 0.1;
+  double orientation_yaw_offset_rad = 0.0;  ///< added to the AHRS yaw (e.g. declination)
+
+  // Time.
+  double max_imu_dt_s = 0.1;                ///< larger gaps are bridged, not integrated
+  double time_jump_back_tolerance_s = 0.1;  ///< older IMU stamps: skipped; beyond: reset
+  double max_measurement_age_s = 0.5;       ///< |t_meas - t_filter| allowed for aids
+};
+
+/// Everything a node publishes, in one place.
+struct NavOutput {
+  double t_s = 0.0;
+  NominalState state;                  ///< map frame
+  ErrorCovariance covariance = ErrorCovariance::Identity();
+  Vec3 angular_rate_body_rps = Vec3::Zero();
+  Vec3 odom_position_m = Vec3::Zero();
+  Quat odom_orientation = Quat::Identity();
+  Quat map_from_odom_rotation = Quat::Identity();
+  Vec3 map_from_odom_translation = Vec3::Zero();
+  Vec3 naive_position_m = Vec3::Zero();
+  Vec3 naive_velocity_mps = Vec3::Zero();
+  Quat naive_orientation = Quat::Identity();
+  /// Position covariance (3x3, map) and attitude covariance about the map axes (3x3).
+  Mat3 positionCovariance() const { return covariance.block<3, 3>(0, 0); }
+  Mat3 velocityCovariance() const { return covariance.block<3, 3>(3, 3); }
+  Mat3 attitudeCovarianceWorld() const;
+};
+
+class Navigator {
+ public:
+  explicit Navigator(const NavigatorConfig& config = NavigatorConfig());
+
+  const NavigatorConfig& config() const { return cfg_; }
+  /// Changes that need no re-initialisation (noise, gates, switches) take effect at once.
+  void setConfig(const NavigatorConfig& config);
+  /// Back to "waiting for attitude"; the datum is kept only when fixed by configuration.
+  void reset();
+
+  InputResult addImu(const ImuSample& s);
+  InputResult addGpsFix(const GpsFix& f);
+  InputResult addGpsVelocity(const GpsVelocity& v);
+  InputResult addBaro(const BaroAltitude& b);
+  InputResult addMag(const MagSample& m);
+
+  NavPhase phase() const { return phase_; }
+  bool running() const { return phase_ == NavPhase::kRunning; }
+  NavOutput output() const;
+  const ErrorStateFilter& filter() const { return filter_; }
+  const LocalDatum& datum() const { return datum_; }
+  const InputCounters& counters() const { return counters_; }
+  std::uint64_t resetCount() const { return resets_; }
+  double lastImuTime() const { return last_imu_t_s_; }
+  double lastGpsTime() const { return last_gps_accepted_t_s_; }  ///< < 0: none yet
+  double lastGpsMahalanobis2() const { return last_gps_d2_; }
+  double gateThreshold(int dof) const { return dof == 1 ? gate1_ : gate3_; }
+  double gravity() const { return filter_.gravity(); }
+
+ private:
+  InputResult record(Sensor s, InputResult r) {
+    counters_.add(s, r);
+    return r;
+  }
+  bool measurementTimeOk(double t_s) const;
+  void accumulateInitWindow(const Vec3& f_body, const Vec3& w_body, double t_s);
+  void tryInitialise(const GpsFix* fix);
+  InputResult updateYaw(double measured_yaw_rad, double variance_rad2, Sensor sensor);
+  template <int M>
+  UpdateOutcome runUpdate(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, kErrorStates>& H,
+                          const Eigen::Matrix<double, M, M>& R, double gate);
+  Vec3 removeLeverArm(const Vec3& f_body, const Vec3& w_body, double dt_s);
+  Mat3 gpsCovariance(const GpsFix& f) const;
+
+  NavigatorConfig cfg_;
+  double gate1_ = 0.0, gate3_ = 0.0;
+  ErrorStateFilter filter_;
+  LocalDatum datum_;
+  OdomFrame odom_;
+  NaiveIntegrator naive_;
+  InputCounters counters_;
+  NavPhase phase_ = NavPhase::kWaitingForAttitude;
+  std::uint64_t resets_ = 0;
+
+  // Time.
+  bool have_imu_t_ = false;
+  double last_imu_t_s_ = 0.0;
+  // Lever arm: previous bias-corrected rate and filtered angular acceleration.
+  bool have_prev_rate_ = false;
+  Vec3 prev_rate_body_rps_ = Vec3::Zero();
+  Vec3 angular_accel_body_rps2_ = Vec3::Zero();
+
+  // Initialisation window.
+  double window_start_t_s_ = 0.0;
+  int window_n_ = 0;
+  Vec3 window_f_sum_ = Vec3::Zero(), window_f_sq_ = Vec3::Zero();
+  Vec3 window_w_sum_ = Vec3::Zero(), window_w_sq_ = Vec3::Zero();
+  bool attitude_ready_ = false;
+  Quat init_orientation_ = Quat::Identity();
+  bool init_yaw_known_ = false;
+  bool init_bias_known_ = false;
+  Vec3 init_gyro_bias_rps_ = Vec3::Zero();
+  double init_gyro_bias_var_ = 0.0;
+  bool at_rest_ = false;
+
+  // Latest aids for the initialisation.
+  bool have_mag_ = false;
+  double last_mag_t_s_ = 0.0;
+  Vec3 last_mag_body_t_ = Vec3::Zero();
+  double mag_reference_t_ = 0.0;
+  double last_mag_update_t_s_ = -1e300;
+  bool have_gps_vel_ = false;
+  double last_gps_vel_t_s_ = 0.0;
+  Vec3 last_gps_vel_mps_ = Vec3::Zero();
+
+  double last_orientation_update_t_s_ = -1e300;
+  double last_gps_accepted_t_s_ = -1.0;
+  double last_gps_d2_ = 0.0;
+  int gps_consecutive_rejections_ = 0;
+
+  // Baro: whether its offset state has been started.
+  bool baro_offset_known_ = false;
+};
+
+}  // namespace navigation
+}  // namespace imu_fusion

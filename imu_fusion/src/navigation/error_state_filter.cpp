@@ -1,0 +1,162 @@
+#include "imu_fusion/navigation/error_state_filter.h"
+
+#include <cmath>
+
+namespace imu_fusion {
+namespace navigation {
+
+Quat quatExp(const Vec3& theta) {
+  const double angle = theta.norm();
+  if (angle < 1e-12) {
+    // Second-order series keeps the unit norm to rounding for tiny steps.
+    Quat q(1.0, 0.5 * theta.x(), 0.5 * theta.y(), 0.5 * theta.z());
+    q.normalize();
+    return q;
+  }
+  const Vec3 axis = theta / angle;
+  const double s = std::sin(0.5 * angle);
+  return Quat(std::cos(0.5 * angle), axis.x() * s, axis.y() * s, axis.z() * s);
+}
+
+Vec3 quatLog(const Quat& q_in) {
+  Quat q = q_in.normalized();
+  if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // shortest rotation
+  const Vec3 v = q.vec();
+  const double s = v.norm();
+  if (s < 1e-12) return 2.0 * v;
+  return 2.0 * std::atan2(s, q.w()) * v / s;
+}
+
+void ErrorStateFilter::initialise(const NominalState& x, const ErrorCovariance& P) {
+  x_ = x;
+  x_.orientation.normalize();
+  P_ = 0.5 * (P + P.transpose());
+  last_rate_body_rps_.setZero();
+  last_accel_world_mps2_.setZero();
+}
+
+void ErrorStateFilter::predict(const Vec3& f_meas, const Vec3& w_meas, double dt) {
+  const Vec3 f = f_meas - x_.accel_bias_mps2;
+  const Vec3 w = w_meas - x_.gyro_bias_rps;
+  const Mat3 R = x_.orientation.toRotationMatrix();
+  const Vec3 a_world = R * f + gravityVector();
+
+  // Nominal state: position with the constant-acceleration term, attitude by the
+  // exact exponential of the (assumed constant) rate over the step.
+  x_.position_m += x_.velocity_mps * dt + 0.5 * a_world * dt * dt;
+  x_.velocity_mps += a_world * dt;
+  x_.orientation = (x_.orientation * quatExp(w * dt)).normalized();
+  last_rate_body_rps_ = w;
+  last_accel_world_mps2_ = a_world;
+
+  // Error-state transition F = I + A dt (first order); only the non-zero blocks of A
+  // are written, which keeps this cheap at 400 Hz.
+  ErrorCovariance F = ErrorCovariance::Identity();
+  F.block<3, 3>(kPos, kVel) = Mat3::Identity() * dt;
+  F.block<3, 3>(kVel, kAtt) = -R * skew(f) * dt;
+  F.block<3, 3>(kVel, kAccelBias) = -R * dt;
+  F.block<3, 3>(kAtt, kAtt) = quatExp(w * dt).toRotationMatrix().transpose();
+  F.block<3, 3>(kAtt, kGyroBias) = -Mat3::Identity() * dt;
+  const double gm_phi = std::exp(-dt / std::max(noise_.gps_bias_time_constant_s, 1e-3));
+  F.block<3, 3>(kGpsBias, kGpsBias) = Mat3::Identity() * gm_phi;
+  x_.gps_bias_m *= gm_phi;
+
+  P_ = F * P_ * F.transpose();
+  addMarkovNoise(dt, gm_phi);
+  const double qa = noise_.accel_noise_density_mps2_rthz * noise_.accel_noise_density_mps2_rthz * dt;
+  const double qg = noise_.gyro_noise_density_rps_rthz * noise_.gyro_noise_density_rps_rthz * dt;
+  const double qbg = noise_.gyro_bias_random_walk_rps2_rthz * noise_.gyro_bias_random_walk_rps2_rthz * dt;
+  const double qba = noise_.accel_bias_random_walk_mps3_rthz * noise_.accel_bias_random_walk_mps3_rthz * dt;
+  for (int i = 0; i < 3; ++i) {
+    P_(kVel + i, kVel + i) += qa;  // R qa I R' = qa I (isotropic)
+    P_(kAtt + i, kAtt + i) += qg;
+    P_(kGyroBias + i, kGyroBias + i) += qbg;
+    P_(kAccelBias + i, kAccelBias + i) += qba;
+  }
+  P_ = 0.5 * (P_ + P_.transpose());
+}
+
+void ErrorStateFilter::bridgeGap(double dt) {
+  x_.position_m += x_.velocity_mps * dt;
+  ErrorCovariance F = ErrorCovariance::Identity();
+  F.block<3, 3>(kPos, kVel) = Mat3::Identity() * dt;
+  F.block<3, 3>(kAtt, kGyroBias) = -Mat3::Identity() * dt;
+  const double gm_phi = std::exp(-dt / std::max(noise_.gps_bias_time_constant_s, 1e-3));
+  F.block<3, 3>(kGpsBias, kGpsBias) = Mat3::Identity() * gm_phi;
+  x_.gps_bias_m *= gm_phi;
+  P_ = F * P_ * F.transpose();
+  addMarkovNoise(dt, gm_phi);
+  // Without IMU data the motion over the gap is unknown: allow 2 m/s^2 and 0.3 rad/s
+  // of unmodelled acceleration and rotation (an RC aircraft manoeuvring), additively.
+  const double a_sd = 2.0 * dt, w_sd = 0.3 * dt;
+  for (int i = 0; i < 3; ++i) {
+    P_(kPos + i, kPos + i) += 0.25 * a_sd * a_sd * dt * dt;
+    P_(kVel + i, kVel + i) += a_sd * a_sd;
+    P_(kAtt + i, kAtt + i) += w_sd * w_sd;
+  }
+  P_ = 0.5 * (P_ + P_.transpose());
+}
+
+void ErrorStateFilter::addMarkovNoise(double dt, double gm_phi) {
+  const double qbb = noise_.baro_bias_random_walk_m_rthz * noise_.baro_bias_random_walk_m_rthz * dt;
+  P_(kBaroBias, kBaroBias) += qbb;
+  // Discrete Gauss-Markov: keeps the stationary variance sigma^2.
+  const double k = 1.0 - gm_phi * gm_phi;
+  const double sh = noise_.gps_bias_stddev_h_m, sv = noise_.gps_bias_stddev_v_m;
+  P_(kGpsBias + 0, kGpsBias + 0) += sh * sh * k;
+  P_(kGpsBias + 1, kGpsBias + 1) += sh * sh * k;
+  P_(kGpsBias + 2, kGpsBias + 2) += sv * sv * k;
+}
+
+void ErrorStateFilter::seedBaroBias(double b, double var) {
+  x_.baro_bias_m = b;
+  P_.row(kBaroBias).setZero();
+  P_.col(kBaroBias).setZero();
+  P_(kBaroBias, kBaroBias) = var;
+}
+
+void ErrorStateFilter::reseedPositionVelocity(const Vec3& p, const Mat3& Pp, const Vec3* v, const Mat3* Pv) {
+  x_.position_m = p;
+  P_.block<3, kErrorStates>(kPos, 0).setZero();
+  P_.block<kErrorStates, 3>(0, kPos).setZero();
+  P_.block<3, 3>(kPos, kPos) = Pp;
+  x_.gps_bias_m.setZero();
+  P_.block<3, kErrorStates>(kGpsBias, 0).setZero();
+  P_.block<kErrorStates, 3>(0, kGpsBias).setZero();
+  P_(kGpsBias + 0, kGpsBias + 0) = noise_.gps_bias_stddev_h_m * noise_.gps_bias_stddev_h_m;
+  P_(kGpsBias + 1, kGpsBias + 1) = noise_.gps_bias_stddev_h_m * noise_.gps_bias_stddev_h_m;
+  P_(kGpsBias + 2, kGpsBias + 2) = noise_.gps_bias_stddev_v_m * noise_.gps_bias_stddev_v_m;
+  if (v && Pv) {
+    x_.velocity_mps = *v;
+    P_.block<3, kErrorStates>(kVel, 0).setZero();
+    P_.block<kErrorStates, 3>(0, kVel).setZero();
+    P_.block<3, 3>(kVel, kVel) = *Pv;
+  }
+}
+
+void ErrorStateFilter::inject(const Eigen::Matrix<double, kErrorStates, 1>& dx) {
+  x_.position_m += dx.segment<3>(kPos);
+  x_.velocity_mps += dx.segment<3>(kVel);
+  const Vec3 dtheta = dx.segment<3>(kAtt);
+  x_.orientation = (x_.orientation * quatExp(dtheta)).normalized();
+  x_.gyro_bias_rps += dx.segment<3>(kGyroBias);
+  x_.accel_bias_mps2 += dx.segment<3>(kAccelBias);
+  x_.baro_bias_m += dx(kBaroBias);
+  x_.gps_bias_m += dx.segment<3>(kGpsBias);
+  // Reset of the error state: the attitude error is now expressed about the corrected
+  // nominal attitude, G = I - skew(dtheta / 2) on that block.
+  ErrorCovariance G = ErrorCovariance::Identity();
+  G.block<3, 3>(kAtt, kAtt) = Mat3::Identity() - skew(0.5 * dtheta);
+  P_ = G * P_ * G.transpose();
+  P_ = 0.5 * (P_ + P_.transpose());
+}
+
+bool ErrorStateFilter::finite() const {
+  return x_.position_m.allFinite() && x_.velocity_mps.allFinite() &&
+         x_.orientation.coeffs().allFinite() && x_.gyro_bias_rps.allFinite() &&
+         x_.accel_bias_mps2.allFinite() && std::isfinite(x_.baro_bias_m) && x_.gps_bias_m.allFinite() &&
+         P_.allFinite();
+}
+
+}  // namespace navigation
+}  // namespace imu_fusion

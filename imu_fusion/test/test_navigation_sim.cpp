@@ -1,0 +1,393 @@
+// The navigation filter on simulated flights with truth: accuracy, consistency, bias
+// convergence, GPS outage and return, outliers, bad inputs and time jumps.
+#include "imu_fusion/navigation/navigator.h"
+#include "test_navigation_flight_sim.h"
+
+#include <gtest/gtest.h>
+
+#include <boost/math/distributions/chi_squared.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+
+namespace nav = imu_fusion::navigation;
+using nav::Vec3;
+using nav_sim::Event;
+using nav_sim::EventType;
+
+namespace {
+
+nav::NavigatorConfig configFor(const nav_sim::SimConfig& s) {
+  nav::NavigatorConfig c;
+  c.accel_lever_arm_m = s.accel_lever_arm_m;
+  c.gps_antenna_lever_arm_m = s.gps_antenna_lever_arm_m;
+  c.declination_rad = 0.1;
+  c.gravity_mps2 = s.gravity_mps2;
+  // The truth is expressed around the simulator's datum.
+  c.datum_fixed = true;
+  c.datum_latitude_deg = s.datum_lat_deg;
+  c.datum_longitude_deg = s.datum_lon_deg;
+  c.datum_altitude_m = s.datum_alt_m;
+  return c;
+}
+
+struct RunStats {
+  double t_init_s = -1.0;
+  double pos_h_sq = 0.0, pos_3d_sq = 0.0, vel_sq = 0.0, naive_h_sq = 0.0;
+  double roll_pitch_sq = 0.0, yaw_sq = 0.0;
+  int n = 0;
+  int nees_epochs = 0, nees_inside = 0, nees_below_upper = 0;
+  double nees_sum = 0.0;
+  double max_odom_step_excess_m = 0.0;  // |odom step| - |v| dt, worst case
+  bool all_finite = true;
+  nav::NavOutput last;
+  double rmsePosH() const { return std::sqrt(pos_h_sq / n); }
+  double rmsePos3d() const { return std::sqrt(pos_3d_sq / n); }
+  double rmseVel() const { return std::sqrt(vel_sq / n); }
+  double rmseNaiveH() const { return std::sqrt(naive_h_sq / n); }
+  double rmseRollPitchDeg() const { return std::sqrt(roll_pitch_sq / n) * 180.0 / M_PI; }
+  double rmseYawDeg() const { return std::sqrt(yaw_sq / n) * 180.0 / M_PI; }
+};
+
+/// Feed a simulation through the navigator. `filter_event` may drop or alter an event
+/// (return false to drop). `on_imu` sees every IMU epoch after it was processed.
+RunStats run(const nav_sim::FlightSim& sim, nav::Navigator& navr, double score_after_s,
+             const std::function<bool(Event&)>& filter_event = nullptr,
+             const std::function<void(const Event&, const nav::Navigator&)>& on_imu = nullptr) {
+  RunStats st;
+  const double nees_lo = boost::math::quantile(boost::math::chi_squared(6), 0.025);
+  const double nees_hi = boost::math::quantile(boost::math::chi_squared(6), 0.975);
+  bool have_prev_odom = false;
+  Vec3 prev_odom = Vec3::Zero();
+  for (Event e : sim.events()) {
+    if (filter_event && !filter_event(e)) continue;
+    const nav_sim::Truth& tr = sim.truth()[e.truth_index];
+    switch (e.type) {
+      case EventType::kImu: navr.addImu(e.imu); break;
+      case EventType::kMag: navr.addMag(e.mag); break;
+      case EventType::kBaro: navr.addBaro(e.baro); break;
+      case EventType::kGpsFix: navr.addGpsFix(e.fix); break;
+      case EventType::kGpsVel: navr.addGpsVelocity(e.vel); break;
+    }
+    if (!navr.running()) continue;
+    if (st.t_init_s < 0.0) st.t_init_s = e.t_s;
+    const nav::NavOutput o = navr.output();
+    st.last = o;
+    if (!o.state.position_m.allFinite() || !o.state.velocity_mps.allFinite() || !o.covariance.allFinite() ||
+        !o.odom_position_m.allFinite()) {
+      st.all_finite = false;
+    }
+    if (e.type == EventType::kImu) {
+      if (on_imu) on_imu(e, navr);
+      if (have_prev_odom) {
+        const double step = (o.odom_position_m - prev_odom).norm();
+        const double expect = o.state.velocity_mps.norm() / sim.config().imu_rate_hz;
+        st.max_odom_step_excess_m = std::max(st.max_odom_step_excess_m, step - expect);
+      }
+      prev_odom = o.odom_position_m;
+      have_prev_odom = true;
+    }
+    if (e.t_s < score_after_s) continue;
+    // Compare the state after all events of this instant: the IMU epoch is scored, the
+    // GPS epochs feed the consistency check.
+    const Vec3 dp = o.state.position_m - tr.p_m;
+    const Vec3 dv = o.state.velocity_mps - tr.v_mps;
+    if (e.type == EventType::kImu) {
+      ++st.n;
+      st.pos_h_sq += dp.head<2>().squaredNorm();
+      st.pos_3d_sq += dp.squaredNorm();
+      st.vel_sq += dv.squaredNorm();
+      st.naive_h_sq += (o.naive_position_m - tr.p_m).head<2>().squaredNorm();
+      const Vec3 dtheta_world = o.state.orientation.toRotationMatrix() * nav::quatLog(tr.q.conjugate() * o.state.orientation);
+      st.roll_pitch_sq += 0.5 * dtheta_world.head<2>().squaredNorm();
+      st.yaw_sq += dtheta_world.z() * dtheta_world.z();
+    }
+    if (e.type == EventType::kGpsVel) {  // after both GPS updates of the epoch
+      Eigen::Matrix<double, 6, 1> err;
+      err << dp, dv;
+      const Eigen::Matrix<double, 6, 6> P = o.covariance.block<6, 6>(0, 0);
+      const double nees = err.dot(P.ldlt().solve(err));
+      ++st.nees_epochs;
+      st.nees_sum += nees;
+      if (nees >= nees_lo && nees <= nees_hi) ++st.nees_inside;
+      if (nees <= nees_hi) ++st.nees_below_upper;
+    }
+  }
+  return st;
+}
+
+double gpsRmseH(const nav_sim::FlightSim& sim) {
+  double s = 0.0;
+  for (const Vec3& e : sim.gpsErrors()) s += e.head<2>().squaredNorm();
+  return std::sqrt(s / sim.gpsErrors().size());
+}
+
+}  // namespace
+
+TEST(NavigationSim, SimulatorIsCoordinated) {
+  // Truth sanity: in a coordinated turn the specific force has no lateral component.
+  nav_sim::SimConfig sc;
+  sc.accel_noise_mps2 = 0.0;
+  sc.accel_bias_mps2.setZero();
+  const nav_sim::FlightSim sim(sc);
+  double max_lateral = 0.0;
+  for (const Event& e : sim.events()) {
+    if (e.type == EventType::kImu) max_lateral = std::max(max_lateral, std::fabs(e.imu.accel_mps2.y()));
+  }
+  EXPECT_LT(max_lateral, 0.05);
+  EXPECT_GT(sim.duration(), 190.0);
+}
+
+TEST(NavigationSim, NominalFlightAccuracyAndConsistency) {
+  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  nav::Navigator navr(configFor(sim.config()));
+  const RunStats st = run(sim, navr, 20.0);
+  const double gps_h = gpsRmseH(sim);
+  std::printf("GPS horizontal RMSE %.2f m; fused horizontal %.2f m, 3D %.2f m; velocity %.3f m/s; "
+              "naive horizontal %.1f m; roll/pitch %.2f deg, yaw %.2f deg\n",
+              gps_h, st.rmsePosH(), st.rmsePos3d(), st.rmseVel(), st.rmseNaiveH(), st.rmseRollPitchDeg(), st.rmseYawDeg());
+  std::printf("NEES(6) at %d GPS epochs: mean %.2f, inside 95%% bounds %.1f %%, below upper %.1f %%\n",
+              st.nees_epochs, st.nees_sum / st.nees_epochs, 100.0 * st.nees_inside / st.nees_epochs,
+              100.0 * st.nees_below_upper / st.nees_epochs);
+  ASSERT_GT(st.n, 1000);
+  EXPECT_TRUE(st.all_finite);
+  EXPECT_NEAR(gps_h, 2.5, 0.4);
+  EXPECT_LE(st.rmsePosH(), 1.5);
+  EXPECT_LT(st.rmsePosH(), 0.7 * gps_h);
+  EXPECT_LE(st.rmsePos3d(), 2.0);
+  EXPECT_LE(st.rmseVel(), 0.3);
+  EXPECT_LE(st.rmseRollPitchDeg(), 1.0);
+  EXPECT_LE(st.rmseYawDeg(), 3.0);
+  EXPECT_GT(st.rmseNaiveH(), 20.0 * st.rmsePosH());  // the thesis's baseline diverges
+  EXPECT_GE(static_cast<double>(st.nees_inside) / st.nees_epochs, 0.95);
+  EXPECT_EQ(navr.counters().get(nav::Sensor::kGpsFix, nav::InputResult::kRejectedGate), 0u);
+}
+
+
+TEST(NavigationSim, BiasEstimatesConverge) {
+  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  nav::Navigator navr(configFor(sim.config()));
+  const RunStats st = run(sim, navr, 20.0);
+  const Vec3 bg_err = st.last.state.gyro_bias_rps - sim.config().gyro_bias_rps;
+  const Vec3 ba_err = st.last.state.accel_bias_mps2 - sim.config().accel_bias_mps2;
+  std::printf("final gyro bias error %.3f %.3f %.3f deg/s, accel bias error %.3f %.3f %.3f m/s^2\n",
+              bg_err.x() * 180 / M_PI, bg_err.y() * 180 / M_PI, bg_err.z() * 180 / M_PI, ba_err.x(), ba_err.y(), ba_err.z());
+  // True biases are ~1 deg/s and ~0.3 m/s^2; the estimates must have found them.
+  EXPECT_LT(bg_err.cwiseAbs().maxCoeff(), 0.05 * M_PI / 180);
+  EXPECT_LT(ba_err.cwiseAbs().maxCoeff(), 0.04);
+  // ...and the filter knows it: the bias sigmas shrank well below the initial ones.
+  EXPECT_LT(std::sqrt(st.last.covariance(12, 12)), 0.1);
+  EXPECT_LT(std::sqrt(st.last.covariance(14, 14)), 0.05);
+}
+
+TEST(NavigationSim, TenSecondGpsOutageThenSmoothReturn) {
+  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  nav::Navigator navr(configFor(sim.config()));
+  const double t_out = 100.0, t_back = 110.0;
+  double err_at_return = -1.0, trace_start = -1.0, trace_end = -1.0;
+  double max_map_jump = 0.0, max_odom_excess = 0.0;
+  bool have_prev = false;
+  Vec3 prev_map = Vec3::Zero(), prev_odom = Vec3::Zero();
+  auto drop = [&](Event& e) {
+    return !((e.type == EventType::kGpsFix || e.type == EventType::kGpsVel) && e.t_s >= t_out && e.t_s < t_back);
+  };
+  auto watch = [&](const Event& e, const nav::Navigator& n) {
+    const nav::NavOutput o = n.output();
+    const double trace = o.positionCovariance().trace();
+    if (trace_start < 0.0 && e.t_s >= t_out) trace_start = trace;
+    if (e.t_s < t_back) {
+      trace_end = trace;
+      err_at_return = (o.state.position_m - sim.truth()[e.truth_index].p_m).norm();
+    }
+    if (have_prev && e.t_s > t_back - 0.5 && e.t_s < t_back + 5.0) {
+      const double dt = 1.0 / sim.config().imu_rate_hz;
+      max_map_jump = std::max(max_map_jump, (o.state.position_m - prev_map).norm() - o.state.velocity_mps.norm() * dt);
+      max_odom_excess = std::max(max_odom_excess, (o.odom_position_m - prev_odom).norm() - o.state.velocity_mps.norm() * dt);
+    }
+    prev_map = o.state.position_m;
+    prev_odom = o.odom_position_m;
+    have_prev = true;
+  };
+  const RunStats st = run(sim, navr, 20.0, drop, watch);
+  std::printf("outage: position error after %.0f s without GPS %.2f m; sigma %.2f -> %.2f m; "
+              "map jump on return %.3f m, odom %.4f m\n",
+              t_back - t_out, err_at_return, std::sqrt(trace_start), std::sqrt(trace_end), max_map_jump, max_odom_excess);
+  EXPECT_TRUE(st.all_finite);
+  EXPECT_LE(err_at_return, 5.0);
+  EXPECT_GT(trace_end, 2.0 * trace_start);                    // covariance grows while dead reckoning
+  EXPECT_LT(err_at_return, 3.0 * std::sqrt(trace_end) + 1.0);  // ...and covers the drift
+  EXPECT_LT(max_odom_excess, 0.01);                           // odom never jumps (REP 105)
+  EXPECT_LT(st.max_odom_step_excess_m, 0.01);
+  EXPECT_LE(st.rmsePosH(), 1.6);
+}
+
+TEST(NavigationSim, GpsJumpOf100mIsRejected) {
+  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  nav::Navigator navr(configFor(sim.config()));
+  double err_after = 0.0;
+  int jumps = 0;
+  auto jump = [&](Event& e) {
+    if (e.type == EventType::kGpsFix && e.t_s > 120.0 && e.t_s < 123.5) {
+      const Vec3 p = sim.datum().toEnu(e.fix.latitude_deg, e.fix.longitude_deg, e.fix.altitude_m) + Vec3(100.0, 0.0, 0.0);
+      sim.datum().toGeodetic(p, &e.fix.latitude_deg, &e.fix.longitude_deg, &e.fix.altitude_m);
+      ++jumps;
+    }
+    return true;
+  };
+  auto watch = [&](const Event& e, const nav::Navigator& n) {
+    if (e.t_s > 120.0 && e.t_s < 125.0) {
+      err_after = std::max(err_after, (n.output().state.position_m - sim.truth()[e.truth_index].p_m).norm());
+    }
+  };
+  const RunStats st = run(sim, navr, 20.0, jump, watch);
+  const auto rejected = navr.counters().get(nav::Sensor::kGpsFix, nav::InputResult::kRejectedGate);
+  std::printf("GPS jump: %d fixes moved by 100 m, %lu rejected by the gate, worst error %.2f m\n", jumps,
+              static_cast<unsigned long>(rejected), err_after);
+  EXPECT_EQ(jumps, 3);
+  EXPECT_GE(rejected, 3u);
+  EXPECT_LT(err_after, 3.0);
+  EXPECT_TRUE(st.all_finite);
+}
+
+TEST(NavigationSim, PersistentGpsShiftIsReacquiredWithoutOdomJump) {
+  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  nav::Navigator navr(configFor(sim.config()));
+  // From t = 120 s the GPS reports everything 100 m east (a datum switch, a multipath
+  // lock): after `gps_reacquire_after_rejections` fixes the filter follows it; map
+  // jumps, odom must not.
+  auto shift = [&](Event& e) {
+    if (e.type == EventType::kGpsFix && e.t_s > 120.0) {
+      const Vec3 p = sim.datum().toEnu(e.fix.latitude_deg, e.fix.longitude_deg, e.fix.altitude_m) + Vec3(100.0, 0.0, 0.0);
+      sim.datum().toGeodetic(p, &e.fix.latitude_deg, &e.fix.longitude_deg, &e.fix.altitude_m);
+    }
+    return true;
+  };
+  const RunStats st = run(sim, navr, 20.0, shift);
+  EXPECT_EQ(navr.counters().get(nav::Sensor::kGpsFix, nav::InputResult::kResetGpsReacquired), 1u)
+      << "gated: " << navr.counters().get(nav::Sensor::kGpsFix, nav::InputResult::kRejectedGate);
+  const Vec3 final_err = st.last.state.position_m - sim.truth().back().p_m;
+  EXPECT_NEAR(final_err.x(), 100.0, 5.0);   // follows the shifted GPS
+  EXPECT_LT(st.max_odom_step_excess_m, 0.01);
+}
+
+TEST(NavigationSim, BadInputsAreRejectedWithReasonAndNeverPoisonTheState) {
+  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  nav::Navigator navr(configFor(sim.config()));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  int k = 0;
+  auto corrupt = [&](Event& e) {
+    ++k;
+    if (e.t_s < 15.0) return true;
+    switch (e.type) {
+      case EventType::kImu:
+        if (k % 997 == 0) e.imu.accel_mps2.y() = nan;
+        if (k % 1499 == 0) e.imu.gyro_rps.z() = inf;
+        if (k % 2003 == 0) e.imu.t_s = nan;
+        break;
+      case EventType::kGpsFix:
+        if (k % 7 == 0) e.fix.latitude_deg = nan;
+        if (k % 11 == 0) e.fix.covariance_enu_m2(1, 1) = inf;
+        if (k % 13 == 0) e.fix.has_fix = false;
+        break;
+      case EventType::kGpsVel:
+        if (k % 5 == 0) e.vel.velocity_enu_mps.x() = -inf;
+        break;
+      case EventType::kBaro:
+        if (k % 17 == 0) e.baro.altitude_msl_m = nan;
+        if (k % 19 == 0) e.baro.altitude_msl_m = 0.0;  // "pressure 0" -> absurd altitude, gated
+        break;
+      case EventType::kMag:
+        if (k % 23 == 0) e.mag.field_t = Vec3::Zero();
+        if (k % 29 == 0) e.mag.field_t.x() = nan;
+        if (k % 31 == 0) e.mag.field_t *= 3.0;  // a magnet next to the sensor
+        break;
+    }
+    return true;
+  };
+  // Duplicate IMU stamps (a reordered driver buffer) between the corrupt samples.
+  std::vector<Event> events;
+  for (const Event& e : sim.events()) {
+    events.push_back(e);
+    if (e.type == EventType::kImu && e.truth_index % 3001 == 0) events.push_back(e);
+  }
+  const RunStats st = run(sim, navr, 20.0, corrupt);
+  const auto& c = navr.counters();
+  using nav::InputResult;
+  using nav::Sensor;
+  EXPECT_TRUE(st.all_finite);
+  EXPECT_GT(c.get(Sensor::kImu, InputResult::kRejectedNotFinite), 0u);
+  EXPECT_GT(c.get(Sensor::kGpsFix, InputResult::kRejectedNotFinite), 0u);
+  EXPECT_GT(c.get(Sensor::kGpsFix, InputResult::kRejectedNoFix), 0u);
+  EXPECT_GT(c.get(Sensor::kGpsVelocity, InputResult::kRejectedNotFinite), 0u);
+  EXPECT_GT(c.get(Sensor::kBaro, InputResult::kRejectedNotFinite), 0u);
+  EXPECT_GT(c.get(Sensor::kBaro, InputResult::kRejectedGate), 0u);
+  EXPECT_GT(c.get(Sensor::kMag, InputResult::kRejectedNotFinite), 0u);
+  EXPECT_GT(c.get(Sensor::kMag, InputResult::kRejectedDisturbed), 0u);
+  EXPECT_EQ(navr.resetCount(), 1u);  // only the constructor's
+  EXPECT_LE(st.rmsePosH(), 1.6);
+  EXPECT_LE(st.rmseVel(), 0.3);
+
+  // Duplicated stamps are skipped, not integrated twice.
+  nav::Navigator navr2(configFor(sim.config()));
+  std::size_t dup = 0;
+  for (const Event& e : events) {
+    if (e.type != EventType::kImu) continue;
+    if (navr2.addImu(e.imu) == InputResult::kRejectedOutOfOrder) ++dup;
+  }
+  EXPECT_GT(dup, 0u);
+  EXPECT_EQ(dup, navr2.counters().get(Sensor::kImu, InputResult::kRejectedOutOfOrder));
+}
+
+TEST(NavigationSim, TimeJumpsBackwardResetAndGapsAreBridged) {
+  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  nav::Navigator navr(configFor(sim.config()));
+  // A 0.4 s hole in the IMU stream at t = 90 s, then the whole flight replayed (as with
+  // `rosbag play -l`): the stamps jump back by ~200 s.
+  auto hole = [](Event& e) { return !(e.type == EventType::kImu && e.t_s > 90.0 && e.t_s < 90.4); };
+  const RunStats first = run(sim, navr, 20.0, hole);
+  EXPECT_EQ(navr.counters().get(nav::Sensor::kImu, nav::InputResult::kGapBridged), 1u);
+  EXPECT_TRUE(first.all_finite);
+  EXPECT_LE(first.rmsePosH(), 1.6);
+  const RunStats second = run(sim, navr, 20.0);
+  EXPECT_EQ(navr.counters().get(nav::Sensor::kImu, nav::InputResult::kResetTimeJumpBack), 1u);
+  EXPECT_EQ(navr.resetCount(), 2u);
+  EXPECT_TRUE(second.all_finite);
+  EXPECT_TRUE(navr.running());
+  EXPECT_LE(second.rmsePosH(), 1.6);  // the second session is as good as the first
+}
+
+TEST(NavigationSim, WithoutMagnetometerTheCourseOverGroundGivesHeading) {
+  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  nav::NavigatorConfig cfg = configFor(sim.config());
+  cfg.use_mag = false;  // the magnetometer sits next to the motor
+  nav::Navigator navr(cfg);
+  const RunStats st = run(sim, navr, 60.0);
+  std::printf("no magnetometer: yaw RMSE %.2f deg, horizontal %.2f m, velocity %.3f m/s\n", st.rmseYawDeg(),
+              st.rmsePosH(), st.rmseVel());
+  EXPECT_GT(navr.counters().get(nav::Sensor::kGpsCourse, nav::InputResult::kAccepted), 100u);
+  EXPECT_LE(st.rmseYawDeg(), 3.0);
+  EXPECT_LE(st.rmsePosH(), 1.5);
+  EXPECT_LE(st.rmseVel(), 0.3);
+}
+
+TEST(NavigationSim, DatumFromFirstFixAndGeodeticRoundTrip) {
+  nav::LocalDatum d;
+  EXPECT_FALSE(d.set(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0));
+  ASSERT_TRUE(d.set(50.0, 20.0, 300.0));
+  // 0.001 deg of latitude is ~111 m north.
+  const Vec3 p = d.toEnu(50.001, 20.0, 300.0);
+  EXPECT_NEAR(p.y(), 111.2, 0.5);
+  EXPECT_NEAR(p.x(), 0.0, 1e-6);
+  double lat, lon, alt;
+  d.toGeodetic(Vec3(123.0, -45.0, 6.0), &lat, &lon, &alt);
+  EXPECT_NEAR((d.toEnu(lat, lon, alt) - Vec3(123.0, -45.0, 6.0)).norm(), 0.0, 1e-6);
+  EXPECT_NEAR(d.normalGravityMps2(), 9.8107, 2e-3);
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
