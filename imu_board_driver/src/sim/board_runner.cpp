@@ -129,6 +129,10 @@ bool BoardRunner::run(const RunnerHooks& hooks, std::string& error) {
     struct timespec ts = {0, 2000000};
     nanosleep(&ts, nullptr);
   }
+  if (link_.isOpen()) {  // and a moment to process the last frame before the hang-up
+    struct timespec ts = {0, 300000000};
+    nanosleep(&ts, nullptr);
+  }
   link_.close();
   return true;
 }
