@@ -51,6 +51,15 @@ install(TARGETS imu_board_sim imu_board_sim_bag virtual_board virtual_board_capt
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# Speed of the simulation core (Google Benchmark); not a test.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(virtual_board_benchmark test/test_sim_benchmark.cpp)
+  target_link_libraries(virtual_board_benchmark imu_board_sim benchmark::benchmark)
+  set_target_properties(virtual_board_benchmark PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
+
 if(CATKIN_ENABLE_TESTING)
   foreach(t test_sim_trajectory test_sim_sensors test_sim_board test_sim_replay test_sim_runner)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/${t}.cpp)
