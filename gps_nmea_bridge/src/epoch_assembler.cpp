@@ -112,7 +112,9 @@ void EpochAssembler::merge(const Sentence& s) {
         if (q > 0 && i < 6) fix_.systems |= static_cast<uint8_t>(1u << i);
       }
       if (g.mode_count > 0) fill(&fix_.quality, std::optional<int>(quality));
-      const bool valid = quality > 0 && g.nav_status != 'V';
+      // The NMEA 4.1 navigational status is an integrity flag; 'V' there means "no
+      // integrity information" (u-blox sends it with every RTK fix), not "invalid".
+      const bool valid = quality > 0;
       if (valid) {
         if (g.lat_deg && g.lon_deg && !fix_.has_position()) {
           fix_.lat_deg = g.lat_deg;
@@ -132,7 +134,8 @@ void EpochAssembler::merge(const Sentence& s) {
       const Rmc& r = s.rmc;
       fill(&fix_.time_s, r.time_s);
       fill(&fix_.date, r.date);
-      if (r.status == 'A' && mode_valid(r.mode) && r.nav_status != 'V') {
+      // nav_status (NMEA 4.1) is not a validity flag: see GNS above.
+      if (r.status == 'A' && mode_valid(r.mode)) {
         if (r.lat_deg && r.lon_deg && !fix_.has_position()) {
           fix_.lat_deg = r.lat_deg;
           fix_.lon_deg = r.lon_deg;

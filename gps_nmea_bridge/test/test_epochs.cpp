@@ -256,3 +256,18 @@ TEST(Epochs, CycleEndingWithAGsvGroupClosesAfterItsLastPart) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Epochs, RmcOnlyUbloxWithNavStatusVKeepsPositionAndSpeed) {
+  SentenceFeed run;
+  run.feed({"$GNRMC,092542.00,A,4846.4008666,N,00854.7249096,E,1.944,90.0,200420,,,A,V"});
+  run.finish();
+  ASSERT_EQ(run.fixes.size(), 1u);
+  const Fix& f = run.fixes[0];
+  ASSERT_TRUE(f.has_position());
+  EXPECT_NEAR(*f.speed_mps, 1.0, 1e-3);
+  EXPECT_EQ(*f.mode, 2);
+}
+
+}  // namespace

@@ -201,6 +201,9 @@ TEST(RealLogs, NmeaNavsatDriverLogGives120Fixes) {
     EXPECT_GE(*f.lat_deg, 48.7733);
     EXPECT_LE(*f.lat_deg, 48.7734);
     EXPECT_EQ(f.quality.value_or(-1), 4);  // RTK fixed
+    // RMC speed although its NMEA 4.1 navigational status is 'V' (no integrity info).
+    ASSERT_TRUE(f.speed_mps.has_value());
+    EXPECT_LT(*f.speed_mps, 0.05);
     ASSERT_TRUE(f.alt_ellipsoid_m().has_value());
     EXPECT_NEAR(*f.alt_ellipsoid_m(), *f.alt_msl_m + 47.535, 1e-9);
   }

@@ -49,7 +49,7 @@ struct Rmc {
   char status = '\0';      // 'A' valid, 'V' warning
   char mode = '\0';        // NMEA 2.3+: A autonomous, D differential, E dead reckoning,
                            // F float RTK, R RTK, N not valid, ...
-  char nav_status = '\0';  // NMEA 4.1+: S safe, C caution, U unsafe, V not valid
+  char nav_status = '\0';  // NMEA 4.1+ integrity: S safe, C caution, U unsafe, V none given
 };
 
 struct Gsa {
