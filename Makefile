@@ -39,3 +39,16 @@ mcu-check: setup
 
 clean:
 	rm -rf build demo_output bench_output
+
+# Parsers and loaders under libFuzzer (clang, ASan + UBSan), FUZZ_SECONDS per target;
+# fails on any crash, leak, timeout or sanitizer report (test/fuzz, issue 10).
+FUZZ_SECONDS ?= 60
+.PHONY: fuzz
+fuzz: setup
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) ./scripts/fuzz.sh build/fuzz
+
+# The ROS-free gtests under AddressSanitizer + UndefinedBehaviorSanitizer; ends with
+# "N passed, M failed" (test/sanitize, issue 10).
+.PHONY: test-sanitize
+test-sanitize: setup
+	@JOBS=$(JOBS) ./scripts/test_sanitize.sh build/sanitize

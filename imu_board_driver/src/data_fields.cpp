@@ -110,7 +110,9 @@ int parseDataFields(std::string_view payload, DataFields& fields, UnknownFieldSi
     const char* const digits = p;
     int64_t v = 0;
     while (p < end && static_cast<unsigned>(*p - '0') <= 9) {
-      v = v * 10 + (*p - '0');
+      // Only the first 16 digits are accumulated: longer runs are not plain integers
+      // (from_chars takes them below) and would overflow int64_t (UB) from digit 19.
+      if (p - digits < 16) v = v * 10 + (*p - '0');
       ++p;
     }
     const bool plain_integer = (p == end || *p == ',') && p != digits && p - digits <= 15;

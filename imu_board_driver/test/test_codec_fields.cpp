@@ -79,3 +79,22 @@ TEST(DataFields, RepeatedFieldKeepsLastValueAndEmptyPayload) {
   EXPECT_EQ(imu_board::parseDataFields("", f, nullptr), 0);
   EXPECT_EQ(f.present, 0u);
 }
+
+// Found by fuzz_frame_decoder (test/fuzz/regressions/fuzz_frame_decoder/): a run of
+// more than 18 digits overflowed the plain-integer accumulator (signed overflow, UB).
+// Such a value is not a plain integer; from_chars parses it as a decimal.
+TEST(DataFields, VeryLongDigitRunIsADecimalWithoutOverflow) {
+  DataFields f;
+  EXPECT_EQ(imu_board::parseDataFields("ax:77777777777777777777777,ay:-99999999999999999999,az:3",
+                                       f, nullptr),
+            3);
+  EXPECT_DOUBLE_EQ(f.get(FieldId::ax), 7.7777777777777777777777e22);
+  EXPECT_FALSE(f.isIntegral(FieldId::ax));
+  EXPECT_DOUBLE_EQ(f.get(FieldId::ay), -1e20);
+  EXPECT_TRUE(f.isIntegral(FieldId::az));
+  EXPECT_EQ(f.get(FieldId::az), 3.0);
+  // 15 digits is still a plain integer, exact.
+  EXPECT_EQ(imu_board::parseDataFields("ts:999999999999999", f, nullptr), 1);
+  EXPECT_TRUE(f.isIntegral(FieldId::ts));
+  EXPECT_EQ(f.get(FieldId::ts), 999999999999999.0);
+}

@@ -1,0 +1,115 @@
+#!/usr/bin/python3
+"""Seed corpora of the fuzz targets from real captures (scripts/fuzz.sh runs this).
+
+make_seeds.py OUT_DIR DATA_DIR REPO_DIR [CAPTURE_FILE ...]
+
+OUT_DIR/<target>/ receives inputs no longer than the target's -max_len:
+  fuzz_nmea_parser        the NMEA logs of DATA_DIR/nmea (gpsd's receiver logs, the
+                          nmea_navsat_driver log), cut at line ends into <= 4 KB pieces
+  fuzz_frame_decoder      the virtual board's frame captures (CAPTURE_FILE...), cut at
+                          line ends, the real NMEA logs wrapped in G frames as the
+                          board forwards them, and the commands of board-protocol.md
+  fuzz_calibration_loader config/*.yaml of the repository, YAML files of DATA_DIR and
+                          calibration YAML the virtual board printed (*.yaml among
+                          the CAPTURE_FILEs)
+Seeds are rewritten on every run (the fuzzer's own corpus lives elsewhere).
+"""
+import hashlib
+import os
+import sys
+
+MAX_LEN = {"fuzz_nmea_parser": 4096, "fuzz_frame_decoder": 4096,
+           "fuzz_calibration_loader": 16384}
+
+
+def write(out_dir, target, data):
+    data = data[:MAX_LEN[target]]
+    if not data:
+        return
+    name = hashlib.sha1(data).hexdigest()[:16]
+    with open(os.path.join(out_dir, target, name), "wb") as f:
+        f.write(data)
+
+
+def pieces(data, limit, max_pieces):
+    """Cuts data at line ends into pieces of at most `limit` bytes."""
+    out, start = [], 0
+    while start < len(data) and len(out) < max_pieces:
+        end = min(start + limit, len(data))
+        if end < len(data):
+            cut = data.rfind(b"\n", start, end)
+            if cut > start:
+                end = cut + 1
+        out.append(data[start:end])
+        start = end
+    return out
+
+
+def frame(dst, src, code, payload, checksum=True, crlf=True):
+    body = dst + src + code + payload
+    text = b"$" + body + b"*"
+    if checksum:
+        x = 0
+        for c in body:
+            x ^= c
+        text += b"%02X" % x
+    return text + (b"\r\n" if crlf else b"")
+
+
+def files_under(path, suffixes):
+    for root, _dirs, names in os.walk(path):
+        for n in sorted(names):
+            if n.endswith(suffixes):
+                yield os.path.join(root, n)
+
+
+def main():
+    out_dir, data_dir, repo = sys.argv[1:4]
+    captures = sys.argv[4:]
+    for t in MAX_LEN:
+        os.makedirs(os.path.join(out_dir, t), exist_ok=True)
+        for old in os.listdir(os.path.join(out_dir, t)):
+            os.remove(os.path.join(out_dir, t, old))
+
+    nmea_logs = list(files_under(os.path.join(data_dir, "nmea"), (".log",)))
+    for path in nmea_logs:
+        data = open(path, "rb").read()
+        for p in pieces(data, 4096, 24):
+            write(out_dir, "fuzz_nmea_parser", p)
+        # The same sentences as G frames (with and without frame checksum / CR LF).
+        lines = [l.rstrip(b"\r\n") for l in data.splitlines() if l.startswith(b"$")]
+        for variant, (ck, crlf) in enumerate([(True, True), (False, True), (True, False)]):
+            chunk = lines[variant * 40:(variant + 1) * 40]
+            wrapped = b"".join(frame(b"P", b"C", b"G", l, ck, crlf) for l in chunk
+                               if len(l) <= 240)
+            for p in pieces(wrapped, 4096, 2):
+                write(out_dir, "fuzz_frame_decoder", p)
+
+    for path in captures:
+        data = open(path, "rb").read()
+        if path.endswith(".yaml"):
+            write(out_dir, "fuzz_calibration_loader", data)
+            continue
+        for p in pieces(data, 4096, 12):
+            write(out_dir, "fuzz_frame_decoder", p)
+    # Host -> board commands, in every form the ~send_frame parser accepts.
+    for cmd in [frame(b"C", b"P", b"R", b"1"), frame(b"C", b"P", b"G", b"600"),
+                frame(b"C", b"P", b"S", b"0", checksum=False), b"R2", b"G100000", b"S1",
+                frame(b"P", b"C", b"E", b"unknown code X"), frame(b"P", b"C", b"L", b"hello")]:
+        write(out_dir, "fuzz_frame_decoder", cmd)
+
+    yamls = list(files_under(os.path.join(repo, "config"), (".yaml",)))
+    yamls += list(files_under(data_dir, (".yaml",)))
+    for path in yamls:
+        write(out_dir, "fuzz_calibration_loader", open(path, "rb").read())
+
+    for t in MAX_LEN:
+        n = len(os.listdir(os.path.join(out_dir, t)))
+        print("seeds: %-24s %4d files" % (t, n))
+        if n == 0:
+            print("warning: no seeds for %s (is %s there?); fuzzing from scratch"
+                  % (t, data_dir))
+
+
+if __name__ == "__main__":
+    main()
