@@ -5,6 +5,9 @@
 <launch>
   <arg name="gps" default="true"/>
   <arg name="altitude" default="true"/>
+  <arg name="ahrs" default="true"/>
+  <!-- the AHRS publishes odom -> base_link only when no navigation node owns it -->
+  <arg name="ahrs_tf" default="false"/>
 
   <node pkg="imu_board_driver" type="static_frames" name="static_frames">
     <rosparam command="load" file="$(dirname)/../config/frames.yaml"/>
@@ -16,5 +19,9 @@
 
   <node if="$(arg altitude)" pkg="baro_altitude" type="baro_altitude_node" name="baro_altitude" output="screen">
     <rosparam command="load" file="$(dirname)/../config/altitude.yaml"/>
+  </node>
+  <node if="$(arg ahrs)" pkg="imu_fusion" type="ahrs_node" name="ahrs" output="screen">
+    <rosparam command="load" file="$(dirname)/../config/fusion.yaml"/>
+    <param name="publish_tf" value="$(arg ahrs_tf)"/>
   </node>
 </launch>
