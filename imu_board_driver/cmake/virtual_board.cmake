@@ -9,6 +9,7 @@ find_library(IMU_SIM_GEOGRAPHICLIB NAMES GeographicLib Geographic REQUIRED)
 # catkin_LIBRARIES stay as the main CMakeLists.txt made them.
 find_package(nav_msgs REQUIRED)
 find_package(rosbag REQUIRED)
+find_package(rosgraph_msgs REQUIRED)
 
 add_library(imu_board_sim
   src/sim/flight_trajectory.cpp
@@ -40,7 +41,7 @@ target_include_directories(imu_board_sim_bag PUBLIC ${rosbag_INCLUDE_DIRS} ${cat
 target_link_libraries(imu_board_sim_bag PUBLIC imu_board_sim ${rosbag_LIBRARIES} ${catkin_LIBRARIES})
 
 add_executable(virtual_board src/virtual_board_node.cpp)
-target_include_directories(virtual_board PRIVATE ${nav_msgs_INCLUDE_DIRS})
+target_include_directories(virtual_board PRIVATE ${nav_msgs_INCLUDE_DIRS} ${rosgraph_msgs_INCLUDE_DIRS})
 target_link_libraries(virtual_board imu_board_sim imu_board_sim_bag ${catkin_LIBRARIES})
 if(TARGET ${PROJECT_NAME}_generate_messages_cpp)
   add_dependencies(virtual_board ${PROJECT_NAME}_generate_messages_cpp)

@@ -4,6 +4,7 @@
 // bag for replay, and publishes the truth and the frame counts.
 #include <ros/ros.h>
 #include <nav_msgs/Odometry.h>
+#include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/NavSatFix.h>
 #include <std_msgs/UInt64.h>
 
@@ -67,6 +68,12 @@ int main(int argc, char** argv) {
   ros::Publisher fix_pub = nh.advertise<sensor_msgs::NavSatFix>("virtual_board/truth_fix", 20);
   ros::Publisher sent_pub = nh.advertise<std_msgs::UInt64>("virtual_board/frames_sent", 2, true);
   ros::Publisher data_sent_pub = nh.advertise<std_msgs::UInt64>("virtual_board/data_frames_sent", 2, true);
+  // With ~publish_clock the board's time is the ROS time of the whole stack (use_sim_time):
+  // /clock = the wall time at start + board time, so ~speed > 1 runs everything faster.
+  ros::Publisher clock_pub;
+  if (opt.publish_clock) clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  const ros::WallTime wall_start = ros::WallTime::now();
+  const ros::Time clock_base(wall_start.sec, wall_start.nsec);
 
   std::unique_ptr<BoardEngine> board;
   SimulatedBoard* sim_board = nullptr;
@@ -127,6 +134,7 @@ int main(int argc, char** argv) {
       csv.write(s);
       if (odom_every && sample % odom_every == 0) {
         nav_msgs::Odometry o;
+        o.header.stamp = clock_base + ros::Duration(s.t_board_s);  // kept with ~publish_clock
         o.header.frame_id = "map";
         o.child_frame_id = "base_link";
         const VehicleState& v = s.state;
@@ -148,6 +156,7 @@ int main(int argc, char** argv) {
       }
       if (fix_every && sample % fix_every == 0) {
         sensor_msgs::NavSatFix f;
+        f.header.stamp = clock_base + ros::Duration(s.t_board_s);  // kept with ~publish_clock
         f.header.frame_id = "base_link";
         f.status.status = sensor_msgs::NavSatStatus::STATUS_FIX;
         f.status.service = sensor_msgs::NavSatStatus::SERVICE_GPS;
@@ -174,15 +183,26 @@ int main(int argc, char** argv) {
   hooks.should_stop = [] { return !ros::ok(); };
   hooks.info = [](const std::string& s) { ROS_INFO("virtual_board: %s", s.c_str()); };
   hooks.warn = [](const std::string& s) { ROS_WARN("virtual_board: %s", s.c_str()); };
+  ros::WallTime last_clock = wall_start;
   hooks.after_write = [&]() {
+    if (opt.publish_clock) {
+      ros::WallTime w = ros::WallTime::now();
+      if ((w - last_clock).toSec() >= 0.005) {  // at most 200 Hz of /clock
+        last_clock = w;
+        rosgraph_msgs::Clock c;
+        c.clock = clock_base + ros::Duration(runner.boardTime_s());
+        clock_pub.publish(c);
+      }
+    }
     if (!pending_odom.empty() || !pending_fix.empty()) {
-      const ros::Time now = ros::Time::now();  // the frames of these samples were just written
+      // the frames of these samples were just written
+      const ros::Time now = opt.publish_clock ? ros::Time() : ros::Time::now();
       for (nav_msgs::Odometry& o : pending_odom) {
-        o.header.stamp = now;
+        if (!opt.publish_clock) o.header.stamp = now;
         truth_pub.publish(o);
       }
       for (sensor_msgs::NavSatFix& f : pending_fix) {
-        f.header.stamp = now;
+        if (!opt.publish_clock) f.header.stamp = now;
         fix_pub.publish(f);
       }
       pending_odom.clear();

@@ -72,6 +72,7 @@ const std::vector<VirtualBoardOptions::Info>& VirtualBoardOptions::table() {
       {"replay_imu_topic", "topic", "sensor_msgs/Imu topic of the replayed bag"},
       {"replay_mag_topic", "topic", "sensor_msgs/MagneticField topic (tesla) of the replayed bag"},
       {"replay_lead_in_s", "s", "first replayed sample this long after the start (or after S1)"},
+      {"publish_clock", "bool", "node only: publish /clock (start wall time + board time) for use_sim_time, so speed > 1 runs the whole stack faster"},
   };
   return t;
 }
@@ -158,6 +159,7 @@ bool VirtualBoardOptions::set(const std::string& name, const std::string& v, std
   if (name == "replay_imu_topic") { replay_imu_topic = v; return true; }
   if (name == "replay_mag_topic") { replay_mag_topic = v; return true; }
   if (name == "replay_lead_in_s") return num(replay_lead_in_s, 0.0, 60.0);
+  if (name == "publish_clock") return flag(publish_clock);
   error = "unknown option '" + name + "'";
   return false;
 }
@@ -207,6 +209,7 @@ std::string VirtualBoardOptions::get(const std::string& name) const {
   if (name == "replay_imu_topic") return replay_imu_topic;
   if (name == "replay_mag_topic") return replay_mag_topic;
   if (name == "replay_lead_in_s") return fmt(replay_lead_in_s);
+  if (name == "publish_clock") return tf(publish_clock);
   return "";
 }
 

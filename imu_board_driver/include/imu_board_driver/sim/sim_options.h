@@ -27,6 +27,7 @@ struct VirtualBoardOptions {
   bool print_truth_calibration = false;
   std::string truth_calibration_yaml;  // non-empty: write the true calibration there
   double replay_lead_in_s = 0.5;
+  bool publish_clock = false;          // node: publish /clock = start time + board time
 
   struct Info {
     const char* name;
