@@ -16,6 +16,7 @@
   <depend>tf2_ros</depend>
   <depend>nav_msgs</depend>   <!-- virtual_board: truth as nav_msgs/Odometry -->
   <depend>rosbag</depend>     <!-- virtual_board: replay of a bag -->
+  <depend>rosgraph_msgs</depend>  <!-- virtual_board: ~publish_clock -->
   <depend>message_generation</depend>
   <depend>message_runtime</depend>
   <test_depend>rostest</test_depend>
