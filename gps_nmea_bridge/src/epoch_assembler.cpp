@@ -134,6 +134,7 @@ void EpochAssembler::merge(const Sentence& s) {
       const Rmc& r = s.rmc;
       fill(&fix_.time_s, r.time_s);
       fill(&fix_.date, r.date);
+      if (rmc_mode_ == '\0') rmc_mode_ = r.mode;
       // nav_status (NMEA 4.1) is not a validity flag: see GNS above.
       if (r.status == 'A' && mode_valid(r.mode)) {
         if (r.lat_deg && r.lon_deg && !fix_.has_position()) {
@@ -241,6 +242,9 @@ Fix EpochAssembler::finished_fix() const {
     fix.course_deg.reset();
   }
   if (!fix.sats_used && gsa_prn_count_ > 0) fix.sats_used = gsa_prn_count_;
+  // Without GGA/GNS the RMC mode letter tells the kind of fix (E: dead reckoning is no
+  // satellite fix, D: differential, R/F: RTK).
+  if (!fix.quality && rmc_mode_ != '\0') fix.quality = quality_of_gns_mode(rmc_mode_);
   fix.systems |= gsa_systems_;
   int in_view = 0;
   bool any_view = false;
@@ -269,6 +273,7 @@ void EpochAssembler::note_epoch_end(bool /*early*/) {
   kind_count_ = 0;
   last_kind_ = 0;
   invalid_said_ = false;
+  rmc_mode_ = '\0';
   gsa_fix_type_.reset();
   gsa_prn_count_ = 0;
   gsa_systems_ = 0;

@@ -271,3 +271,19 @@ TEST(Epochs, RmcOnlyUbloxWithNavStatusVKeepsPositionAndSpeed) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Epochs, QualityFromRmcModeWithoutGga) {
+  SentenceFeed run;
+  run.feed({"$GPRMC,100000.00,A,5155.55442,N,00434.65873,E,1.0,90.0,210810,,,D"});
+  run.feed({"$GPRMC,100001.00,A,5155.55442,N,00434.65873,E,1.0,90.0,210810,,,E"});
+  run.feed({"$GPRMC,100002.00,A,5155.55442,N,00434.65873,E,1.0,90.0,210810,,"});
+  run.finish();
+  ASSERT_EQ(run.fixes.size(), 3u);
+  EXPECT_EQ(run.fixes[0].quality.value_or(-1), 2);
+  EXPECT_EQ(run.fixes[1].quality.value_or(-1), 6);  // dead reckoning
+  EXPECT_FALSE(run.fixes[2].quality);                // NMEA 2.0: not said
+}
+
+}  // namespace

@@ -123,3 +123,13 @@ TEST(Time, UtcDateAndTimeToUnixSeconds) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(NavSat, DeadReckoningFromRmcModeIsNoFix) {
+  Fix f = good_fix();
+  f.quality = 6;
+  EXPECT_EQ(to_navsat(f, ConversionConfig{}, std::nullopt).status, kNoFix);
+}
+
+}  // namespace

@@ -110,6 +110,7 @@ class EpochAssembler {
   int kind_count_ = 0;
   uint32_t last_kind_ = 0;
   bool invalid_said_ = false;    // a sentence reported "no valid position"
+  char rmc_mode_ = '\0';         // RMC mode letter (NMEA 2.3+), for receivers without GGA
   std::optional<int> gsa_fix_type_;
   int gsa_prn_count_ = 0;
   uint8_t gsa_systems_ = 0;
