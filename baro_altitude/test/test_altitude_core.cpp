@@ -218,3 +218,28 @@ TEST(AltitudeEstimator, LateFixDuringClimbIsComparedWithTheAltitudeOfItsStamp) {
   EXPECT_NEAR(s.altitude_msl_m, altitude_at(120 * kUs), 0.1);
   EXPECT_NEAR(s.vertical_speed_mps, 2.0, 0.05);
 }
+
+TEST(AltitudeEstimator, FixStampedAheadOfTheBarometerLeavesNoOffset) {
+  // The opposite interleaving: each fix carries a stamp 0.8 s after the pressure it
+  // arrives with (seen on the virtual board), so the state runs ahead of the next
+  // pressure samples; those are compared at their own time, none is dropped.
+  auto c = quickConfig();
+  c.reference.reference_altitude_m = 0.0;
+  c.gps_min_stddev_m = 0.1;
+  AltitudeEstimator<double> est(c);
+  const double t_ref_k = isa::standardTemperatureK(0.0);
+  auto altitude_at = [](int64_t t_us) { return t_us < 2 * kUs ? 0.0 : 2.0 * (t_us - 2 * kUs) * 1e-6; };
+  for (int64_t t = 0; t <= 120 * kUs; t += 50000) {
+    ASSERT_EQ(est.addPressure(t, isa::pressureFromAltitude(altitude_at(t), 100000.0, 0.0, t_ref_k)),
+              InputError::kNone) << "at t = " << t;
+    if (t % 1000000 == 0) {
+      const int64_t stamp = t + 800000;
+      ASSERT_EQ(est.addGps(stamp, altitude_at(stamp), 0.01, 1.0), InputError::kNone);
+    }
+  }
+  const auto s = est.solution();
+  EXPECT_EQ(s.source, Source::kBlend);
+  EXPECT_NEAR(s.baro_bias_m, 0.0, 0.1);
+  EXPECT_NEAR(s.altitude_msl_m - 2.0 * (s.stamp_us - 2 * kUs) * 1e-6, 0.0, 0.1);
+  EXPECT_NEAR(s.vertical_speed_mps, 2.0, 0.05);
+}

@@ -54,7 +54,7 @@ struct AltitudeEstimatorConfig {
   Scalar gps_only_wait_s = Scalar(2.0);           // after the first fix, wait this long for a barometer
   Scalar gps_reference_timeout_s = Scalar(120.0);  // kGps: then fall back to reference_altitude_m
   Scalar gps_reacquire_after_s = Scalar(10.0);   // GPS gated out this long in a row: trust it again
-  Scalar max_measurement_lag_s = Scalar(0.5);     // older than the state by more: rejected as stale
+  Scalar max_measurement_lag_s = Scalar(1.0);     // older than the state by more: rejected as stale
   Scalar time_jump_reset_s = Scalar(1.0);         // a stamp this far back: kTimeJumpedBack
   bool use_imu = false;
 };
@@ -191,7 +191,7 @@ class AltitudeEstimator {
     } else {
       e = advanceTo(t_us);
       if (e != InputError::kNone) return e;
-      fused_.updateBaro(h_baro);
+      fused_.updateBaro(h_baro, t_us < filter_us_ ? secondsBetween(t_us, filter_us_) : Scalar(0));
     }
     if (have_gps_used_ && !bias_opened_) openBias();
     if (config_.mode == BlendMode::kHdopWeighted) {

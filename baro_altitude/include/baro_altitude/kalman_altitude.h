@@ -129,13 +129,16 @@ class KalmanAltitude {
   }
 
   // Barometer altitude (MSL, through its reference), variance from the config.
-  void updateBaro(Scalar baro_altitude_m) {
+  // lag_s > 0: the sample is that much older than the state (another sensor's
+  // later stamp moved the state on); it is compared with (h + b) at its own time:
+  // H = [1 -lag 1 -lag].
+  void updateBaro(Scalar baro_altitude_m, Scalar lag_s = Scalar(0)) {
     if (!initialized_) return;
     const Scalar r = config_.baro_stddev_m * config_.baro_stddev_m;
-    const Scalar y = baro_altitude_m - (x_[kH] + x_[kB]);
+    const Scalar y = baro_altitude_m - (x_[kH] - lag_s * x_[kV] + x_[kB] - lag_s * x_[kD]);
     Scalar ph[kN];
-    for (int i = 0; i < kN; ++i) ph[i] = P_[i][kH] + P_[i][kB];  // P H^T, H = [1 0 1 0]
-    const Scalar s = ph[kH] + ph[kB] + r;
+    for (int i = 0; i < kN; ++i) ph[i] = P_[i][kH] + P_[i][kB] - lag_s * (P_[i][kV] + P_[i][kD]);  // P H^T
+    const Scalar s = ph[kH] + ph[kB] - lag_s * (ph[kV] + ph[kD]) + r;
     applyUpdate(ph, s, y);
     const Scalar mb = config_.max_bias_m;
     if (x_[kB] > mb) x_[kB] = mb;
