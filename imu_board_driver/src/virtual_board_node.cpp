@@ -8,6 +8,8 @@
 #include <sensor_msgs/NavSatFix.h>
 #include <std_msgs/UInt64.h>
 
+#include <csignal>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -46,6 +48,8 @@ bool paramToText(const XmlRpc::XmlRpcValue& v, std::string& out) {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "virtual_board");
+  // SIGTERM (timeout, kill) ends the run like SIGINT: the pty and its symlink are removed.
+  std::signal(SIGTERM, [](int) { ros::requestShutdown(); });
   ros::NodeHandle nh, pnh("~");
 
   VirtualBoardOptions opt;
@@ -227,7 +231,8 @@ int main(int argc, char** argv) {
   csv.close();
   const LineCounters& lc = runner.lineCounters();
   const BoardCounters& bc = board->counters();
-  ROS_INFO("virtual_board: done after %.1f s board time: frames_sent %llu (D %llu, G %llu), discarded %llu, "
+  char summary[640];
+  std::snprintf(summary, sizeof summary, "virtual_board: done after %.1f s board time: frames_sent %llu (D %llu, G %llu), discarded %llu, "
            "overflowed %llu, dropped_by_fault %llu, truncated %llu, garbled %llu, garbage_bytes %llu, "
            "disconnects %u, commands %llu (bad %llu)",
            runner.boardTime_s(), (unsigned long long)lc.frames_sent, (unsigned long long)lc.data_frames_sent,
@@ -236,6 +241,13 @@ int main(int argc, char** argv) {
            (unsigned long long)bc.truncated_by_fault, (unsigned long long)bc.garbled_by_fault,
            (unsigned long long)bc.garbage_bytes, runner.disconnects(), (unsigned long long)bc.commands,
            (unsigned long long)bc.bad_commands);
+  // after Ctrl-C / SIGTERM roscpp's logging is already shut down: print it ourselves
+  if (ros::ok()) {
+    ROS_INFO("%s", summary);
+  } else {
+    std::printf("%s\n", summary);
+    std::fflush(stdout);
+  }
   // give latched counts a moment to reach late subscribers
   ros::WallDuration(0.2).sleep();
   return 0;
