@@ -11,6 +11,7 @@
 #include "imu_fusion/calibration/barometer_calibration.h"
 #include "imu_fusion/calibration/csv_table.h"
 #include "imu_fusion/calibration/gyroscope_calibration.h"
+#include "imu_fusion/calibration/magnetometer_calibration.h"
 
 using namespace imu_fusion::calibration;
 
@@ -111,6 +112,40 @@ TEST(GyroCalibration, RealUnmovedMpu6050) {
               o.offset(1), o.offset(2), o.std(0), o.std(1), o.std(2));
   EXPECT_LT(o.std.maxCoeff(), 0.5);
   EXPECT_GT(o.offset.norm(), 1.0);  // this part has a clear bias to remove
+}
+
+// Real cross-check: the MPU6050's z rate integrated over rotate-ccw-around-z (offset from
+// the unmoved recording) against the turn the calibrated HMC5883L heading measured.
+TEST(GyroCalibration, RealTurnAgreesWithTheCalibratedMagnetometer) {
+  const std::string base = dataDir() + "/magnetometer/";
+  CsvTable still, turn, sphere, mag_turn;
+  std::string error;
+  if (!readCsvTable(base + "unmoved-with-x-pointing-forward/mpu6050_gyroscope.csv", 4, still, error) ||
+      !readCsvTable(base + "rotate-ccw-around-z-pointing-up/mpu6050_gyroscope.csv", 4, turn, error) ||
+      !readCsvTable(base + "full-sphere/hmc5883l_compass.csv", 4, sphere, error) ||
+      !readCsvTable(base + "rotate-ccw-around-z-pointing-up/hmc5883l_compass.csv", 4, mag_turn, error))
+    GTEST_SKIP() << "no magnetometer/ data (" << error << "), set IMU_STACK_DATA_DIR";
+  auto vectors = [](const CsvTable& t) {
+    std::vector<Eigen::Vector3d> v;
+    for (const auto& r : t.rows) v.emplace_back(r[1], r[2], r[3]);
+    return v;
+  };
+  const EllipsoidFit fit = fitEllipsoid(vectors(sphere), magnetometerFitOptions());
+  ASSERT_TRUE(fit.ok) << fit.error;
+  std::vector<double> heading;
+  for (const auto& m : vectors(mag_turn)) heading.push_back(horizontalFieldAngleRad(fit.matrix * (m - fit.offset)));
+  // The field turns against the body in the sensor frame.
+  const double turned_deg = -analyzeAngleSweep(heading).net_sweep_rad * 180.0 / M_PI;
+  const GyroOffset o = estimateGyroOffset(vectors(still), 1.0);
+  ASSERT_TRUE(o.ok) << o.error;
+  std::vector<double> t;
+  for (const auto& r : turn.rows) t.push_back(r[0]);
+  const GyroGain g = estimateGyroGain(t, vectors(turn), o.offset, 2, turned_deg);
+  ASSERT_TRUE(g.ok) << g.error;
+  std::printf("[ figures  ] rotate-ccw: magnetometer says %.1f deg, gyro z integrates %.1f deg: gain %.4f\n",
+              turned_deg, g.integrated(2), g.gain);
+  EXPECT_FALSE(g.reversed);
+  EXPECT_NEAR(g.gain, 1.0, 0.03);
 }
 
 TEST(BaroCalibration, TemperatureCoefficientFromAWarmUp) {

@@ -178,9 +178,10 @@ EllipsoidFit fitEllipsoid(const std::vector<Eigen::Vector3d>& points, const Elli
       (noise_valid && principal_std(0) / noise < 0.5 * options.min_motion_snr)) {
     fit.error = "the points do not span enough orientations: they lie close to a plane "
                 "(smallest/largest principal spread " + fmt(fit.spread_ratio) + ", need " +
-                fmt(options.min_spread_ratio) + ", smallest spread " +
-                fmt(noise_valid ? principal_std(0) / noise : INFINITY) + " x the noise, need " +
-                fmt(0.5 * options.min_motion_snr) +
+                fmt(options.min_spread_ratio) +
+                (noise_valid ? ", smallest spread " + fmt(principal_std(0) / noise) + " x the noise, need " +
+                                   fmt(0.5 * options.min_motion_snr)
+                             : std::string()) +
                 "); rotating about one axis only is not enough, turn the sensor about all axes";
     return fit;
   }
