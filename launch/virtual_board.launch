@@ -17,6 +17,8 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="loop" value="$(arg loop)"/>
     <param name="truth_csv" value="$(arg truth_csv)"/>
+    <!-- exit when the flight is over, which ends the launch (required) -->
+    <param name="exit_at_end" value="$(arg required)"/>
   </node>
 
   <include file="$(dirname)/board.launch">
