@@ -228,6 +228,29 @@ bool loadCalibrationFromValues(const CalibrationValues& values, BoardCalibration
   if (auto it = values.numbers.find("baro/reference_temperature_degc"); it != values.numbers.end()) {
     result.baro_reference_temperature_degc = it->second[0];
   }
+  // Finite values can still overflow together (scale 1e308 times a count): the driver
+  // would publish infinities. The maps are affine, so check them where they are largest:
+  // the corners of the 16-bit sensors' raw range, and the BMP085's -40..85 degC.
+  for (const SensorKeys& s : kSensors) {
+    const SensorCalibration& cal = result.*(s.member);
+    for (int corner = 0; corner < 8; ++corner) {
+      const double raw[3] = {(corner & 1) ? 32767.0 : -32768.0, (corner & 2) ? 32767.0 : -32768.0,
+                             (corner & 4) ? 32767.0 : -32768.0};
+      double si[3];
+      cal.apply(raw, si);
+      if (!std::isfinite(si[0]) || !std::isfinite(si[1]) || !std::isfinite(si[2])) {
+        error = std::string("calibration/") + s.sensor +
+                ": values too large, raw counts within -32768..32767 give non-finite output";
+        return false;
+      }
+    }
+  }
+  for (double t_degc : {-40.0, 85.0}) {
+    if (!std::isfinite(result.compensatePressurePa(110000.0, t_degc))) {
+      error = "calibration/baro: values too large, the compensated pressure is not finite";
+      return false;
+    }
+  }
   calibration = result;
   return true;
 }

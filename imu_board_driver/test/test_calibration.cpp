@@ -170,3 +170,34 @@ TEST(CalibrationValues, MapWithTheSameKeys) {
   EXPECT_EQ(calibrationKeys().size(), 17u);
   EXPECT_TRUE(loadCalibrationFromValues(all, cal, error)) << error;
 }
+
+// Found by fuzz_calibration_loader (test/fuzz/regressions/fuzz_calibration_loader/):
+// finite values whose product overflows were accepted, and the driver would then
+// publish infinities for ordinary raw counts. Large but usable values still load.
+TEST(CalibrationYaml, ValuesThatOverflowToInfinityAreRefused) {
+  const char* refused[][2] = {
+      {"calibration: {accel: {scale_mps2_per_count: 1e308}}", "calibration/accel"},
+      {"calibration: {gyro: {gain: [1e300, 1, 1], scale_radps_per_count: 1e10}}", "calibration/gyro"},
+      {"calibration: {mag: {offset_counts: [-1.7e308, 0, 0], gain: [2, 1, 1]}}", "calibration/mag"},
+      {"calibration: {mag: {soft_iron: [1e300, 0, 0, 0, 1e300, 0, 0, 0, 1e300], scale_tesla_per_count: 1e10}}",
+       "calibration/mag"},
+      {"calibration: {baro: {temperature_coefficient_pa_per_degc: 1e307, reference_temperature_degc: -1e307}}", "calibration/baro"},
+  };
+  for (const auto& c : refused) {
+    BoardCalibration cal;
+    cal.accel.offset_counts[0] = 42;
+    std::string error;
+    EXPECT_FALSE(loadCalibrationFromYamlString(c[0], cal, error)) << c[0];
+    EXPECT_NE(error.find(c[1]), std::string::npos) << c[0] << " -> " << error;
+    EXPECT_EQ(cal.accel.offset_counts[0], 42) << c[0];
+  }
+  BoardCalibration cal;
+  std::string error;
+  EXPECT_TRUE(loadCalibrationFromYamlString(
+      "calibration: {accel: {scale_mps2_per_count: 1e6, offset_counts: [1e9, 0, 0]}}", cal, error))
+      << error;
+  double si[3];
+  const double raw[3] = {32767, -32768, 0};
+  cal.accel.apply(raw, si);
+  EXPECT_TRUE(std::isfinite(si[0]) && std::isfinite(si[1]) && std::isfinite(si[2]));
+}

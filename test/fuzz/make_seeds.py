@@ -5,7 +5,8 @@ make_seeds.py OUT_DIR DATA_DIR REPO_DIR [CAPTURE_FILE ...]
 
 OUT_DIR/<target>/ receives inputs no longer than the target's -max_len:
   fuzz_nmea_parser        the NMEA logs of DATA_DIR/nmea (gpsd's receiver logs, the
-                          nmea_navsat_driver log), cut at line ends into <= 4 KB pieces
+                          nmea_navsat_driver log), cut at line ends into 1 KB pieces
+                          (and one 4 KB piece per log)
   fuzz_frame_decoder      the virtual board's frame captures (CAPTURE_FILE...), cut at
                           line ends, the real NMEA logs wrapped in G frames as the
                           board forwards them, and the commands of board-protocol.md
@@ -74,7 +75,9 @@ def main():
     nmea_logs = list(files_under(os.path.join(data_dir, "nmea"), (".log",)))
     for path in nmea_logs:
         data = open(path, "rb").read()
-        for p in pieces(data, 4096, 24):
+        # Mostly 1 KB pieces (short inputs run faster, the fuzzer grows them up to
+        # -max_len), one whole 4 KB piece per log.
+        for p in pieces(data, 1024, 24) + pieces(data, 4096, 1):
             write(out_dir, "fuzz_nmea_parser", p)
         # The same sentences as G frames (with and without frame checksum / CR LF).
         lines = [l.rstrip(b"\r\n") for l in data.splitlines() if l.startswith(b"$")]
@@ -90,7 +93,7 @@ def main():
         if path.endswith(".yaml"):
             write(out_dir, "fuzz_calibration_loader", data)
             continue
-        for p in pieces(data, 4096, 12):
+        for p in pieces(data, 1024, 12) + pieces(data, 4096, 1):
             write(out_dir, "fuzz_frame_decoder", p)
     # Host -> board commands, in every form the ~send_frame parser accepts.
     for cmd in [frame(b"C", b"P", b"R", b"1"), frame(b"C", b"P", b"G", b"600"),
