@@ -260,7 +260,7 @@ Fix EpochAssembler::finished_fix() const {
   return fix;
 }
 
-void EpochAssembler::note_epoch_end(bool /*early*/) {
+void EpochAssembler::note_epoch_end() {
   if (last_kind_ != 0 && last_kind_ == previous_end_) learned_end_ = last_kind_;
   previous_end_ = last_kind_;
   closed_time_key_ms_ = time_key_ms_;

@@ -100,7 +100,7 @@ class EpochAssembler {
   Fix finished_fix() const;
   template <class OnFix>
   void emit(OnFix& on_fix);
-  void note_epoch_end(bool early);
+  void note_epoch_end();
 
   // The open epoch.
   bool open_ = false;
@@ -166,7 +166,7 @@ template <class OnFix>
 void EpochAssembler::emit(OnFix& on_fix) {
   const bool has_content = has_fix_content_;
   const Fix fix = finished_fix();
-  note_epoch_end(false);
+  note_epoch_end();
   if (has_content) {
     ++counters_.epochs;
     on_fix(fix);
