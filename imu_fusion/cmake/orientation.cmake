@@ -21,6 +21,8 @@ target_link_libraries(broad_eval_core imu_fusion_orientation)
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_orientation_utils test/test_orientation_utils.cpp)
   target_link_libraries(test_orientation_utils imu_fusion_orientation gtest_main)
+  target_compile_definitions(test_orientation_utils PRIVATE
+    ORIENTATION_CFG="${CMAKE_CURRENT_SOURCE_DIR}/cfg/Orientation.cfg")
   catkin_add_gtest(test_orientation_filters test/test_orientation_filters.cpp)
   target_link_libraries(test_orientation_filters imu_fusion_orientation gtest_main)
 endif()
@@ -39,3 +41,14 @@ add_executable(ahrs_node src/ahrs_node.cpp src/ahrs_ros.cpp)
 target_link_libraries(ahrs_node imu_fusion_orientation ${catkin_LIBRARIES})
 add_dependencies(ahrs_node ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
 install(TARGETS ahrs_node broad_eval_core RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# AHRS rostests: BROAD slice vs broad_eval, upside-down bag, shaken bag. Bags are read
+# from the data directory (the checks print SKIPPED when it is absent); the BROAD bag
+# is generated at test time under ROS_HOME (the build tree when run by make test).
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  add_rostest(test/ahrs_broad.test ARGS data_dir:=${IMU_FUSION_ORIENT_DATA_DIR}
+              work_dir:=${CMAKE_CURRENT_BINARY_DIR}/ahrs_broad_test DEPENDENCIES ahrs_node broad_eval_core)
+  add_rostest(test/ahrs_upside_down.test ARGS data_dir:=${IMU_FUSION_ORIENT_DATA_DIR} DEPENDENCIES ahrs_node)
+  add_rostest(test/ahrs_shaken.test ARGS data_dir:=${IMU_FUSION_ORIENT_DATA_DIR} DEPENDENCIES ahrs_node)
+endif()

@@ -154,3 +154,29 @@ TEST(Mahony, MagnetCannotTilt) {
   const Vec3<double> up = f.quaternion().rotateInverse(Vec3<double>(0, 0, 1));
   EXPECT_NEAR(up.z, 1.0, 1e-4);
 }
+
+// cfg/Orientation.cfg (dynamic_reconfigure) lists every parameter of every filter with
+// the core's default, so a node started without parameters runs the core's defaults.
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+
+TEST(Selection, CfgMatchesCore) {
+  std::ifstream in(ORIENTATION_CFG);
+  ASSERT_TRUE(in.good()) << ORIENTATION_CFG;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::map<std::string, double> cfg;
+  const std::regex re(R"re(gen\.add\("([a-z0-9_]+)", double_t, 0, "[^"]*", ([-0-9.e+]+), )re");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)
+    cfg[(*it)[1]] = std::stod((*it)[2]);
+  ASSERT_GT(cfg.size(), 40u);
+  for (const auto& name : orientationFilterNames()) {
+    for (const auto& p : makeOrientationFilter(name)->params()) {
+      ASSERT_TRUE(cfg.count(p.name)) << name << "." << p.name << " missing in Orientation.cfg";
+      EXPECT_NEAR(cfg[p.name], p.value, 1e-9 + 1e-6 * std::fabs(p.value)) << name << "." << p.name;
+    }
+  }
+}

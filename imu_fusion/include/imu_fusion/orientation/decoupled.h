@@ -75,6 +75,11 @@ class Decoupled {
     Vec3<S> bias;           // gyro bias estimate, rad/s
     Vec3<S> last_gyr;
     S time_since_mag_s = S(0);
+    // Start-up: during the first tau_acc_s the accelerometer is averaged (a running mean
+    // instead of the low-pass), so that the tilt is accurate within a fraction of a
+    // second instead of inheriting the noise of the first sample for seconds.
+    S startup_time_s = S(0);
+    S startup_count = S(0);
     bool initialised = false;
     bool heading_aligned = false;
   };
@@ -140,7 +145,13 @@ class Decoupled {
       // Low-pass of the specific force in the almost-inertial frame.
       Vec3<S> a_i = s_.q_gyr.rotate(a);
       if (trust < S(1)) a_i = s_.acc_lp_i.y + (a_i - s_.acc_lp_i.y) * trust;
-      s_.acc_lp_i.step(c_.acc_lp, a_i);
+      if (s_.startup_time_s < p_.tau_acc_s) {
+        s_.startup_time_s += dt;
+        s_.startup_count += S(1);
+        s_.acc_lp_i.init(s_.acc_lp_i.y + (a_i - s_.acc_lp_i.y) * (S(1) / (s_.startup_count + S(1))));
+      } else {
+        s_.acc_lp_i.step(c_.acc_lp, a_i);
+      }
       if (!s_.acc_lp_i.isFinite()) s_.acc_lp_i.init(a_i);
       // Tilt correction: make the filtered gravity direction vertical.
       const Vec3<S> a_e = s_.q_tilt.rotate(s_.acc_lp_i.y).normalized();

@@ -1,0 +1,43 @@
+# imu_fusion/ahrs_node: orientation filter of the RC aircraft. Loaded into the node's
+# private namespace (<rosparam command="load" file="$(find ...)/config/fusion.yaml"/>).
+# Every key is optional; omitted keys keep the core's defaults, which are also the
+# values shown here unless a comment says otherwise. All filter keys can be changed
+# while running: rosrun dynamic_reconfigure dynparam set /ahrs kp 0.2
+# Full list with units: imu_fusion/README.md, "AHRS node".
+
+filter: decoupled            # decoupled (default) | mahony | madgwick | complementary | kalman
+fixed_frame: odom            # tf parent (REP 105)
+base_frame: base_link        # tf child via the static base_link -> imu_link transform ("" = sensor frame)
+publish_tf: true
+world_frame: enu             # enu | ned | nwu (ned renames frames *_ned, body FRD)
+declination: 0.0             # rad, east positive: magnetic -> true north
+yaw_offset: 0.0              # rad, added to the yaw after the declination
+use_mag: true                # false: 6D (no imu/mag subscription)
+
+# The board (thesis table 2): accelerometer 5, 3, 0 mm from the gyroscope.
+lever_arm_x_m: 0.005
+lever_arm_y_m: 0.003
+lever_arm_z_m: 0.0
+
+# Coordinated turns. With gps/vel (or airspeed_mps > 0) the centripetal acceleration
+# omega x v is removed. Without a speed the accelerometer is trusted less once the
+# turn rate about the vertical, low-passed over turn_rate_tau_s, exceeds the threshold.
+# The core's default threshold is 0 (off: hand-held motion such as BROAD has sustained
+# yaw rates that are not turns); on the aircraft it is on.
+airspeed_mps: 0.0            # configured forward speed when gps/vel is missing, 0 = unknown
+speed_timeout_s: 2.0
+turn_rate_threshold_rad_s: 0.1
+turn_rate_tau_s: 2.0
+
+# Default filter (decoupled)
+tau_acc_s: 3.0               # accelerometer low-pass in the almost-inertial frame, s
+tau_mag_s: 15.0              # heading correction, s
+bias_tau_s: 300.0            # gyro bias from persistent tilt corrections, s
+rest_bias_tau_s: 3.0         # gyro bias at rest, s
+bias_limit_rad_s: 0.035
+
+# Mahony (thesis 3.12-3.18 + 3.3)
+kp: 0.1
+ki: 0.005
+fast_rotation_threshold_rad_s: 3.0
+fast_rotation_factor: 1.5
