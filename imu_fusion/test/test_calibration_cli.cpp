@@ -166,6 +166,41 @@ TEST(CalibrateCommand, AccPosesInCountsGiveDriverOffsetsAndGains) {
   std::remove(yaml.c_str());
 }
 
+TEST(CalibrateCommand, GyroInCountsUsesThresholdsInCounts) {
+  // ITG-3200 at rest: bias (-21, 4, 9) counts, noise 3 counts (0.2 deg/s); then a 360 deg
+  // turn about z read 2 % high.
+  const std::string still = tempPath("gyro_still.csv"), turn = tempPath("gyro_turn.csv");
+  std::mt19937 rng(2);
+  std::normal_distribution<double> g(0, 1);
+  {
+    std::ofstream f(still);
+    f << "t_s,x,y,z\n";
+    for (int i = 0; i < 1000; ++i) f << i * 0.01 << ',' << -21 + 3 * g(rng) << ',' << 4 + 3 * g(rng) << ',' << 9 + 3 * g(rng) << '\n';
+  }
+  {
+    std::ofstream f(turn);
+    f.precision(10);
+    f << "t_s,x,y,z\n";
+    for (int i = 0; i < 1000; ++i) {
+      const double t = i * 0.01;
+      const double rate_dps = (t >= 3 && t < 7) ? 90.0 * (1 - std::cos(2 * M_PI * (t - 3) / 4)) : 0.0;
+      f << t << ',' << -21 + 3 * g(rng) << ',' << 4 + 3 * g(rng) << ',' << 9 + 1.02 * 14.375 * rate_dps + 3 * g(rng) << '\n';
+    }
+  }
+  CommandResult r = runCalibrate("gyro --unit counts --csv '" + still + "'");
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto offset = jsonNumbers(r.out, "offset");
+  ASSERT_EQ(offset.size(), 3u);
+  EXPECT_NEAR(offset[0], -21, 0.5);
+  EXPECT_NEAR(offset[2], 9, 0.5);
+  r = runCalibrate("gyro --unit counts --csv '" + turn + "' --rotation-deg 360 --axis z");
+  ASSERT_EQ(r.code, 0) << r.out;
+  ASSERT_EQ(jsonNumbers(r.out, "axis_gain").size(), 1u) << r.out;
+  EXPECT_NEAR(jsonNumbers(r.out, "axis_gain")[0], 1 / 1.02, 0.002);
+  std::remove(still.c_str());
+  std::remove(turn.c_str());
+}
+
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();

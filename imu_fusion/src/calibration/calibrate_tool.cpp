@@ -288,7 +288,7 @@ std::string accCommand(Args& args) {
 std::string gyroCommand(Args& args) {
   const std::string unit = args.str("unit", "dps");
   const double cpu = countsPerUnit("gyro", unit);
-  const double dps = cpu / kGyroCountsPerDps;  // input units per deg/s
+  const double dps = kGyroCountsPerDps / cpu;  // input units per deg/s
   const double max_std = args.num("max-std", 1.0 * dps);
   const bool gain_mode = args.has("rotation-deg");
   const double rotation_deg = args.num("rotation-deg", 0);
@@ -325,7 +325,7 @@ std::string gyroCommand(Args& args) {
     offset = o.offset;
     offset_source = "still_periods";
   }
-  const double known = rotation_deg * (unit == "radps" ? M_PI / 180.0 : dps);
+  const double known = rotation_deg * dps;  // input unit x s
   const GyroGain g = estimateGyroGain(t, v, offset, axis, known);
   if (!g.ok) throw BadInput{"gyroscope gain failed: " + g.error};
   Eigen::Vector3d gain = Eigen::Vector3d::Constant(NAN);
