@@ -16,10 +16,40 @@ target_include_directories(imu_fusion_navigation PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include ${EIGEN3_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
 target_link_libraries(imu_fusion_navigation PUBLIC ${GeographicLib_LIBRARIES})
 
+# The node: thin ROS wrapper (parameters, topics, tf, diagnostics, reset service).
+add_executable(navigation_node src/navigation_node.cpp src/navigation_ros.cpp)
+target_link_libraries(navigation_node imu_fusion_navigation ${catkin_LIBRARIES})
+add_dependencies(navigation_node ${catkin_EXPORTED_TARGETS})
+install(TARGETS imu_fusion_navigation navigation_node
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
 if(CATKIN_ENABLE_TESTING)
   # Simulated flights with truth: accuracy, consistency, outage, outliers, bad input.
   catkin_add_gtest(test_navigation_sim test/test_navigation_sim.cpp)
   if(TARGET test_navigation_sim)
     target_link_libraries(test_navigation_sim imu_fusion_navigation)
+  endif()
+
+  # The core over a real bag (rosbag C++ API); skips when the data is absent.
+  find_package(rosbag QUIET)
+  if(rosbag_FOUND)
+    catkin_add_gtest(test_navigation_bag test/test_navigation_bag.cpp)
+    if(TARGET test_navigation_bag)
+      target_include_directories(test_navigation_bag PRIVATE ${rosbag_INCLUDE_DIRS})
+      target_link_libraries(test_navigation_bag imu_fusion_navigation ${rosbag_LIBRARIES} ${catkin_LIBRARIES})
+      target_compile_definitions(test_navigation_bag PRIVATE IMU_STACK_DATA_DIR="${IMU_STACK_DATA_DIR}")
+    endif()
+  else()
+    message(STATUS "imu_fusion: rosbag not found, test_navigation_bag not built")
+  endif()
+
+  # The node against a synthetic flight.
+  find_package(rostest REQUIRED)
+  add_rostest_gtest(test_navigation_node test/navigation.test test/test_navigation_node.cpp)
+  if(TARGET test_navigation_node)
+    target_link_libraries(test_navigation_node imu_fusion_navigation ${catkin_LIBRARIES})
+    add_dependencies(test_navigation_node navigation_node)
   endif()
 endif()

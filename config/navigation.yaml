@@ -1,0 +1,79 @@
+# navigation_node: INS/GPS/baro/magnetometer error-state Kalman filter. Loaded into the
+# node's private namespace (<rosparam command="load" file=".../config/navigation.yaml"/>).
+# Every key is optional; the value here is the default unless marked. Units in the names.
+# Full description: imu_fusion/README.md, "Navigation".
+
+mode: eskf                         # eskf | naive (the thesis's double integration as the main output)
+imu_topic: imu/data_raw            # or imu/data (AHRS output: its orientation aids the attitude)
+map_frame: map
+odom_frame: odom
+base_frame: base_link
+publish_tf: true
+publish_map_odom: true             # false: only odom -> base_link (odometry then in odom)
+publish_rate_hz: 50.0              # odometry/tf/gps/filtered rate; 0 = every IMU sample
+imu_tf_timeout_s: 2.0              # wait for tf base_link -> imu_link, then identity + warning
+
+# datum: [lat_deg, lon_deg, alt_m]  # map origin (altitude above the ellipsoid); unset: first good fix
+gravity_mps2: 9.80665
+gravity_from_latitude: false       # true: WGS 84 normal gravity at the datum instead
+accel_lever_arm_m: [0.005, 0.003, 0.0]   # accelerometer relative to the gyro, imu_link (thesis table 2)
+angular_accel_time_constant_s: 0.02
+gps_antenna_lever_arm_m: [0.0, 0.0, 0.0] # antenna in base_link
+
+# Process noise (continuous-time densities)
+accel_noise_density_mps2_rthz: 0.004
+gyro_noise_density_rps_rthz: 0.001
+accel_bias_random_walk_mps3_rthz: 0.0002
+gyro_bias_random_walk_rps2_rthz: 0.00002
+baro_bias_random_walk_m_rthz: 0.05
+gps_bias_stddev_h_m: 0.7           # slowly varying part of the GPS error (Gauss-Markov state)
+gps_bias_stddev_v_m: 1.0
+gps_bias_time_constant_s: 60.0
+
+# Initialisation
+init_window_s: 1.0
+init_rest_max_gyro_std_rps: 0.02
+init_rest_max_accel_std_mps2: 0.2
+init_tilt_stddev_rad: 0.03
+init_yaw_stddev_rad: 0.15
+init_velocity_stddev_mps: 0.5
+init_gyro_bias_stddev_rps: 0.035
+init_accel_bias_stddev_mps2: 0.3
+
+# Gating and GPS
+gate_probability: 0.9995
+gps_reacquire_after_rejections: 10
+gps_default_stddev_m: 5.0
+gps_horizontal_stddev_floor_m: 0.5
+gps_vertical_stddev_floor_m: 1.0
+use_gps_velocity: true
+gps_velocity_stddev_mps: 0.15
+gps_velocity_stddev_floor_mps: 0.05
+use_gps_heading: true
+gps_heading_min_speed_mps: 5.0
+crab_angle_tolerance_rad: 0.1
+
+# Barometer (topic `altitude`, baro_altitude/Altitude)
+use_baro: true
+baro_default_stddev_m: 0.5
+baro_stddev_floor_m: 0.2
+
+# Magnetometer heading (imu/mag, tesla)
+use_mag: true
+declination_rad: 0.0
+mag_default_stddev_t: 5.0e-7
+mag_heading_stddev_floor_rad: 0.03
+mag_field_tolerance: 0.25
+mag_update_period_s: 0.1
+
+# AHRS orientation (imu/data)
+use_orientation: true
+orientation_default_stddev_rad: 0.05
+orientation_stddev_floor_rad: 0.01
+orientation_update_period_s: 0.1
+orientation_yaw_offset_rad: 0.0
+
+# Time
+max_imu_dt_s: 0.1
+time_jump_back_tolerance_s: 0.1
+max_measurement_age_s: 0.5

@@ -1,0 +1,421 @@
+#include "navigation_ros.h"
+
+#include <geometry_msgs/TransformStamped.h>
+
+#include <cmath>
+#include <vector>
+
+namespace imu_fusion {
+
+namespace nav = navigation;
+
+namespace {
+
+nav::Vec3 paramVec3(const ros::NodeHandle& pnh, const std::string& name, const nav::Vec3& def) {
+  std::vector<double> v;
+  if (!pnh.getParam(name, v)) return def;
+  if (v.size() != 3) {
+    ROS_WARN("navigation: ~%s must have 3 elements, using the default", name.c_str());
+    return def;
+  }
+  return nav::Vec3(v[0], v[1], v[2]);
+}
+
+void fillPose(const nav::Vec3& p, const nav::Quat& q, geometry_msgs::Pose& pose) {
+  pose.position.x = p.x();
+  pose.position.y = p.y();
+  pose.position.z = p.z();
+  pose.orientation.w = q.w();
+  pose.orientation.x = q.x();
+  pose.orientation.y = q.y();
+  pose.orientation.z = q.z();
+}
+
+geometry_msgs::TransformStamped toTransform(const nav::Vec3& t, const nav::Quat& q, const ros::Time& stamp,
+                                            const std::string& parent, const std::string& child) {
+  geometry_msgs::TransformStamped tf;
+  tf.header.stamp = stamp;
+  tf.header.frame_id = parent;
+  tf.child_frame_id = child;
+  tf.transform.translation.x = t.x();
+  tf.transform.translation.y = t.y();
+  tf.transform.translation.z = t.z();
+  tf.transform.rotation.w = q.w();
+  tf.transform.rotation.x = q.x();
+  tf.transform.rotation.y = q.y();
+  tf.transform.rotation.z = q.z();
+  return tf;
+}
+
+/// A rough 1-sigma growth for the unaided baseline (30 mg of accelerometer error):
+/// it has no covariance of its own, and zeros would read as "certain".
+void naiveCovariance(double t_s, boost::array<double, 36>& pose, boost::array<double, 36>& twist) {
+  const double a = 0.3;
+  const double sp = 1.0 + 0.5 * a * t_s * t_s, sv = 0.1 + a * t_s;
+  pose.fill(0.0);
+  twist.fill(0.0);
+  for (int i = 0; i < 3; ++i) {
+    pose[7 * i] = sp * sp;
+    pose[7 * (i + 3)] = 0.01;
+    twist[7 * i] = sv * sv;
+    twist[7 * (i + 3)] = 1e-4;
+  }
+}
+
+}  // namespace
+
+NavigationRos::NavigationRos(ros::NodeHandle nh, ros::NodeHandle pnh)
+    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_), diagnostics_(nh, pnh) {
+  loadParameters();
+  nav_.reset(new nav::Navigator(cfg_));
+
+  imu_sub_ = nh_.subscribe(imu_topic_, 400, &NavigationRos::onImu, this, ros::TransportHints().tcpNoDelay());
+  mag_sub_ = nh_.subscribe("imu/mag", 100, &NavigationRos::onMag, this, ros::TransportHints().tcpNoDelay());
+  fix_sub_ = nh_.subscribe("gps/fix", 10, &NavigationRos::onFix, this);
+  vel_sub_ = nh_.subscribe("gps/vel", 10, &NavigationRos::onVelocity, this);
+  alt_sub_ = nh_.subscribe("altitude", 50, &NavigationRos::onAltitude, this);
+  odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry/filtered", 50);
+  naive_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry/naive", 50);
+  fix_pub_ = nh_.advertise<sensor_msgs::NavSatFix>("gps/filtered", 10);
+  reset_srv_ = pnh_.advertiseService("reset", &NavigationRos::onReset, this);
+  diagnostics_.setHardwareID("navigation");
+  diagnostics_.add("navigation filter", this, &NavigationRos::diagnose);
+  ROS_INFO("navigation: mode %s, IMU from %s, frames %s/%s/%s%s", naive_mode_ ? "naive" : "eskf",
+           nh_.resolveName(imu_topic_).c_str(), map_frame_.c_str(), odom_frame_.c_str(), base_frame_.c_str(),
+           publish_map_odom_ ? "" : " (no map->odom)");
+}
+
+void NavigationRos::loadParameters() {
+  pnh_.param<std::string>("map_frame", map_frame_, "map");
+  pnh_.param<std::string>("odom_frame", odom_frame_, "odom");
+  pnh_.param<std::string>("base_frame", base_frame_, "base_link");
+  pnh_.param<std::string>("imu_topic", imu_topic_, "imu/data_raw");
+  pnh_.param("publish_tf", publish_tf_, true);
+  pnh_.param("publish_map_odom", publish_map_odom_, true);
+  pnh_.param("publish_rate_hz", publish_rate_hz_, 50.0);
+  pnh_.param("imu_tf_timeout_s", imu_tf_timeout_s_, 2.0);
+  std::string mode;
+  pnh_.param<std::string>("mode", mode, "eskf");
+  if (mode != "eskf" && mode != "naive") {
+    ROS_WARN("navigation: ~mode '%s' unknown (eskf|naive), using eskf", mode.c_str());
+    mode = "eskf";
+  }
+  naive_mode_ = mode == "naive";
+
+  nav::NavigatorConfig& c = cfg_;
+  nav::ProcessNoise& n = c.process_noise;
+  pnh_.param("accel_noise_density_mps2_rthz", n.accel_noise_density_mps2_rthz, n.accel_noise_density_mps2_rthz);
+  pnh_.param("gyro_noise_density_rps_rthz", n.gyro_noise_density_rps_rthz, n.gyro_noise_density_rps_rthz);
+  pnh_.param("accel_bias_random_walk_mps3_rthz", n.accel_bias_random_walk_mps3_rthz, n.accel_bias_random_walk_mps3_rthz);
+  pnh_.param("gyro_bias_random_walk_rps2_rthz", n.gyro_bias_random_walk_rps2_rthz, n.gyro_bias_random_walk_rps2_rthz);
+  pnh_.param("baro_bias_random_walk_m_rthz", n.baro_bias_random_walk_m_rthz, n.baro_bias_random_walk_m_rthz);
+  pnh_.param("gps_bias_stddev_h_m", n.gps_bias_stddev_h_m, n.gps_bias_stddev_h_m);
+  pnh_.param("gps_bias_stddev_v_m", n.gps_bias_stddev_v_m, n.gps_bias_stddev_v_m);
+  pnh_.param("gps_bias_time_constant_s", n.gps_bias_time_constant_s, n.gps_bias_time_constant_s);
+
+  pnh_.param("gravity_mps2", c.gravity_mps2, c.gravity_mps2);
+  pnh_.param("gravity_from_latitude", c.gravity_from_latitude, c.gravity_from_latitude);
+  c.accel_lever_arm_m = paramVec3(pnh_, "accel_lever_arm_m", c.accel_lever_arm_m);
+  pnh_.param("angular_accel_time_constant_s", c.angular_accel_time_constant_s, c.angular_accel_time_constant_s);
+  c.gps_antenna_lever_arm_m = paramVec3(pnh_, "gps_antenna_lever_arm_m", c.gps_antenna_lever_arm_m);
+
+  std::vector<double> datum;
+  if (pnh_.getParam("datum", datum) && !datum.empty()) {
+    if (datum.size() == 3 && std::isfinite(datum[0]) && std::isfinite(datum[1]) && std::isfinite(datum[2])) {
+      c.datum_fixed = true;
+      c.datum_latitude_deg = datum[0];
+      c.datum_longitude_deg = datum[1];
+      c.datum_altitude_m = datum[2];
+    } else {
+      ROS_WARN("navigation: ~datum must be [lat_deg, lon_deg, alt_m]; using the first good fix");
+    }
+  }
+
+  pnh_.param("init_window_s", c.init_window_s, c.init_window_s);
+  pnh_.param("init_rest_max_gyro_std_rps", c.init_rest_max_gyro_std_rps, c.init_rest_max_gyro_std_rps);
+  pnh_.param("init_rest_max_accel_std_mps2", c.init_rest_max_accel_std_mps2, c.init_rest_max_accel_std_mps2);
+  pnh_.param("init_tilt_stddev_rad", c.init_tilt_stddev_rad, c.init_tilt_stddev_rad);
+  pnh_.param("init_yaw_stddev_rad", c.init_yaw_stddev_rad, c.init_yaw_stddev_rad);
+  pnh_.param("init_velocity_stddev_mps", c.init_velocity_stddev_mps, c.init_velocity_stddev_mps);
+  pnh_.param("init_gyro_bias_stddev_rps", c.init_gyro_bias_stddev_rps, c.init_gyro_bias_stddev_rps);
+  pnh_.param("init_accel_bias_stddev_mps2", c.init_accel_bias_stddev_mps2, c.init_accel_bias_stddev_mps2);
+
+  pnh_.param("gate_probability", c.gate_probability, c.gate_probability);
+  pnh_.param("gps_reacquire_after_rejections", c.gps_reacquire_after_rejections, c.gps_reacquire_after_rejections);
+  pnh_.param("gps_default_stddev_m", c.gps_default_stddev_m, c.gps_default_stddev_m);
+  pnh_.param("gps_horizontal_stddev_floor_m", c.gps_horizontal_stddev_floor_m, c.gps_horizontal_stddev_floor_m);
+  pnh_.param("gps_vertical_stddev_floor_m", c.gps_vertical_stddev_floor_m, c.gps_vertical_stddev_floor_m);
+  pnh_.param("use_gps_velocity", c.use_gps_velocity, c.use_gps_velocity);
+  pnh_.param("gps_velocity_stddev_mps", c.gps_velocity_stddev_mps, c.gps_velocity_stddev_mps);
+  pnh_.param("gps_velocity_stddev_floor_mps", c.gps_velocity_stddev_floor_mps, c.gps_velocity_stddev_floor_mps);
+  pnh_.param("use_gps_heading", c.use_gps_heading, c.use_gps_heading);
+  pnh_.param("gps_heading_min_speed_mps", c.gps_heading_min_speed_mps, c.gps_heading_min_speed_mps);
+  pnh_.param("crab_angle_tolerance_rad", c.crab_angle_tolerance_rad, c.crab_angle_tolerance_rad);
+  pnh_.param("use_baro", c.use_baro, c.use_baro);
+  pnh_.param("baro_default_stddev_m", c.baro_default_stddev_m, c.baro_default_stddev_m);
+  pnh_.param("baro_stddev_floor_m", c.baro_stddev_floor_m, c.baro_stddev_floor_m);
+  pnh_.param("use_mag", c.use_mag, c.use_mag);
+  pnh_.param("declination_rad", c.declination_rad, c.declination_rad);
+  pnh_.param("mag_default_stddev_t", c.mag_default_stddev_t, c.mag_default_stddev_t);
+  pnh_.param("mag_heading_stddev_floor_rad", c.mag_heading_stddev_floor_rad, c.mag_heading_stddev_floor_rad);
+  pnh_.param("mag_field_tolerance", c.mag_field_tolerance, c.mag_field_tolerance);
+  pnh_.param("mag_update_period_s", c.mag_update_period_s, c.mag_update_period_s);
+  pnh_.param("use_orientation", c.use_orientation, c.use_orientation);
+  pnh_.param("orientation_default_stddev_rad", c.orientation_default_stddev_rad, c.orientation_default_stddev_rad);
+  pnh_.param("orientation_stddev_floor_rad", c.orientation_stddev_floor_rad, c.orientation_stddev_floor_rad);
+  pnh_.param("orientation_update_period_s", c.orientation_update_period_s, c.orientation_update_period_s);
+  pnh_.param("orientation_yaw_offset_rad", c.orientation_yaw_offset_rad, c.orientation_yaw_offset_rad);
+  pnh_.param("max_imu_dt_s", c.max_imu_dt_s, c.max_imu_dt_s);
+  pnh_.param("time_jump_back_tolerance_s", c.time_jump_back_tolerance_s, c.time_jump_back_tolerance_s);
+  pnh_.param("max_measurement_age_s", c.max_measurement_age_s, c.max_measurement_age_s);
+}
+
+bool NavigationRos::resolveImuMounting(const std::string& imu_frame, const ros::Time& stamp) {
+  if (mounting_known_) return true;
+  if (!seen_imu_) {
+    seen_imu_ = true;
+    first_imu_wall_ = ros::WallTime::now();
+  }
+  if (imu_frame.empty() || imu_frame == base_frame_) {
+    cfg_.body_from_imu = nav::Quat::Identity();
+    mounting_known_ = true;
+  } else {
+    try {
+      const geometry_msgs::TransformStamped t = tf_buffer_.lookupTransform(base_frame_, imu_frame, ros::Time(0));
+      cfg_.body_from_imu = nav::Quat(t.transform.rotation.w, t.transform.rotation.x, t.transform.rotation.y,
+                                     t.transform.rotation.z).normalized();
+      mounting_known_ = true;
+      ROS_INFO("navigation: %s -> %s rotation from tf (translation ignored: IMU taken at the body origin)",
+               base_frame_.c_str(), imu_frame.c_str());
+    } catch (const tf2::TransformException&) {
+      if ((ros::WallTime::now() - first_imu_wall_).toSec() < imu_tf_timeout_s_) return false;
+      ROS_WARN("navigation: no tf %s -> %s after %.1f s; assuming the IMU is aligned with %s", base_frame_.c_str(),
+               imu_frame.c_str(), imu_tf_timeout_s_, base_frame_.c_str());
+      cfg_.body_from_imu = nav::Quat::Identity();
+      mounting_known_ = true;
+    }
+  }
+  (void)stamp;
+  nav_->setConfig(cfg_);
+  return true;
+}
+
+void NavigationRos::warnRejected(nav::Sensor sensor, nav::InputResult r) {
+  if (nav::isUsed(r) || r == nav::InputResult::kDecimated || r == nav::InputResult::kWaitingForInit ||
+      r == nav::InputResult::kRejectedDisabled || r == nav::InputResult::kRejectedLowSpeed) {
+    return;
+  }
+  if (r == nav::InputResult::kResetTimeJumpBack) {
+    ROS_WARN("navigation: %s stamp jumped backwards: filter reset, re-initialising", nav::toString(sensor));
+    return;
+  }
+  ROS_WARN_THROTTLE(5.0, "navigation: %s input %s", nav::toString(sensor), nav::toString(r));
+}
+
+void NavigationRos::onImu(const sensor_msgs::Imu::ConstPtr& msg) {
+  // A /clock restart (bag loop) shows as ROS time going backwards.
+  const ros::Time now = ros::Time::now();
+  if (!last_ros_now_.isZero() && now + ros::Duration(1.0) < last_ros_now_) {
+    ROS_WARN("navigation: ROS time jumped back by %.1f s: resetting", (last_ros_now_ - now).toSec());
+    nav_->reset();
+    last_publish_stamp_ = ros::Time();
+    tf_buffer_.clear();
+    naive_start_t_s_ = -1.0;
+  }
+  last_ros_now_ = now;
+  if (!resolveImuMounting(msg->header.frame_id, msg->header.stamp)) return;
+
+  nav::ImuSample s;
+  s.t_s = msg->header.stamp.toSec();
+  s.accel_mps2 = nav::Vec3(msg->linear_acceleration.x, msg->linear_acceleration.y, msg->linear_acceleration.z);
+  s.gyro_rps = nav::Vec3(msg->angular_velocity.x, msg->angular_velocity.y, msg->angular_velocity.z);
+  // REP 145: orientation_covariance[0] == -1 means "no orientation" (imu/data_raw).
+  if (msg->orientation_covariance[0] >= 0.0) {
+    s.has_orientation = true;
+    s.orientation_world_imu = nav::Quat(msg->orientation.w, msg->orientation.x, msg->orientation.y, msg->orientation.z);
+    s.orientation_variance_rad2 = msg->orientation_covariance[0];
+  }
+  const nav::InputResult r = nav_->addImu(s);
+  warnRejected(nav::Sensor::kImu, r);
+  if (r == nav::InputResult::kResetTimeJumpBack) {
+    tf_buffer_.clear();
+    naive_start_t_s_ = -1.0;
+    last_publish_stamp_ = ros::Time();
+  }
+  if (!nav_->running()) return;
+  if (naive_start_t_s_ < 0.0) {  // first sample since (re-)initialisation
+    naive_start_t_s_ = s.t_s;
+    ROS_INFO("navigation: initialised at %.7f, %.7f, %.1f m (datum)", nav_->datum().latitudeDeg(),
+             nav_->datum().longitudeDeg(), nav_->datum().altitudeM());
+  }
+  if (!nav::isUsed(r)) return;
+  if (publish_rate_hz_ > 0.0 && !last_publish_stamp_.isZero() && msg->header.stamp > last_publish_stamp_ &&
+      (msg->header.stamp - last_publish_stamp_).toSec() < 1.0 / publish_rate_hz_ - 1e-6) {
+    return;
+  }
+  last_publish_stamp_ = msg->header.stamp;
+  publish(msg->header.stamp);
+}
+
+void NavigationRos::onMag(const sensor_msgs::MagneticField::ConstPtr& msg) {
+  nav::MagSample m;
+  m.t_s = msg->header.stamp.toSec();
+  m.field_t = nav::Vec3(msg->magnetic_field.x, msg->magnetic_field.y, msg->magnetic_field.z);
+  m.variance_t2 = msg->magnetic_field_covariance[0] > 0.0 ? msg->magnetic_field_covariance[0] : -1.0;
+  warnRejected(nav::Sensor::kMag, nav_->addMag(m));
+}
+
+void NavigationRos::onFix(const sensor_msgs::NavSatFix::ConstPtr& msg) {
+  nav::GpsFix f;
+  f.t_s = msg->header.stamp.toSec();
+  f.latitude_deg = msg->latitude;
+  f.longitude_deg = msg->longitude;
+  f.altitude_m = msg->altitude;
+  f.has_fix = msg->status.status >= sensor_msgs::NavSatStatus::STATUS_FIX;
+  f.covariance_known = msg->position_covariance_type != sensor_msgs::NavSatFix::COVARIANCE_TYPE_UNKNOWN;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) f.covariance_enu_m2(r, c) = msg->position_covariance[3 * r + c];
+  warnRejected(nav::Sensor::kGpsFix, nav_->addGpsFix(f));
+}
+
+void NavigationRos::onVelocity(const geometry_msgs::TwistStamped::ConstPtr& msg) {
+  nav::GpsVelocity v;
+  v.t_s = msg->header.stamp.toSec();
+  v.velocity_enu_mps = nav::Vec3(msg->twist.linear.x, msg->twist.linear.y, msg->twist.linear.z);
+  warnRejected(nav::Sensor::kGpsVelocity, nav_->addGpsVelocity(v));
+}
+
+void NavigationRos::onAltitude(const baro_altitude::Altitude::ConstPtr& msg) {
+  nav::BaroAltitude b;
+  b.t_s = msg->header.stamp.toSec();
+  b.altitude_msl_m = msg->altitude_msl_m;
+  b.variance_m2 = msg->altitude_msl_variance_m2 > 0.0 ? msg->altitude_msl_variance_m2 : -1.0;
+  warnRejected(nav::Sensor::kBaro, nav_->addBaro(b));
+}
+
+bool NavigationRos::onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
+  ROS_INFO("navigation: reset requested");
+  nav_->reset();
+  naive_start_t_s_ = -1.0;
+  last_publish_stamp_ = ros::Time();
+  return true;
+}
+
+void NavigationRos::publish(const ros::Time& stamp) {
+  const nav::NavOutput o = nav_->output();
+  const nav::Mat3 R = o.state.orientation.toRotationMatrix();
+
+  // Pose covariance in the world frame: position and the attitude error about the map
+  // axes (the filter keeps it about the body axes: rotate with R).
+  Eigen::Matrix<double, 6, 6> T = Eigen::Matrix<double, 6, 6>::Zero();
+  T.block<3, 3>(0, 0).setIdentity();
+  T.block<3, 3>(3, 3) = R;
+  Eigen::Matrix<double, 6, 6> P6;
+  P6.block<3, 3>(0, 0) = o.covariance.block<3, 3>(0, 0);
+  P6.block<3, 3>(0, 3) = o.covariance.block<3, 3>(0, 6);
+  P6.block<3, 3>(3, 0) = o.covariance.block<3, 3>(6, 0);
+  P6.block<3, 3>(3, 3) = o.covariance.block<3, 3>(6, 6);
+  const Eigen::Matrix<double, 6, 6> pose_cov = T * P6 * T.transpose();
+  // Twist in base_link: v_body = R' v; angular rate = gyro - bias (its noise + bias var).
+  const nav::Mat3 vel_cov = R.transpose() * o.covariance.block<3, 3>(3, 3) * R;
+  const double gyro_var = cfg_.process_noise.gyro_noise_density_rps_rthz * cfg_.process_noise.gyro_noise_density_rps_rthz * 400.0;
+  const nav::Mat3 rate_cov = o.covariance.block<3, 3>(9, 9) + nav::Mat3::Identity() * gyro_var;
+
+  nav_msgs::Odometry odom;
+  odom.header.stamp = stamp;
+  odom.header.frame_id = publish_map_odom_ ? map_frame_ : odom_frame_;
+  odom.child_frame_id = base_frame_;
+  const nav::Vec3 v_body = R.transpose() * o.state.velocity_mps;
+  odom.twist.twist.linear.x = v_body.x();
+  odom.twist.twist.linear.y = v_body.y();
+  odom.twist.twist.linear.z = v_body.z();
+  odom.twist.twist.angular.x = o.angular_rate_body_rps.x();
+  odom.twist.twist.angular.y = o.angular_rate_body_rps.y();
+  odom.twist.twist.angular.z = o.angular_rate_body_rps.z();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      odom.twist.covariance[6 * r + c] = vel_cov(r, c);
+      odom.twist.covariance[6 * (r + 3) + c + 3] = rate_cov(r, c);
+    }
+  }
+
+  nav_msgs::Odometry naive = odom;
+  naive.header.frame_id = map_frame_;
+  fillPose(o.naive_position_m, o.naive_orientation, naive.pose.pose);
+  const nav::Vec3 nv_body = R.transpose() * o.naive_velocity_mps;
+  naive.twist.twist.linear.x = nv_body.x();
+  naive.twist.twist.linear.y = nv_body.y();
+  naive.twist.twist.linear.z = nv_body.z();
+  naiveCovariance(naive_start_t_s_ >= 0.0 ? stamp.toSec() - naive_start_t_s_ : 0.0, naive.pose.covariance,
+                  naive.twist.covariance);
+
+  if (naive_mode_) {
+    odom.pose = naive.pose;
+    odom.twist = naive.twist;
+    odom.header.frame_id = map_frame_;
+  } else if (publish_map_odom_) {
+    fillPose(o.state.position_m, o.state.orientation, odom.pose.pose);
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) odom.pose.covariance[6 * r + c] = pose_cov(r, c);
+  } else {
+    // Only odom -> base_link: the continuous pose is the one published.
+    fillPose(o.odom_position_m, o.odom_orientation, odom.pose.pose);
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) odom.pose.covariance[6 * r + c] = pose_cov(r, c);
+  }
+  odom_pub_.publish(odom);
+  naive_pub_.publish(naive);
+
+  if (publish_tf_) {
+    std::vector<geometry_msgs::TransformStamped> tfs;
+    if (publish_map_odom_) {
+      tfs.push_back(toTransform(o.map_from_odom_translation, o.map_from_odom_rotation, stamp, map_frame_, odom_frame_));
+    }
+    tfs.push_back(toTransform(o.odom_position_m, o.odom_orientation, stamp, odom_frame_, base_frame_));
+    tf_broadcaster_.sendTransform(tfs);
+  }
+
+  sensor_msgs::NavSatFix fix;
+  fix.header.stamp = stamp;
+  fix.header.frame_id = base_frame_;
+  fix.status.status = sensor_msgs::NavSatStatus::STATUS_FIX;
+  fix.status.service = sensor_msgs::NavSatStatus::SERVICE_GPS;
+  nav_->datum().toGeodetic(o.state.position_m, &fix.latitude, &fix.longitude, &fix.altitude);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) fix.position_covariance[3 * r + c] = o.covariance(r, c);
+  fix.position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_KNOWN;
+  fix_pub_.publish(fix);
+  diagnostics_.update();
+}
+
+void NavigationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  const nav::InputCounters& c = nav_->counters();
+  const double gps_age = nav_->lastGpsTime() >= 0.0 ? nav_->lastImuTime() - nav_->lastGpsTime() : -1.0;
+  if (!nav_->running()) {
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, nav::toString(nav_->phase()));
+  } else if (gps_age > 5.0) {
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "dead reckoning: no GPS for %.1f s", gps_age);
+  } else {
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "running");
+  }
+  stat.add("phase", nav::toString(nav_->phase()));
+  stat.add("mode", naive_mode_ ? "naive" : "eskf");
+  stat.add("gps age s", gps_age);
+  stat.add("position sigma m", std::sqrt(std::max(0.0, nav_->filter().covariance().block<3, 3>(0, 0).trace())));
+  stat.add("covariance trace", nav_->filter().covariance().trace());
+  stat.add("resets", nav_->resetCount());
+  stat.add("gps mahalanobis^2 (last)", nav_->lastGpsMahalanobis2());
+  for (int s = 0; s < nav::kSensorCount; ++s) {
+    const nav::Sensor sensor = static_cast<nav::Sensor>(s);
+    stat.add(std::string(nav::toString(sensor)) + " accepted", c.get(sensor, nav::InputResult::kAccepted));
+    stat.add(std::string(nav::toString(sensor)) + " rejected", c.rejected(sensor));
+  }
+  stat.add("gps gated", c.get(nav::Sensor::kGpsFix, nav::InputResult::kRejectedGate));
+  stat.add("gps re-acquired", c.get(nav::Sensor::kGpsFix, nav::InputResult::kResetGpsReacquired));
+  stat.add("imu not finite", c.get(nav::Sensor::kImu, nav::InputResult::kRejectedNotFinite));
+  stat.add("imu out of order", c.get(nav::Sensor::kImu, nav::InputResult::kRejectedOutOfOrder));
+  stat.add("imu gaps bridged", c.get(nav::Sensor::kImu, nav::InputResult::kGapBridged));
+  stat.add("time jumps back", c.get(nav::Sensor::kImu, nav::InputResult::kResetTimeJumpBack));
+}
+
+}  // namespace imu_fusion

@@ -1,0 +1,67 @@
+// ROS wrapper of the navigation core: parameters, subscriptions, odometry/tf/NavSatFix
+// publishing, diagnostics and the reset service. All estimation is in Navigator.
+#pragma once
+
+#include "imu_fusion/navigation/navigator.h"
+
+#include <baro_altitude/Altitude.h>
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <geometry_msgs/TwistStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/MagneticField.h>
+#include <sensor_msgs/NavSatFix.h>
+#include <std_srvs/Empty.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <memory>
+#include <string>
+
+namespace imu_fusion {
+
+class NavigationRos {
+ public:
+  NavigationRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+ private:
+  void loadParameters();
+  bool resolveImuMounting(const std::string& imu_frame, const ros::Time& stamp);
+  void onImu(const sensor_msgs::Imu::ConstPtr& msg);
+  void onMag(const sensor_msgs::MagneticField::ConstPtr& msg);
+  void onFix(const sensor_msgs::NavSatFix::ConstPtr& msg);
+  void onVelocity(const geometry_msgs::TwistStamped::ConstPtr& msg);
+  void onAltitude(const baro_altitude::Altitude::ConstPtr& msg);
+  bool onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&);
+  void publish(const ros::Time& stamp);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void warnRejected(navigation::Sensor sensor, navigation::InputResult r);
+
+  ros::NodeHandle nh_, pnh_;
+  navigation::NavigatorConfig cfg_;
+  std::unique_ptr<navigation::Navigator> nav_;
+
+  std::string map_frame_ = "map", odom_frame_ = "odom", base_frame_ = "base_link";
+  std::string imu_topic_ = "imu/data_raw";
+  bool publish_tf_ = true, publish_map_odom_ = true, naive_mode_ = false;
+  double publish_rate_hz_ = 50.0, imu_tf_timeout_s_ = 2.0;
+
+  bool mounting_known_ = false;
+  ros::WallTime first_imu_wall_;
+  bool seen_imu_ = false;
+  ros::Time last_publish_stamp_;
+  ros::Time last_ros_now_;
+  double naive_start_t_s_ = -1.0;
+
+  ros::Subscriber imu_sub_, mag_sub_, fix_sub_, vel_sub_, alt_sub_;
+  ros::Publisher odom_pub_, naive_pub_, fix_pub_;
+  ros::ServiceServer reset_srv_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+  diagnostic_updater::Updater diagnostics_;
+};
+
+}  // namespace imu_fusion
