@@ -21,7 +21,7 @@ if(BARO_ALTITUDE_ARM_CXX)
             include/baro_altitude/altitude_estimator.h include/baro_altitude/kalman_altitude.h
             include/baro_altitude/hdop_weighted_blend.h include/baro_altitude/baro_reference.h
             include/baro_altitude/isa_atmosphere.h include/baro_altitude/input_check.h
-            include/baro_altitude/scalar_math.h
+            include/baro_altitude/scalar_math.h include/baro_altitude/vertical_acceleration.h
     COMMENT "baro_altitude: building the altitude core for Cortex-M4F")
   add_custom_target(baro_altitude_core_cortex_m4 ALL DEPENDS ${_baro_arm_obj})
 endif()

@@ -2,6 +2,7 @@
 // and double (host). Compiling them here also proves every template member
 // builds, and the Cortex-M4F check (cmake/targets.cmake) compiles this file.
 #include "baro_altitude/altitude_estimator.h"
+#include "baro_altitude/vertical_acceleration.h"
 
 namespace baro_altitude {
 
@@ -13,5 +14,8 @@ template class BaroReference<float>;
 template class BaroReference<double>;
 template class AltitudeEstimator<float>;
 template class AltitudeEstimator<double>;
+template bool verticalAccelerationEnu<float>(float, float, float, float, float, float, float, float, float&);
+template bool verticalAccelerationEnu<double>(double, double, double, double, double, double, double, double,
+                                              double&);
 
 }  // namespace baro_altitude

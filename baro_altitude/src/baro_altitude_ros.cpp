@@ -1,6 +1,8 @@
 // ROS wiring of the altitude core (see baro_altitude_ros.h and README.md).
 #include "baro_altitude/baro_altitude_ros.h"
 
+#include "baro_altitude/vertical_acceleration.h"
+
 #include <cmath>
 
 namespace baro_altitude {
@@ -189,17 +191,14 @@ void BaroAltitudeRos::onImu(const sensor_msgs::Imu::ConstPtr& msg) {
   }
   const auto& q = msg->orientation;
   const auto& f = msg->linear_acceleration;  // specific force in the body frame
-  const double n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-  if (!(n > 0.5) || !std::isfinite(n)) {
-    handle(InputError::kNotFinite, "imu/data orientation");
+  double accel_up = 0.0;
+  if (!verticalAccelerationEnu(q.w, q.x, q.y, q.z, f.x, f.y, f.z, params_.gravity_mps2, accel_up)) {
+    handle(InputError::kNotFinite, "imu/data orientation or acceleration");
     ++rejected_imu_;
     return;
   }
-  const double w = q.w / n, x = q.x / n, y = q.y / n, z = q.z / n;
-  // Third row of the body -> ENU rotation: the up component of the specific force.
-  const double up = 2.0 * (x * z - w * y) * f.x + 2.0 * (y * z + w * x) * f.y + (1.0 - 2.0 * (x * x + y * y)) * f.z;
   const int64_t t = toMicroseconds(msg->header.stamp);
-  const InputError e = estimator_.addVerticalAcceleration(t, up - params_.gravity_mps2);
+  const InputError e = estimator_.addVerticalAcceleration(t, accel_up);
   if (e == InputError::kTimeJumpedBack) {
     handle(e, "imu/data");
   } else if (!handle(e, "imu/data")) {

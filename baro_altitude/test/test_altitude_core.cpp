@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "baro_altitude/altitude_estimator.h"
+#include "baro_altitude/vertical_acceleration.h"
 
 using namespace baro_altitude;
 
@@ -242,4 +243,30 @@ TEST(AltitudeEstimator, FixStampedAheadOfTheBarometerLeavesNoOffset) {
   EXPECT_NEAR(s.baro_bias_m, 0.0, 0.1);
   EXPECT_NEAR(s.altitude_msl_m - 2.0 * (s.stamp_us - 2 * kUs) * 1e-6, 0.0, 0.1);
   EXPECT_NEAR(s.vertical_speed_mps, 2.0, 0.05);
+}
+
+TEST(VerticalAcceleration, RotatesSpecificForceIntoEnuUp) {
+  const double g = 9.80665;
+  double a = 99.0;
+  // Level, at rest: +g on body z.
+  ASSERT_TRUE(verticalAccelerationEnu(1.0, 0.0, 0.0, 0.0, 0.0, 0.0, g, g, a));
+  EXPECT_NEAR(a, 0.0, 1e-12);
+  // Level, climbing with 2 m/s^2: 11.8 on body z.
+  ASSERT_TRUE(verticalAccelerationEnu(1.0, 0.0, 0.0, 0.0, 0.0, 0.0, g + 2.0, g, a));
+  EXPECT_NEAR(a, 2.0, 1e-12);
+  // Rolled 90 deg right wing down (+90 deg about x in FLU): body y (left) points up.
+  const double h = std::sqrt(0.5);
+  ASSERT_TRUE(verticalAccelerationEnu(h, h, 0.0, 0.0, 0.0, g, 0.0, g, a));
+  EXPECT_NEAR(a, 0.0, 1e-9);
+  // Pitched 90 deg nose-up (-90 deg about y in FLU): body x points up, +g on it.
+  ASSERT_TRUE(verticalAccelerationEnu(h, 0.0, -h, 0.0, g, 0.0, 0.0, g, a));
+  EXPECT_NEAR(a, 0.0, 1e-9);
+  // An unnormalised quaternion gives the same; a zero or NaN one is refused.
+  ASSERT_TRUE(verticalAccelerationEnu(2.0, 0.0, 0.0, 0.0, 0.0, 0.0, g + 1.0, g, a));
+  EXPECT_NEAR(a, 1.0, 1e-12);
+  a = 5.0;
+  EXPECT_FALSE(verticalAccelerationEnu(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, g, g, a));
+  EXPECT_FALSE(verticalAccelerationEnu(std::nan(""), 0.0, 0.0, 0.0, 0.0, 0.0, g, g, a));
+  EXPECT_FALSE(verticalAccelerationEnu(1.0, 0.0, 0.0, 0.0, 0.0, 0.0, std::nan(""), g, a));
+  EXPECT_EQ(a, 5.0);
 }
