@@ -6,8 +6,9 @@
   <arg name="gps" default="true"/>
   <arg name="altitude" default="true"/>
   <arg name="ahrs" default="true"/>
+  <arg name="navigation" default="true"/>
   <!-- the AHRS publishes odom -> base_link only when no navigation node owns it -->
-  <arg name="ahrs_tf" default="false"/>
+  <arg name="ahrs_tf" default="$(eval not arg('navigation'))"/>
 
   <node pkg="imu_board_driver" type="static_frames" name="static_frames">
     <rosparam command="load" file="$(dirname)/../config/frames.yaml"/>
@@ -23,5 +24,9 @@
   <node if="$(arg ahrs)" pkg="imu_fusion" type="ahrs_node" name="ahrs" output="screen">
     <rosparam command="load" file="$(dirname)/../config/fusion.yaml"/>
     <param name="publish_tf" value="$(arg ahrs_tf)"/>
+  </node>
+
+  <node if="$(arg navigation)" pkg="imu_fusion" type="navigation_node" name="navigation" output="screen">
+    <rosparam command="load" file="$(dirname)/../config/navigation.yaml"/>
   </node>
 </launch>

@@ -1,0 +1,19 @@
+# Whole-stack rostests: the launch files of launch/ with the virtual board, checked from
+# the outside like a user would. The node-level tests live in each package.
+cmake_minimum_required(VERSION 3.16)
+project(imu_stack_tests)
+find_package(catkin REQUIRED)
+catkin_package()
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  file(GLOB stack_tests RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/stack/*.test)
+  foreach(t ${stack_tests})
+    add_rostest(${t})
+  endforeach()
+  # Faults, nothing lost, security (issue 10): one rostest per file in faults/.
+  file(GLOB fault_tests RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/faults/*.test)
+  foreach(t ${fault_tests})
+    add_rostest(${t})
+  endforeach()
+endif()
