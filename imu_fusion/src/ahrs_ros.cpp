@@ -1,5 +1,6 @@
 #include "ahrs_ros.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <geometry_msgs/TransformStamped.h>
@@ -15,6 +16,8 @@ using orientation::Quat;
 using orientation::Vec3;
 
 namespace {
+
+constexpr std::size_t kMaxPendingMag = 64;
 
 bool finite3(double x, double y, double z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
 
@@ -61,7 +64,7 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   reconfigure_server_->setCallback(
       [this](OrientationConfig& c, uint32_t level) { reconfigure(c, level); });
 
-  imu_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data", 100);
+  imu_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data", 1000);
   rpy_pub_ = nh_.advertise<geometry_msgs::Vector3Stamped>("imu/rpy", 100);
   // Large queues: a bag replayed faster than real time must not lose samples.
   imu_sub_ = nh_.subscribe("imu/data_raw", 2000, &AhrsRos::imuCallback, this, ros::TransportHints().tcpNoDelay());
@@ -102,6 +105,7 @@ void AhrsRos::resetFilter(const std::string& why) {
   ROS_WARN("ahrs: %s: resetting the orientation filter", why.c_str());
   filter_->reset();
   started_ = false;
+  pending_mag_.clear();
 }
 
 void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
@@ -132,6 +136,10 @@ void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
   if (!filter_->initialised()) return;  // waits for a usable accelerometer sample
   started_ = true;
   last_stamp_ = stamp;
+  while (!pending_mag_.empty() && pending_mag_.front().stamp <= stamp) {
+    filter_->updateMag(pending_mag_.front().m);
+    pending_mag_.pop_front();
+  }
   const Vec3<double> bias = filter_->gyroBias();
   publish(*msg, Vec3<double>(w.x - bias.x, w.y - bias.y, w.z - bias.z));
 }
@@ -143,8 +151,18 @@ void AhrsRos::magCallback(const sensor_msgs::MagneticField::ConstPtr& msg) {
     ROS_WARN_THROTTLE(5.0, "ahrs: dropping imu/mag message with NaN/Inf values");
     return;
   }
-  if (!started_) return;
   const double mag[3] = {m.x, m.y, m.z};
+  if (!started_ || msg->header.stamp > last_stamp_) {
+    // Ahead of the IMU stream (or before the first sample): applied right after the IMU
+    // sample of the same time. Bounded: a magnetometer without an IMU stream keeps only
+    // its newest readings.
+    PendingMag p;
+    p.stamp = msg->header.stamp;
+    std::copy(mag, mag + 3, p.m);
+    pending_mag_.push_back(p);
+    if (pending_mag_.size() > kMaxPendingMag) pending_mag_.pop_front();
+    return;
+  }
   filter_->updateMag(mag);
 }
 

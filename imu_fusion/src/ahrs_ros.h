@@ -5,6 +5,7 @@
 // Parameters and topics: README.md, section "AHRS node".
 #pragma once
 
+#include <deque>
 #include <memory>
 #include <boost/thread/recursive_mutex.hpp>
 #include <string>
@@ -62,6 +63,14 @@ class AhrsRos {
   double orientation_stddev_ = 0;  // > 0: fixed covariance instead of the filter's
   ros::Time last_stamp_;
   bool started_ = false;
+  // A magnetometer reading stamped after the last processed IMU sample (it overtook the
+  // IMU message on another connection) waits for that IMU sample, so the order of the
+  // corrections follows the stamps, not the transport; at most one sample period late.
+  struct PendingMag {
+    ros::Time stamp;
+    double m[3];
+  };
+  std::deque<PendingMag> pending_mag_;  // bounded (kMaxPendingMag), oldest first
 };
 
 }  // namespace imu_fusion
