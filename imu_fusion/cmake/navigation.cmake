@@ -52,4 +52,12 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(test_navigation_node imu_fusion_navigation ${catkin_LIBRARIES})
     add_dependencies(test_navigation_node navigation_node)
   endif()
+
+  # The Husky bag played through the node (the checker skips when the data is absent).
+  if(DEFINED ENV{IMU_STACK_DATA_DIR})
+    set(IMU_FUSION_NAV_DATA_DIR "$ENV{IMU_STACK_DATA_DIR}")
+  else()
+    set(IMU_FUSION_NAV_DATA_DIR "${IMU_STACK_DATA_DIR}")
+  endif()
+  add_rostest(test/navigation_bag.test ARGS data_dir:=${IMU_FUSION_NAV_DATA_DIR} DEPENDENCIES navigation_node)
 endif()
