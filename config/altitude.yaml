@@ -7,9 +7,9 @@
 # hdop_weighted (the thesis's weighted average, 5.1). Default kalman
 mode: kalman
 
-# Barometer reference (thesis 6.2): known_altitude | qnh | gps. Default known_altitude
-reference_mode: known_altitude
-reference_altitude_m: 220.0        # m MSL of the start point (220: the virtual board's field). Default 0
+# Barometer reference (thesis 6.2): known_altitude | qnh | gps. Default known_altitude (set to gps here)
+reference_mode: gps                # the field altitude of a real board is rarely known; virtual_board.launch uses known_altitude
+reference_altitude_m: 0.0          # m MSL of the start point (known_altitude mode; 220 for the virtual board, config/virtual_board_site.yaml). Default 0
 qnh_pa: 101325.0                   # Pa, qnh mode. Default 101325
 baro_reference_time_s: 2.0         # s of pressure averaged at start. Default 2
 gps_reference_time_s: 10.0         # s of good fixes averaged (gps mode). Default 10
@@ -19,14 +19,14 @@ use_measured_temperature: false    # ISA reference temperature from the sensor i
 
 # Temperature compensation p_corr = p - coeff * (T - T_ref), coeff = d(p_measured)/dT.
 # The driver can apply the same correction (calibration.yaml, baro:): use ONE of the
-# two. Here 3 Pa/K from 20 degC, the virtual board's BMP085 (virtual_board
-# --print_truth_calibration); calibration.yaml's baro coefficient is 0. Default 0 / 25
-temperature_coeff_pa_per_k: 3.0
+# two. The virtual board's BMP085 (3 Pa/K from 20 degC, virtual_board
+# --print_truth_calibration) is set in config/virtual_board_site.yaml. Default 0 / 25
+temperature_coeff_pa_per_k: 0.0    # from `scripts/calibrate baro` on your board (the virtual board's is in config/virtual_board_site.yaml)
 temperature_ref_c: 20.0
 
 # GPS: NavSatFix.altitude is ellipsoidal (REP/system.md); MSL = altitude - geoid_separation_m.
 gps_altitude_reference: ellipsoid  # ellipsoid | msl. Default ellipsoid
-geoid_separation_m: 40.0           # m, geoid height at the field (40: the virtual board). Default 0
+geoid_separation_m: 0.0            # m, geoid height at your field (the GGA sentence's field 11; 40 for the virtual board). Default 0
 gps_default_stddev_m: 5.0          # m, vertical sigma of a fix without covariance. Default 5
 gps_min_stddev_m: 0.3              # m, floor on a reported vertical sigma. Default 0.3
 gps_uere_m: 4.0                    # m, HDOP = horizontal sigma / this (hdop_weighted mode). Default 4

@@ -26,4 +26,7 @@
     <arg name="record" value="$(arg record)"/>
     <arg name="bag" value="$(arg bag)"/>
   </include>
+
+  <!-- The simulated field and barometer calibration, over config/altitude.yaml. -->
+  <rosparam command="load" file="$(dirname)/../config/virtual_board_site.yaml"/>
 </launch>

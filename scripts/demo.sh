@@ -19,7 +19,7 @@ export ROS_MASTER_URI=http://localhost:${DEMO_MASTER_PORT:-11321}
 export ROS_HOME=${ROS_HOME:-$top/build/ros_home}
 
 echo "demo: ${duration_s} s simulated flight on the virtual board (real time), recording $out/demo.bag"
-roslaunch --wait -p "${DEMO_MASTER_PORT:-11321}" "$top/launch/virtual_board.launch" \
+roslaunch -p "${DEMO_MASTER_PORT:-11321}" "$top/launch/virtual_board.launch" \
   duration_s:="$duration_s" record:=true bag:="$out/demo.bag" truth_csv:="$out/truth.csv" \
   > "$out/roslaunch.log" 2>&1 || true
 # rosbag record is stopped by roslaunch with SIGINT; give it a moment to close the bag.
