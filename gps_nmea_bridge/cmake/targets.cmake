@@ -63,6 +63,11 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/log_through_node.test DEPENDENCIES gps_nmea_bridge_node nmea_dump)
   add_rostest(test/skytraq_log_through_node.test DEPENDENCIES gps_nmea_bridge_node nmea_dump)
   add_rostest(test/serial_reconnect.test DEPENDENCIES gps_nmea_bridge_node)
+  # End to end with the virtual board (targets of imu_board_driver).
+  if(TARGET virtual_board AND TARGET board_driver_node)
+    add_rostest(test/virtual_board_gps.test
+      DEPENDENCIES gps_nmea_bridge_node virtual_board board_driver_node)
+  endif()
 endif()
 
 # libFuzzer target over the whole decoding chain (issue 10's `make fuzz` can run it):
