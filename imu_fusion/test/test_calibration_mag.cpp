@@ -222,6 +222,13 @@ TEST(MagCalibrationSimulated, DegenerateDataGetsAClearError) {
   fit = fitEllipsoid(circle, magnetometerFitOptions());
   EXPECT_FALSE(fit.ok);
   EXPECT_NE(fit.error.find("plane"), std::string::npos) << fit.error;
+  // A still board with a very noisy sensor: a cloud around one reading, 10 % noise.
+  std::vector<Eigen::Vector3d> cloud;
+  for (int i = 0; i < 2000; ++i) cloud.push_back(Eigen::Vector3d(0.2, -0.1, -0.4) + 0.05 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  fit = fitEllipsoid(cloud, magnetometerFitOptions());
+  EXPECT_FALSE(fit.ok);
+  EXPECT_NE(fit.error.find("do not lie on an ellipsoid"), std::string::npos) << fit.error;
+  EXPECT_FALSE(fitHardIronMinMax(cloud).ok);
   // Non-finite input.
   auto bad = simulate(rng, 500, 0.5, soft, offset, 0.002);
   bad[17](1) = NAN;

@@ -256,6 +256,12 @@ EllipsoidFit fitEllipsoid(const std::vector<Eigen::Vector3d>& points, const Elli
     fit.error = "the fit is not finite";
     return fit;
   }
+  if (options.max_residual_spread_pct > 0 && fit.magnitude_spread_pct > options.max_residual_spread_pct) {
+    fit.error = "the readings do not lie on an ellipsoid: after the fit their magnitude still spreads " +
+                fmt(fit.magnitude_spread_pct) + " % (at most " + fmt(options.max_residual_spread_pct) +
+                " %): a still board with a noisy sensor, or a field that changed during the recording";
+    return fit;
+  }
   fit.ok = true;
   return fit;
 }

@@ -64,6 +64,12 @@ EllipsoidFit fitHardIronMinMax(const std::vector<Eigen::Vector3d>& points, std::
   fit.magnitude_spread_pct = magnitudeSpreadPct(points, fit.offset, fit.matrix);
   fit.raw_magnitude_spread_pct = magnitudeSpreadPct(points, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity());
   fit.motion_snr = noise > 0 ? 2.0 * half.minCoeff() / noise : INFINITY;
+  if (fit.magnitude_spread_pct > 10.0) {
+    fit.error = "the min/max calibration leaves a magnitude spread of " + std::to_string(fit.magnitude_spread_pct) +
+                " % (at most 10 %): the readings are not a sphere around the offset (a still noisy board, "
+                "spikes, or strong soft iron: use the ellipsoid fit)";
+    return fit;
+  }
   fit.ok = true;
   return fit;
 }

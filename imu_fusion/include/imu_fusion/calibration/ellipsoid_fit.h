@@ -28,7 +28,10 @@
 //     min_motion_snr/2 times the noise (estimated from successive differences, and used
 //     only when it is below largest spread / min_motion_snr, i.e. a real noise figure);
 //   - an ill-conditioned design matrix (condition number above max_condition);
-//   - the quadric is not an ellipsoid (matrix not positive definite).
+//   - the quadric is not an ellipsoid (matrix not positive definite);
+//   - the fit does not describe the data: the calibrated magnitude still spreads more
+//     than max_residual_spread_pct (a still board with a noisy sensor looks like a
+//     cloud, not a shell: the checks above cannot tell it from points in random order).
 // Outliers: after the first fit, points whose radial residual is more than
 // outlier_sigma robust standard deviations (1.4826 MAD) from the median are dropped and
 // the fit is done again on the rest, all points judged anew each time, until the inlier
@@ -59,6 +62,7 @@ struct EllipsoidFitOptions {
   double min_relative_spread = 0.02; // largest principal std / RMS |x|
   double max_condition = 1e5;        // of the normalised design matrix (sqrt of eigen ratio)
   double outlier_sigma = 4.0;        // <= 0: no outlier rejection
+  double max_residual_spread_pct = 5.0;  // refuse a fit whose calibrated |x| spreads more
 };
 
 struct EllipsoidFit {

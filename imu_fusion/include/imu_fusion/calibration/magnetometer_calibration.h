@@ -18,7 +18,8 @@ namespace calibration {
 // EllipsoidFit (diagonal matrix). Needs min_points points, a largest half-range of at
 // least 5 % of the RMS magnitude (the board moved), every half-range at least 0.3 x the
 // largest (no axis that never pointed along the field) and, for a smooth time series,
-// at least min_motion_snr x the noise (estimated from successive differences).
+// at least min_motion_snr x the noise (estimated from successive differences); refused
+// too when the calibrated magnitude still spreads more than 10 %.
 EllipsoidFit fitHardIronMinMax(const std::vector<Eigen::Vector3d>& points,
                                std::size_t min_points = 50, double min_motion_snr = 30.0);
 
