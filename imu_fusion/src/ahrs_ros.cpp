@@ -18,6 +18,7 @@ using orientation::Vec3;
 namespace {
 
 constexpr std::size_t kMaxPendingMag = 64;
+constexpr std::size_t kHistory = 256;  // IMU samples of orientation history
 
 bool finite3(double x, double y, double z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
 
@@ -106,6 +107,7 @@ void AhrsRos::resetFilter(const std::string& why) {
   filter_->reset();
   started_ = false;
   pending_mag_.clear();
+  history_.clear();
 }
 
 void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
@@ -136,6 +138,8 @@ void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
   if (!filter_->initialised()) return;  // waits for a usable accelerometer sample
   started_ = true;
   last_stamp_ = stamp;
+  history_.emplace_back(stamp, filter_->quaternion());
+  if (history_.size() > kHistory) history_.pop_front();
   while (!pending_mag_.empty() && pending_mag_.front().stamp <= stamp) {
     filter_->updateMag(pending_mag_.front().m);
     pending_mag_.pop_front();
@@ -161,6 +165,18 @@ void AhrsRos::magCallback(const sensor_msgs::MagneticField::ConstPtr& msg) {
     std::copy(mag, mag + 3, p.m);
     pending_mag_.push_back(p);
     if (pending_mag_.size() > kMaxPendingMag) pending_mag_.pop_front();
+    return;
+  }
+  // Late: find the orientation at the reading's stamp and carry the reading over the
+  // rotation since then.
+  const ros::Time ts = msg->header.stamp;
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
+    if (it->first > ts) continue;
+    if (it == history_.rbegin()) break;  // measured at the latest sample: nothing to do
+    const Vec3<double> m_world = it->second.rotate(Vec3<double>(mag[0], mag[1], mag[2]));
+    const Vec3<double> m_now = filter_->quaternion().rotateInverse(m_world);
+    const double moved[3] = {m_now.x, m_now.y, m_now.z};
+    filter_->updateMag(moved);
     return;
   }
   filter_->updateMag(mag);

@@ -71,6 +71,10 @@ class AhrsRos {
     double m[3];
   };
   std::deque<PendingMag> pending_mag_;  // bounded (kMaxPendingMag), oldest first
+  // Recent (stamp, orientation) after each IMU sample: a magnetometer reading that
+  // arrives after later IMU samples is rotated into the sensor frame of now before it
+  // corrects (the sensor has turned since it was measured).
+  std::deque<std::pair<ros::Time, orientation::Quat<double>>> history_;
 };
 
 }  // namespace imu_fusion

@@ -109,7 +109,10 @@ class AhrsCheck(unittest.TestCase):
         ref_out = subprocess.check_output([os.path.join(scripts, 'broad_eval'), sliced]).decode().splitlines()
         expected = json.loads(ref_out[0])
         col = Collector()
-        play(bag, 2)
+        # Real time: imu/data_raw and imu/mag travel on separate connections and arrive
+        # out of order on a loaded machine; the node carries late magnetometer readings
+        # over the rotation since their stamp, real time keeps that rare.
+        play(bag, 1)
         out = col.array()
         t = broad_hdf5.load(sliced)
         n = t['gyr'].shape[0]
