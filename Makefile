@@ -52,3 +52,10 @@ fuzz: setup
 .PHONY: test-sanitize
 test-sanitize: setup
 	@JOBS=$(JOBS) ./scripts/test_sanitize.sh build/sanitize
+
+# The portable cores on the board's Cortex-M4F: the bare-metal image of mcu/ run under
+# QEMU (netduinoplus2) against the host build of the same sources in float; prints
+# sizes, stack depth, instruction counts; fails on heap/exception/RTTI/iostream (issue 8).
+.PHONY: mcu
+mcu: setup
+	@./scripts/mcu.sh build/mcu
