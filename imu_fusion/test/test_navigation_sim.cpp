@@ -118,6 +118,12 @@ RunStats run(const nav_sim::FlightSim& sim, nav::Navigator& navr, double score_a
   return st;
 }
 
+/// The default flight is the same in most tests: generate it once (deterministic seed).
+const nav_sim::FlightSim& defaultFlight() {
+  static const nav_sim::FlightSim sim{nav_sim::SimConfig{}};
+  return sim;
+}
+
 double gpsRmseH(const nav_sim::FlightSim& sim) {
   double s = 0.0;
   for (const Vec3& e : sim.gpsErrors()) s += e.head<2>().squaredNorm();
@@ -141,7 +147,7 @@ TEST(NavigationSim, SimulatorIsCoordinated) {
 }
 
 TEST(NavigationSim, NominalFlightAccuracyAndConsistency) {
-  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  const nav_sim::FlightSim& sim = defaultFlight();
   nav::Navigator navr(configFor(sim.config()));
   const RunStats st = run(sim, navr, 20.0);
   const double gps_h = gpsRmseH(sim);
@@ -167,7 +173,7 @@ TEST(NavigationSim, NominalFlightAccuracyAndConsistency) {
 
 
 TEST(NavigationSim, BiasEstimatesConverge) {
-  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  const nav_sim::FlightSim& sim = defaultFlight();
   nav::Navigator navr(configFor(sim.config()));
   const RunStats st = run(sim, navr, 20.0);
   const Vec3 bg_err = st.last.state.gyro_bias_rps - sim.config().gyro_bias_rps;
@@ -183,7 +189,7 @@ TEST(NavigationSim, BiasEstimatesConverge) {
 }
 
 TEST(NavigationSim, TenSecondGpsOutageThenSmoothReturn) {
-  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  const nav_sim::FlightSim& sim = defaultFlight();
   nav::Navigator navr(configFor(sim.config()));
   const double t_out = 100.0, t_back = 110.0;
   double err_at_return = -1.0, trace_start = -1.0, trace_end = -1.0;
@@ -224,7 +230,7 @@ TEST(NavigationSim, TenSecondGpsOutageThenSmoothReturn) {
 }
 
 TEST(NavigationSim, GpsJumpOf100mIsRejected) {
-  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  const nav_sim::FlightSim& sim = defaultFlight();
   nav::Navigator navr(configFor(sim.config()));
   double err_after = 0.0;
   int jumps = 0;
@@ -252,7 +258,7 @@ TEST(NavigationSim, GpsJumpOf100mIsRejected) {
 }
 
 TEST(NavigationSim, PersistentGpsShiftIsReacquiredWithoutOdomJump) {
-  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  const nav_sim::FlightSim& sim = defaultFlight();
   nav::Navigator navr(configFor(sim.config()));
   // From t = 120 s the GPS reports everything 100 m east (a datum switch, a multipath
   // lock): after `gps_reacquire_after_rejections` fixes the filter follows it; map
@@ -273,7 +279,7 @@ TEST(NavigationSim, PersistentGpsShiftIsReacquiredWithoutOdomJump) {
 }
 
 TEST(NavigationSim, BadInputsAreRejectedWithReasonAndNeverPoisonTheState) {
-  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  const nav_sim::FlightSim& sim = defaultFlight();
   nav::Navigator navr(configFor(sim.config()));
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
@@ -342,7 +348,7 @@ TEST(NavigationSim, BadInputsAreRejectedWithReasonAndNeverPoisonTheState) {
 }
 
 TEST(NavigationSim, TimeJumpsBackwardResetAndGapsAreBridged) {
-  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  const nav_sim::FlightSim& sim = defaultFlight();
   nav::Navigator navr(configFor(sim.config()));
   // A 0.4 s hole in the IMU stream at t = 90 s, then the whole flight replayed (as with
   // `rosbag play -l`): the stamps jump back by ~200 s.
@@ -360,7 +366,7 @@ TEST(NavigationSim, TimeJumpsBackwardResetAndGapsAreBridged) {
 }
 
 TEST(NavigationSim, WithoutMagnetometerTheCourseOverGroundGivesHeading) {
-  const nav_sim::FlightSim sim(nav_sim::SimConfig{});
+  const nav_sim::FlightSim& sim = defaultFlight();
   nav::NavigatorConfig cfg = configFor(sim.config());
   cfg.use_mag = false;  // the magnetometer sits next to the motor
   nav::Navigator navr(cfg);

@@ -49,19 +49,24 @@ void ErrorStateFilter::predict(const Vec3& f_meas, const Vec3& w_meas, double dt
   last_rate_body_rps_ = w;
   last_accel_world_mps2_ = a_world;
 
-  // Error-state transition F = I + A dt (first order); only the non-zero blocks of A
-  // are written, which keeps this cheap at 400 Hz.
-  ErrorCovariance F = ErrorCovariance::Identity();
-  F.block<3, 3>(kPos, kVel) = Mat3::Identity() * dt;
-  F.block<3, 3>(kVel, kAtt) = -R * skew(f) * dt;
-  F.block<3, 3>(kVel, kAccelBias) = -R * dt;
-  F.block<3, 3>(kAtt, kAtt) = quatExp(w * dt).toRotationMatrix().transpose();
-  F.block<3, 3>(kAtt, kGyroBias) = -Mat3::Identity() * dt;
+  // Error-state transition F = I + A dt (first order). F is sparse, so F P F' is done
+  // as two in-place left multiplications by F (F P F' = F (F P)'), touching only the
+  // rows F changes: ~10x cheaper than the dense 19x19 products at 400 Hz.
+  const Mat3 F_va = -R * skew(f) * dt;           // dv <- dtheta
+  const Mat3 F_vba = -R * dt;                    // dv <- dba
+  const Mat3 F_aa = quatExp(w * dt).toRotationMatrix().transpose();  // dtheta <- dtheta
   const double gm_phi = std::exp(-dt / std::max(noise_.gps_bias_time_constant_s, 1e-3));
-  F.block<3, 3>(kGpsBias, kGpsBias) = Mat3::Identity() * gm_phi;
   x_.gps_bias_m *= gm_phi;
-
-  P_ = F * P_ * F.transpose();
+  auto leftMultiplyF = [&](ErrorCovariance& M) {
+    // Row order matters: each block row uses rows that are not yet overwritten.
+    M.middleRows<3>(kPos) += dt * M.middleRows<3>(kVel);
+    M.middleRows<3>(kVel) += F_va * M.middleRows<3>(kAtt) + F_vba * M.middleRows<3>(kAccelBias);
+    M.middleRows<3>(kAtt) = F_aa * M.middleRows<3>(kAtt) - dt * M.middleRows<3>(kGyroBias);
+    M.middleRows<3>(kGpsBias) *= gm_phi;
+  };
+  leftMultiplyF(P_);
+  P_.transposeInPlace();
+  leftMultiplyF(P_);
   addMarkovNoise(dt, gm_phi);
   const double qa = noise_.accel_noise_density_mps2_rthz * noise_.accel_noise_density_mps2_rthz * dt;
   const double qg = noise_.gyro_noise_density_rps_rthz * noise_.gyro_noise_density_rps_rthz * dt;
@@ -73,7 +78,7 @@ void ErrorStateFilter::predict(const Vec3& f_meas, const Vec3& w_meas, double dt
     P_(kGyroBias + i, kGyroBias + i) += qbg;
     P_(kAccelBias + i, kAccelBias + i) += qba;
   }
-  P_ = 0.5 * (P_ + P_.transpose());
+  P_ = (0.5 * (P_ + P_.transpose())).eval();  // eval: no aliasing with the transpose
 }
 
 void ErrorStateFilter::bridgeGap(double dt) {
@@ -94,7 +99,7 @@ void ErrorStateFilter::bridgeGap(double dt) {
     P_(kVel + i, kVel + i) += a_sd * a_sd;
     P_(kAtt + i, kAtt + i) += w_sd * w_sd;
   }
-  P_ = 0.5 * (P_ + P_.transpose());
+  P_ = (0.5 * (P_ + P_.transpose())).eval();  // eval: no aliasing with the transpose
 }
 
 void ErrorStateFilter::addMarkovNoise(double dt, double gm_phi) {
@@ -148,7 +153,7 @@ void ErrorStateFilter::inject(const Eigen::Matrix<double, kErrorStates, 1>& dx) 
   ErrorCovariance G = ErrorCovariance::Identity();
   G.block<3, 3>(kAtt, kAtt) = Mat3::Identity() - skew(0.5 * dtheta);
   P_ = G * P_ * G.transpose();
-  P_ = 0.5 * (P_ + P_.transpose());
+  P_ = (0.5 * (P_ + P_.transpose())).eval();  // eval: no aliasing with the transpose
 }
 
 bool ErrorStateFilter::finite() const {
