@@ -56,7 +56,7 @@ def main():
     if drops:
         failures.append('%d image frames did not decode' % drops)
     print('mcu: image frames decoded by frame_dump: %d' % (img_counters or {}).get('frames_decoded', 0))
-    for name in ('mahony', 'decoupled', 'altitude'):
+    for name in ('mahony', 'decoupled', 'altitude', 'mahony_6d'):
         fi, fh = img.get(name, []), host.get(name, [])
         if not fi or len(fi) != len(fh):
             failures.append('%s: %d image frames, %d host frames' % (name, len(fi), len(fh)))
@@ -82,10 +82,11 @@ def main():
                 failures.append('%s quaternion difference %.5f deg' % (name, worst))
     if info.get('spin_ticks'):
         per_instr = info['spin_ticks'] / info['spin_instructions']
-        for name, count in (('mahony', info['imu_samples']), ('decoupled', info['imu_samples']),
-                            ('altitude', info['alt_events'])):
+        for name, count in (('mahony', info['imu_samples']), ('mahony_6d', info['imu_samples']),
+                            ('decoupled', info['imu_samples']), ('altitude', info['alt_events'])):
             instr = info[name + '_ticks'] / per_instr / count
-            unit = 'barometer/GPS event' if name == 'altitude' else 'update (gyro/acc step + mag reading)'
+            unit = {'altitude': 'barometer/GPS event',
+                    'mahony_6d': 'update (gyro/acc step only)'}.get(name, 'update (gyro/acc step + mag reading)')
             line = 'mcu: %s: %.0f instructions per %s' % (name, instr, unit)
             if name != 'altitude':
                 line += '; at 168 MHz and 1 instruction/cycle %.0f updates/s (%.1f%% of the CPU at 400 Hz)' % (

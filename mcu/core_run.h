@@ -29,17 +29,17 @@ struct AltReport {
   float altitude_m;
 };
 
-// Runs one orientation filter over the slice: the gyro/accelerometer step then the
-// magnetometer reading, as the AHRS node feeds it. Records every kQuatReportEvery-th
+// Runs one orientation filter over the slice: the gyro/accelerometer step then (with_mag)
+// the magnetometer reading, as the AHRS node feeds it. Records every kQuatReportEvery-th
 // sample and the last one. Returns the number of reports.
 template <class Filter>
-uint32_t runOrientation(Filter& filter, QuatReport* out) {
+uint32_t runOrientation(Filter& filter, bool with_mag, QuatReport* out) {
   const float dt_s = 1.0f / kImuRateHz;
   uint32_t count = 0;
   for (uint32_t i = 0; i < kImuSamples; ++i) {
     const float* s = kImu[i];
     filter.update(s, s + 3, dt_s);
-    filter.updateMag(s + 6);
+    if (with_mag) filter.updateMag(s + 6);
     const uint32_t n = i + 1;
     if ((n % kQuatReportEvery == 0 || n == kImuSamples) && count < kMaxReports) {
       const auto q = filter.quaternion();
@@ -128,26 +128,33 @@ bool emitAltitudes(Sink& sink, const AltReport* r, uint32_t count) {
 // Emulator clock ticks spent in each part (0 on the host, which has no such clock).
 struct RunTicks {
   uint64_t mahony = 0, decoupled = 0, altitude = 0;
+  uint64_t mahony_6d = 0;  // Mahony without the magnetometer (the board's 400 Hz IMU step)
 };
 
-// The whole run. ticks() reads a free-running clock; returns false when a frame could
+// The whole run: Mahony and Decoupled with the magnetometer, the altitude blend, and
+// Mahony once more without the magnetometer. ticks() reads a free-running clock; returns false when a frame could
 // not be encoded or a series is empty.
 template <class Sink, class Ticks>
 bool runAll(Sink& sink, Ticks ticks, RunTicks* spent) {
   static QuatReport mahony_reports[kMaxReports];
   static QuatReport decoupled_reports[kMaxReports];
+  static QuatReport mahony_6d_reports[kMaxReports];
   static AltReport altitude_reports[kMaxReports];
   static imu_fusion::orientation::Mahony<float> mahony;
+  static imu_fusion::orientation::Mahony<float> mahony_6d;
   static imu_fusion::orientation::Decoupled<float> decoupled;
   static baro_altitude::AltitudeEstimator<float> altitude(altitudeConfig());
 
   uint64_t t0 = ticks();
-  const uint32_t nm = runOrientation(mahony, mahony_reports);
+  const uint32_t nm = runOrientation(mahony, true, mahony_reports);
   uint64_t t1 = ticks();
-  const uint32_t nd = runOrientation(decoupled, decoupled_reports);
+  const uint32_t nd = runOrientation(decoupled, true, decoupled_reports);
   uint64_t t2 = ticks();
   const uint32_t na = runAltitude(altitude, altitude_reports);
   uint64_t t3 = ticks();
+  const uint32_t n6 = runOrientation(mahony_6d, false, mahony_6d_reports);
+  uint64_t t4 = ticks();
+  spent->mahony_6d = t4 - t3;
   spent->mahony = t1 - t0;
   spent->decoupled = t2 - t1;
   spent->altitude = t3 - t2;
@@ -155,7 +162,8 @@ bool runAll(Sink& sink, Ticks ticks, RunTicks* spent) {
   bool ok = emitQuats(sink, "mahony", 6, mahony_reports, nm);
   ok = emitQuats(sink, "decoupled", 9, decoupled_reports, nd) && ok;
   ok = emitAltitudes(sink, altitude_reports, na) && ok;
-  return ok && nm > 0 && nd > 0 && na > 0;
+  ok = emitQuats(sink, "mahony_6d", 9, mahony_6d_reports, n6) && ok;
+  return ok && nm > 0 && nd > 0 && na > 0 && n6 > 0;
 }
 
 }  // namespace mcu

@@ -64,6 +64,7 @@ int main() {
   w.addInt("mahony_ticks", static_cast<int64_t>(spent.mahony));
   w.addInt("decoupled_ticks", static_cast<int64_t>(spent.decoupled));
   w.addInt("altitude_ticks", static_cast<int64_t>(spent.altitude));
+  w.addInt("mahony_6d_ticks", static_cast<int64_t>(spent.mahony_6d));
   w.addInt("imu_samples", mcu::kImuSamples);
   w.addInt("alt_events", mcu::kAltEventCount);
   w.addInt("spin_ticks", static_cast<int64_t>(spin_ticks));

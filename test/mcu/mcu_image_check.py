@@ -34,7 +34,7 @@ class McuImage(unittest.TestCase):
             self.skipTest(skipped.group(1))
         self.assertEqual(p.returncode, 0, log)
         self.assertRegex(log, r'(?m)^mcu: OK$')
-        for name in ('mahony', 'decoupled'):
+        for name in ('mahony', 'decoupled', 'mahony_6d'):
             m = re.search(r'^mcu: %s: \d+ frames, max quaternion difference ([0-9.]+) deg' % name, log, re.M)
             self.assertIsNotNone(m, name)
             self.assertLessEqual(float(m.group(1)), 0.01)
