@@ -25,6 +25,16 @@ class McuImage(unittest.TestCase):
             env = dict(os.environ, FRAME_DUMP=frame_dump)
             p = subprocess.run([os.path.join(ROOT, 'scripts', 'mcu.sh'), out_dir], env=env,
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=550)
+            # Negative control: with impossible limits the same frames must be refused, so
+            # the comparison really compares every series.
+            img = os.path.join(out_dir, 'image')
+            control = None
+            if os.path.exists(os.path.join(img, 'host_frames.txt')):
+                control = subprocess.run(
+                    ['/usr/bin/python3', os.path.join(ROOT, 'mcu', 'compare.py'), frame_dump,
+                     os.path.join(img, 'image_frames.txt'), os.path.join(img, 'host_frames.txt'),
+                     '--max-quat-deg', '-1', '--max-alt-m', '-1'],
+                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
         finally:
             shutil.rmtree(out_dir, ignore_errors=True)
         log = p.stdout
@@ -48,6 +58,10 @@ class McuImage(unittest.TestCase):
         self.assertRegex(log, r'worst stack depth: \d+ bytes')
         self.assertRegex(log, r'(?m)^\s*\d+\s+\d+\s+\d+\s+\d+\s+[0-9a-f]+\s+\S*image\.elf$')
         self.assertRegex(log, r'mahony: \d+ instructions per update')
+        self.assertIsNotNone(control)
+        self.assertEqual(control.returncode, 1, control.stdout)
+        self.assertEqual(len(re.findall(r'^mcu: FAILED: .*(quaternion|altitude) difference', control.stdout,
+                                        re.M)), 4, control.stdout)
 
 
 if __name__ == '__main__':
