@@ -89,6 +89,18 @@ def interp_vec(t_ref, v_ref, t):
     return np.stack([np.interp(t, t_ref, v_ref[:, k]) for k in range(v_ref.shape[1])], axis=1)
 
 
+def regular_stamps(t, max_residual_s=0.05):
+    """The truth is sampled at a fixed board period but stamped when its batch was
+    written (jitter of a few ms, some duplicates): a straight line through the stamps
+    recovers the sampling instants. Kept as they are if they do not fit a line (a pause)."""
+    if len(t) < 3:
+        return t
+    i = np.arange(len(t))
+    b, a = np.polyfit(i, t, 1)
+    fitted = a + b * i
+    return fitted if np.max(np.abs(fitted - t)) < max_residual_s else t
+
+
 def inside(t_ref, t):
     return (t >= t_ref[0]) & (t <= t_ref[-1])
 
@@ -120,8 +132,16 @@ def main():
     args = ap.parse_args()
 
     data, counts = read_bag(args.bag)
+    summary = score(data, counts, args.bag, args.geoid_separation_m, args.skip_start_s)
+    return finish(summary, args.out)
+
+
+def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0):
+    """The figures of the module docstring from data = {topic: [(stamp_s, msg)]} (as
+    read_bag returns; scripts/report passes its own reading of the bag) and the message
+    counts per topic."""
     notes = []
-    summary = {"bag": args.bag, "messages": counts}
+    summary = {"bag": bag_path, "messages": counts}
 
     def topic(name):
         return data.get(name) or data.get("/" + name) or []
@@ -148,15 +168,17 @@ def main():
     if not truth:
         notes.append("no virtual_board/truth in the bag: no accuracy figures")
         summary["notes"] = notes
-        return finish(summary, args.out)
-    t_truth = np.array([t for t, _ in truth])
+        return summary
+    t_truth = regular_stamps(np.array([t for t, _ in truth]))
     p_truth = np.array([[m.pose.pose.position.x, m.pose.pose.position.y, m.pose.pose.position.z]
                         for _, m in truth])
     q_truth = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x,
                          m.pose.pose.orientation.y, m.pose.pose.orientation.z] for _, m in truth])
-    # World velocity from the truth positions (independent of the twist's frame).
-    v_truth = np.gradient(p_truth, t_truth, axis=0)
-    t_begin = t_truth[0] + args.skip_start_s
+    # The truth's twist is in base_link (nav_msgs/Odometry): rotate it into the world.
+    v_body_truth = np.array([[m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z]
+                             for _, m in truth])
+    v_truth = rotate(q_truth, v_body_truth)
+    t_begin = t_truth[0] + skip_start_s
 
     truth_fix = topic("virtual_board/truth_fix")
     datum = None
@@ -193,7 +215,7 @@ def main():
     # --- altitude (MSL) -------------------------------------------------------------
     alt = {}
     if datum is not None:
-        alt0_msl = datum[2] - args.geoid_separation_m
+        alt0_msl = datum[2] - geoid_separation_m
 
         def alt_rmse(name, values):
             if not values:
@@ -207,7 +229,7 @@ def main():
 
         alt["baro"] = alt_rmse("altitude/baro",
                                [(s, m.altitude_msl_m) for s, m in topic("altitude/baro")])
-        alt["gps"] = alt_rmse("gps/fix", [(s, m.altitude - args.geoid_separation_m)
+        alt["gps"] = alt_rmse("gps/fix", [(s, m.altitude - geoid_separation_m)
                                           for s, m in topic("gps/fix") if m.status.status >= 0])
         alt["fused"] = alt_rmse("altitude", [(s, m.altitude_msl_m) for s, m in topic("altitude")])
         summary["altitude_rmse_m"] = alt
@@ -276,7 +298,7 @@ def main():
     summary["position_rmse_m"] = pos
     summary["velocity_rmse_mps"] = vel
     summary["notes"] = notes
-    return finish(summary, args.out)
+    return summary
 
 
 def finish(summary, out):

@@ -269,7 +269,10 @@ ros::Time BoardDriverRos::stampFor(const DataFields& fields, double host_time_s)
     board_resets_ = stamp_mapper_.resetCount();
   }
   drift_ppm_ = stamp_mapper_.driftPpm();
-  return ros::Time(std::max(stamp, 0.0));
+  last_data_stamp_ = ros::Time(std::max(stamp, 0.0));
+  last_data_host_s_ = host_time_s;
+  have_data_stamp_ = true;
+  return last_data_stamp_;
 }
 
 void BoardDriverRos::handleFrame(const Frame& frame, double host_time_s) {
@@ -279,7 +282,11 @@ void BoardDriverRos::handleFrame(const Frame& frame, double host_time_s) {
       break;
     case 'G': {
       NmeaSentence msg;
-      msg.header.stamp = ros::Time(host_time_s);
+      // G frames carry no ts: stamp them on the board clock of the D frame just before
+      // them in the stream (at most a sample period earlier), so GPS and IMU stamps share
+      // one clock. Without recent D frames (GPS only, polling) the reception time.
+      const bool recent = have_data_stamp_ && host_time_s - last_data_host_s_ < 0.1;
+      msg.header.stamp = recent ? last_data_stamp_ : ros::Time(host_time_s);
       msg.header.frame_id = params_.gps_frame_id;
       msg.sentence.assign(frame.payload, frame.payload_len);
       nmea_pub_.publish(msg);

@@ -29,6 +29,7 @@ void StampMapper::reset() {
 }
 
 void StampMapper::restart(double board_s, double host_s) {
+  start_board_s_ = board_s;
   block_count_ = 0;
   block_head_ = 0;
   current_valid_ = false;
@@ -202,8 +203,10 @@ double StampMapper::map(uint32_t ts_us, double host_receive_s) {
     predicted += error;
   } else {
     // First-order approach with time constant slew_time_constant_s, capped at max_slew.
-    const double limit = config_.max_slew * dt;
-    const double fraction = std::min(1.0, dt / config_.slew_time_constant_s);
+    const bool acquiring = board_s - start_board_s_ < config_.acquire_s &&
+                           std::fabs(error) > config_.acquire_min_error_s;
+    const double limit = (acquiring ? config_.acquire_max_slew : config_.max_slew) * dt;
+    const double fraction = acquiring ? 1.0 : std::min(1.0, dt / config_.slew_time_constant_s);
     predicted += std::clamp(error * fraction, -limit, limit);
   }
   applied_offset_s_ = predicted;

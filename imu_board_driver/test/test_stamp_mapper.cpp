@@ -200,3 +200,26 @@ TEST(StampMapper, BurstyUsbDelivery) {
   EXPECT_LT(max_error, 2e-3);  // the smallest delay in a chunk is about 0.1 ms
   EXPECT_EQ(mapper.resetCount(), 0u);
 }
+
+// The driver opens a port that already holds a backlog (the board streamed before the
+// driver started): the first samples arrive 375 ms late in one burst. The stamps must
+// leave that delay behind within seconds, not over a minute.
+TEST(StampMapper, StartupBacklogLeavesTheStampsQuickly) {
+  StampMapper mapper;
+  const double dt = 0.0025, backlog_s = 0.375, host0 = 500.0;
+  const int backlog = static_cast<int>(backlog_s / dt);
+  double last = -INFINITY, worst_after_5s = 0;
+  for (int k = 0; k < 400 * 20; ++k) {
+    const double t = k * dt;  // true sample time since the first sample
+    // The first `backlog` samples are read together at host0 + backlog_s; later ones
+    // arrive 0.5 ms after they are taken.
+    const double host = k < backlog ? host0 + backlog_s : host0 + t + 0.0005;
+    const double stamp = mapper.map(static_cast<uint32_t>(1000000 + k * 2500), host);
+    ASSERT_GT(stamp, last);
+    last = stamp;
+    if (t > 5.0) worst_after_5s = std::max(worst_after_5s, std::fabs(stamp - (host0 + t)));
+  }
+  std::printf("  [stamps] worst error after 5 s with a 375 ms start-up backlog: %.2f ms\n",
+              worst_after_5s * 1e3);
+  EXPECT_LT(worst_after_5s, 0.0015);  // 0.5 ms of it is the line delay
+}

@@ -99,6 +99,10 @@ class BoardDriverRos {
   // The board reports temperature (0.1 degC) more rarely than pressure: the last one
   // compensates the pressure of frames that carry only p.
   double last_temperature_degc_ = NAN;
+  // Board-clock stamp of the last D frame, for the G frames that follow it.
+  ros::Time last_data_stamp_;
+  double last_data_host_s_ = 0;
+  bool have_data_stamp_ = false;
   std::thread reader_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> streaming_wanted_{true};

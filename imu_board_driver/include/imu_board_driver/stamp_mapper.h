@@ -37,6 +37,15 @@ struct StampMapperConfig {
   double max_slew = 0.01;          // max offset correction per second of board time
   double slew_time_constant_s = 1.0; // corrections approach the fitted line this fast
   double max_step_s = 0.5;         // larger offset error: jump instead of slewing
+  // Acquisition: for the first acquire_s of board time after a (re)start the offset may
+  // move by up to acquire_max_slew per second. The first samples are often the most
+  // delayed of all (a backlog in the port's buffer when the driver opens it: hundreds
+  // of ms); at 1 % that error would take a minute to leave the stamps. Only errors
+  // above acquire_min_error_s take the fast path, so ordinary jitter never changes the
+  // spacing by more than the 1 % of max_slew.
+  double acquire_s = 3.0;
+  double acquire_max_slew = 0.5;
+  double acquire_min_error_s = 0.025;
   double reset_backward_s = 0.001; // ts going back more than this: board reset
   double reset_mismatch_s = 2.0;   // samples this much later than predicted, for 1 s: reset
 };
@@ -98,6 +107,7 @@ class StampMapper {
   double fit_ref_s_ = 0;
   double drift_ = 0;       // d
   bool fitted_ = false;
+  double start_board_s_ = 0;  // board time of the last (re)start, for the acquisition phase
 
   // Start of a stretch of samples far later than predicted (reset detection).
   bool above_since_valid_ = false;
