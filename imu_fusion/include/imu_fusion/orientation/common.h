@@ -65,6 +65,21 @@ struct LowPass2Vec3 {
   bool isFinite() const { return y.isFinite() && v.isFinite(); }
 };
 
+// lowPassGain with the exp() cached: recomputed only when tau changes or dt moves by
+// more than 1 % (sample jitter), so the per-sample cost is a compare.
+template <typename S>
+struct CachedLowPassGain {
+  S tau = S(-1), dt = S(-1), k = S(0);
+  S get(S tau_s, S dt_s) {
+    if (tau_s != tau || !(sm::fabs(dt_s - dt) <= S(0.01) * dt)) {
+      tau = tau_s;
+      dt = dt_s;
+      k = lowPassGain(tau_s, dt_s);
+    }
+    return k;
+  }
+};
+
 template <typename S>
 bool finiteArray3(const S* v) {
   return v != nullptr && sm::isFinite(v[0]) && sm::isFinite(v[1]) && sm::isFinite(v[2]);
@@ -165,7 +180,7 @@ class AccelPreprocessor {
     if (r.squaredNorm() > S(0)) {
       if (have_prev_ && dt > S(0)) {
         const Vec3<S> raw = (gyr - prev_gyr_) * (S(1) / dt);
-        const S k = lowPassGain(p.angular_accel_tau_s, dt);
+        const S k = omega_dot_gain_.get(p.angular_accel_tau_s, dt);
         omega_dot_ += (raw - omega_dot_) * k;
         if (!omega_dot_.isFinite()) omega_dot_ = Vec3<S>();
       }
@@ -181,7 +196,7 @@ class AccelPreprocessor {
     if (speed_age_s_ <= p.speed_timeout_s) speed = speed_mps_;
     else if (p.airspeed_mps > S(0)) speed = p.airspeed_mps;
     const S turn_rate = gyr.dot(up_body);
-    turn_rate_lp_ += (turn_rate - turn_rate_lp_) * lowPassGain(p.turn_rate_tau_s, dt);
+    turn_rate_lp_ += (turn_rate - turn_rate_lp_) * turn_gain_.get(p.turn_rate_tau_s, dt);
     *trust = S(1);
     if (speed > S(0)) {
       a -= gyr.cross(Vec3<S>(speed, 0, 0));
@@ -201,6 +216,7 @@ class AccelPreprocessor {
   S turn_rate_lp_ = S(0);
   S speed_mps_ = S(0);
   S speed_age_s_ = S(1e9);
+  CachedLowPassGain<S> omega_dot_gain_, turn_gain_;
 };
 
 template <typename S>
@@ -235,7 +251,7 @@ class RestDetector {
       acc_lp_ = acc;
       initialised_ = true;
     }
-    const S k = lowPassGain(p.rest_filter_tau_s, dt);
+    const S k = gain_.get(p.rest_filter_tau_s, dt);
     gyr_lp_ += (gyr - gyr_lp_) * k;
     acc_lp_ += (acc - acc_lp_) * k;
     const S tg = p.rest_gyro_threshold_rad_s, ta = p.rest_acc_threshold_mps2;
@@ -252,6 +268,7 @@ class RestDetector {
   bool initialised_ = false;
   Vec3<S> gyr_lp_, acc_lp_;
   S rest_time_s_ = S(0);
+  CachedLowPassGain<S> gain_;
 };
 
 template <typename S>
@@ -317,7 +334,7 @@ class MagFieldMonitor {
       norm_lp_ = norm_raw;
       sin_dip_lp_ = sin_dip_raw;
     } else {
-      const S kc = lowPassGain(p.mag_current_tau_s, dt);
+      const S kc = current_gain_.get(p.mag_current_tau_s, dt);
       norm_lp_ += (norm_raw - norm_lp_) * kc;
       sin_dip_lp_ += (sin_dip_raw - sin_dip_lp_) * kc;
     }
@@ -329,7 +346,7 @@ class MagFieldMonitor {
     if (!(p.mag_norm_threshold > S(0))) { disturbed_ = false; return S(1); }
     disturbed_ = departs(p, norm, sin_dip, ref_norm_, ref_sin_dip_, ref_cos_dip_);
     if (!disturbed_) {
-      const S k = lowPassGain(p.mag_ref_tau_s, dt);
+      const S k = ref_gain_.get(p.mag_ref_tau_s, dt);
       ref_norm_ += (norm - ref_norm_) * k;
       setRef(ref_norm_, ref_sin_dip_ + (sin_dip - ref_sin_dip_) * k);
       rejection_time_s_ = rejection_time_s_ - dt * p.mag_rejection_factor;
@@ -345,7 +362,7 @@ class MagFieldMonitor {
       candidate_time_s_ = S(0);
       have_candidate_ = true;
     } else {
-      const S k = lowPassGain(S(1), dt);
+      const S k = cand_gain_.get(S(1), dt);
       cand_norm_ += (norm - cand_norm_) * k;
       cand_sin_dip_ += (sin_dip - cand_sin_dip_) * k;
       if (moving) candidate_time_s_ += dt;
@@ -383,6 +400,7 @@ class MagFieldMonitor {
   S ref_norm_ = S(0), ref_sin_dip_ = S(0), ref_cos_dip_ = S(1);
   S cand_norm_ = S(0), cand_sin_dip_ = S(0);
   S norm_lp_ = S(0), sin_dip_lp_ = S(0);
+  CachedLowPassGain<S> current_gain_, ref_gain_, cand_gain_;
   S rejection_time_s_ = S(0), candidate_time_s_ = S(0), age_s_ = S(0);
 };
 

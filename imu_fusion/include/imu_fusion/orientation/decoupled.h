@@ -199,7 +199,7 @@ class Decoupled {
     if (!(f > S(0))) return;
     unc_.magAccepted();
     const S err = wrapAngle(measured - s_.delta_rad);
-    const S k = lowPassGain(p_.tau_mag_s / f, dt);
+    const S k = mag_gain_.get(p_.tau_mag_s / f, dt);
     const S step = err * k;
     s_.delta_rad = wrapAngle(s_.delta_rad + step);
     // The heading correction is not fed into the bias: magnetometer heading errors
@@ -243,6 +243,7 @@ class Decoupled {
   RestDetector<S> rest_;
   MagFieldMonitor<S> mag_mon_;
   UncertaintyTracker<S> unc_;
+  CachedLowPassGain<S> mag_gain_;
 };
 
 }  // namespace orientation

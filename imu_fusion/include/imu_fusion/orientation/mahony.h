@@ -199,7 +199,7 @@ class Mahony {
       }
       if (resting) {
         // At rest the gyro reads its bias: the integral (= -bias) follows it directly.
-        const S k = lowPassGain(p_.rest_bias_tau_s, dt);
+        const S k = rest_gain_.get(p_.rest_bias_tau_s, dt);
         s_.integral += (-rest_.gyrLowPass() - s_.integral) * k;
         clampIntegral();
       }
@@ -323,6 +323,7 @@ class Mahony {
   RestDetector<S> rest_;
   MagFieldMonitor<S> mag_mon_;
   UncertaintyTracker<S> unc_;
+  CachedLowPassGain<S> rest_gain_;
 };
 
 }  // namespace orientation
