@@ -81,6 +81,7 @@ TEST(MagCalibrationRealData, FullSphereMagnitudeSpreadBelowOnePercent) {
   EXPECT_GT(fit.raw_magnitude_spread_pct, 5.0);  // the data really needed calibrating
   EXPECT_LT(minmax.magnitude_spread_pct, fit.raw_magnitude_spread_pct);
   EXPECT_LE(fit.outliers_dropped, raw.size() / 100);
+  EXPECT_LT(fit.offset_uncertainty, 0.005);
   // Over all points, outliers included, it stays below 1 % too.
   EXPECT_LE(magnitudeSpreadPct(raw, fit.offset, fit.matrix), 1.0);
   // Magnitude preserved: calibrated mean |B| equals the mean |raw - offset|.
@@ -227,8 +228,19 @@ TEST(MagCalibrationSimulated, DegenerateDataGetsAClearError) {
   for (int i = 0; i < 2000; ++i) cloud.push_back(Eigen::Vector3d(0.2, -0.1, -0.4) + 0.05 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
   fit = fitEllipsoid(cloud, magnetometerFitOptions());
   EXPECT_FALSE(fit.ok);
-  EXPECT_NE(fit.error.find("do not lie on an ellipsoid"), std::string::npos) << fit.error;
+  EXPECT_TRUE(fit.error.find("do not lie on an ellipsoid") != std::string::npos ||
+              fit.error.find("pin the offset down") != std::string::npos) << fit.error;
   EXPECT_FALSE(fitHardIronMinMax(cloud).ok);
+  // A cap of orientations (within 40 deg of +z: the board never turned over): the
+  // offset is not determined, the fit is refused rather than extrapolated.
+  std::vector<Eigen::Vector3d> cap;
+  while (cap.size() < 1000) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    if (dir.z() > std::cos(40 * M_PI / 180)) cap.push_back(offset + 0.5 * dir + 0.003 * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  }
+  fit = fitEllipsoid(cap, magnetometerFitOptions());
+  EXPECT_FALSE(fit.ok);
+  EXPECT_NE(fit.error.find("pin the offset down"), std::string::npos) << fit.error;
   // Non-finite input.
   auto bad = simulate(rng, 500, 0.5, soft, offset, 0.002);
   bad[17](1) = NAN;

@@ -222,7 +222,7 @@ std::string magCommand(Args& args) {
       .text("unit", unit).num("counts_per_unit", cpu).num("field_magnitude", fit.radius)
       .integer("points", static_cast<long long>(v.size())).integer("points_used", static_cast<long long>(fit.points_used))
       .integer("outliers_dropped", static_cast<long long>(fit.outliers_dropped)).num("spread_ratio", fit.spread_ratio)
-      .num("motion_snr", fit.motion_snr);
+      .num("motion_snr", fit.motion_snr).num("offset_uncertainty_pct", 100 * fit.offset_uncertainty);
   return j.str();
 }
 

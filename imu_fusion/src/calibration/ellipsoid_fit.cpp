@@ -39,7 +39,20 @@ struct RawFit {
   Eigen::Vector3d centre;   // normalised coordinates
   Eigen::Matrix3d to_unit;  // maps (y - centre) onto the unit sphere
   double condition = 0.0;
+  double centre_std = 0.0;  // linearised standard deviation of |centre|, normalised units
 };
+
+// Quadric parameters -> (A, b).
+void unpack(const Eigen::VectorXd& p, EllipsoidModel model, Eigen::Matrix3d& a, Eigen::Vector3d& b) {
+  a.setZero();
+  if (model == EllipsoidModel::kGeneral) {
+    a << p(0), p(3), p(4), p(3), p(1), p(5), p(4), p(5), p(2);
+    b << p(6), p(7), p(8);
+  } else {
+    a.diagonal() << p(0), p(1), p(2);
+    b << p(3), p(4), p(5);
+  }
+}
 
 // Fits y^T A y + 2 b^T y = 1 to normalised points y (centred near the origin).
 RawFit fitQuadric(const std::vector<Eigen::Vector3d>& y, EllipsoidModel model, double max_condition) {
@@ -67,17 +80,38 @@ RawFit fitQuadric(const std::vector<Eigen::Vector3d>& y, EllipsoidModel model, d
                 "): turn the sensor through more orientations";
     return out;
   }
-  const Eigen::VectorXd p = es.eigenvectors() *
-                            (es.eigenvalues().cwiseInverse().asDiagonal() *
-                             (es.eigenvectors().transpose() * dt1));
-  Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+  const Eigen::MatrixXd dtd_inv =
+      es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+  const Eigen::VectorXd p = dtd_inv * dt1;
+  Eigen::Matrix3d a;
   Eigen::Vector3d b;
-  if (model == EllipsoidModel::kGeneral) {
-    a << p(0), p(3), p(4), p(3), p(1), p(5), p(4), p(5), p(2);
-    b << p(6), p(7), p(8);
-  } else {
-    a.diagonal() << p(0), p(1), p(2);
-    b << p(3), p(4), p(5);
+  unpack(p, model, a, b);
+  // How well the data pin the centre down: parameter covariance sigma^2 (D'D)^-1 of the
+  // linear problem, carried to the centre -A^-1 b by a numerical Jacobian. A cap of
+  // orientations fits any of many ellipsoids: the centre is then uncertain.
+  const double dof = static_cast<double>(y.size()) - cols;
+  if (dof > 0) {
+    double sse = 0;
+    for (const auto& q : y) {
+      const double X = q.x(), Y = q.y(), Z = q.z();
+      const double f = X * (a.row(0).dot(q)) + Y * (a.row(1).dot(q)) + Z * (a.row(2).dot(q)) +
+                       2 * b.dot(Eigen::Vector3d(X, Y, Z)) - 1.0;
+      sse += f * f;
+    }
+    const Eigen::MatrixXd cov_p = (sse / dof) * dtd_inv;
+    Eigen::MatrixXd jac(3, cols);
+    const Eigen::Vector3d c0 = -a.fullPivLu().solve(b);
+    for (int k = 0; k < cols; ++k) {
+      const double h = 1e-6 * std::max(1.0, std::fabs(p(k)));
+      Eigen::VectorXd pk = p;
+      pk(k) += h;
+      Eigen::Matrix3d ak;
+      Eigen::Vector3d bk;
+      unpack(pk, model, ak, bk);
+      jac.col(k) = (-ak.fullPivLu().solve(bk) - c0) / h;
+    }
+    const Eigen::Matrix3d cov_c = jac * cov_p * jac.transpose();
+    out.centre_std = std::sqrt(std::max(0.0, cov_c.trace()));
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ea(a);
   if (!(ea.eigenvalues().minCoeff() > 0)) {
@@ -231,6 +265,21 @@ EllipsoidFit fitEllipsoid(const std::vector<Eigen::Vector3d>& points, const Elli
     fit.outliers_dropped = static_cast<std::size_t>(std::count(keep.begin(), keep.end(), false));
   }
   fit.condition = raw.condition;
+  {
+    // Offset uncertainty relative to the mean radius (both in normalised units).
+    double r = 0;
+    for (std::size_t i = 0; i < y.size(); ++i)
+      if (keep[i]) r += (y[i] - raw.centre).norm();
+    r /= static_cast<double>(points.size() - fit.outliers_dropped);
+    fit.offset_uncertainty = r > 0 ? raw.centre_std / r : INFINITY;
+  }
+  if (options.max_offset_uncertainty > 0 && !(fit.offset_uncertainty <= options.max_offset_uncertainty)) {
+    fit.error = "the points do not span enough orientations to pin the offset down: its uncertainty is " +
+                fmt(100 * fit.offset_uncertainty) + " % of the field (at most " +
+                fmt(100 * options.max_offset_uncertainty) +
+                " %); turn the sensor through more orientations (both sides of every axis)";
+    return fit;
+  }
   fit.points_used = points.size() - fit.outliers_dropped;
 
   // Back to input units: calibrated = matrix (x - offset).

@@ -28,6 +28,9 @@
 //     min_motion_snr/2 times the noise (estimated from successive differences, and used
 //     only when it is below largest spread / min_motion_snr, i.e. a real noise figure);
 //   - an ill-conditioned design matrix (condition number above max_condition);
+//   - an offset the data do not pin down: its linearised standard deviation (parameter
+//     covariance sigma^2 (D'D)^-1 carried to the centre) above max_offset_uncertainty
+//     times the radius (points on a cap of orientations fit many ellipsoids);
 //   - the quadric is not an ellipsoid (matrix not positive definite);
 //   - the fit does not describe the data: the calibrated magnitude still spreads more
 //     than max_residual_spread_pct (a still board with a noisy sensor looks like a
@@ -63,6 +66,7 @@ struct EllipsoidFitOptions {
   double max_condition = 1e5;        // of the normalised design matrix (sqrt of eigen ratio)
   double outlier_sigma = 4.0;        // <= 0: no outlier rejection
   double max_residual_spread_pct = 5.0;  // refuse a fit whose calibrated |x| spreads more
+  double max_offset_uncertainty = 0.005; // refuse when the offset std exceeds this x radius (error ~2x std)
 };
 
 struct EllipsoidFit {
@@ -78,6 +82,7 @@ struct EllipsoidFit {
   double spread_ratio = 0.0;                     // smallest / largest principal std
   double motion_snr = 0.0;                       // largest principal std / noise std
   double condition = 0.0;                        // of the normalised design matrix
+  double offset_uncertainty = 0.0;               // linearised offset std / radius (0 if not estimable)
 };
 
 EllipsoidFit fitEllipsoid(const std::vector<Eigen::Vector3d>& points,
