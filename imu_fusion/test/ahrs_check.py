@@ -57,7 +57,7 @@ class Collector:
             return np.array(self.msgs, float).reshape(-1, 9)
 
 
-def play(bag, rate):
+def play(bag, rate, col=None):
     # Wait until the node subscribes, then play; the node's queues hold the burst.
     deadline = time.time() + 30
     while time.time() < deadline and not rospy.is_shutdown():
@@ -73,7 +73,17 @@ def play(bag, rate):
             pass
         time.sleep(0.2)
     subprocess.check_call(['rosbag', 'play', '--quiet', '-r', str(rate), '-d', '1', bag])
-    time.sleep(2.0)
+    # The node (and this checker) may lag behind the player on a loaded machine: wait
+    # until the output stops growing for 3 s (at most 120 s).
+    last, since, deadline = -1, time.time(), time.time() + 120
+    while col is not None and time.time() < deadline:
+        n = len(col.msgs)
+        if n != last:
+            last, since = n, time.time()
+        elif time.time() - since > 3.0:
+            break
+        time.sleep(0.2)
+    time.sleep(1.0)
 
 
 def qmul(a, b):
@@ -112,7 +122,7 @@ class AhrsCheck(unittest.TestCase):
         # Real time: imu/data_raw and imu/mag travel on separate connections and arrive
         # out of order on a loaded machine; the node carries late magnetometer readings
         # over the rotation since their stamp, real time keeps that rare.
-        play(bag, 1)
+        play(bag, 1, col)
         out = col.array()
         t = broad_hdf5.load(sliced)
         n = t['gyr'].shape[0]
@@ -142,7 +152,7 @@ class AhrsCheck(unittest.TestCase):
         acc = np.array([(m.header.stamp.to_sec(), m.linear_acceleration.x, m.linear_acceleration.y,
                          m.linear_acceleration.z) for _, m, _ in rosbag.Bag(bag).read_messages(['/imu/data_raw'])])
         col = Collector()
-        play(bag, 4)
+        play(bag, 4, col)
         out = col.array()
         self.assertGreater(len(out), 1000)
         self.assertTrue(np.all(np.isfinite(out[:, :8])))
@@ -168,7 +178,7 @@ class AhrsCheck(unittest.TestCase):
             print('SKIPPED: %s not found' % bag)
             return
         col = Collector()
-        play(bag, 2)
+        play(bag, 2, col)
         out = col.array()
         self.assertGreater(len(out), 100)
         self.assertTrue(np.all(np.isfinite(out[:, :8])), 'NaN/Inf in imu/data')
