@@ -59,3 +59,11 @@ test-sanitize: setup
 .PHONY: mcu
 mcu: setup
 	@./scripts/mcu.sh build/mcu
+
+# The long reliability rostests of test/long (issue 10): nothing lost over 10 minutes at
+# 400 Hz, the 4 kHz load test, and the tests that still fail on a known bug (see
+# test/README.md, "Reliability"). About 15 minutes; fails when any fails.
+.PHONY: test-long
+test-long: build
+	@source $(BUILD_DIR)/devel/setup.bash && fail=0; \
+	for t in test/long/*.test; do rostest imu_stack_tests $$(basename $$t) || fail=1; done; exit $$fail
