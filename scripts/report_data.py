@@ -11,14 +11,14 @@ import math
 import numpy as np
 import rosbag
 
-# role -> (message type, names in order of preference, find by type when no name matches)
+# role -> (message type or types, names in order of preference, find by type when no name matches)
 ROLES = collections.OrderedDict([
     ("imu_raw", ("sensor_msgs/Imu", ["imu/data_raw", "imu_raw", "imu/raw"], False)),
     ("imu", ("sensor_msgs/Imu", ["imu/data"], False)),
     ("mag", ("sensor_msgs/MagneticField", ["imu/mag", "mag", "imu/magnetic_field"], True)),
     ("pressure", ("sensor_msgs/FluidPressure", ["pressure", "imu/pressure"], True)),
     ("temperature", ("sensor_msgs/Temperature", ["temperature", "imu/temperature"], True)),
-    ("nmea", ("nmea_msgs/Sentence", ["gps/nmea_sentence", "nmea_sentence"], True)),
+    ("nmea", (("nmea_msgs/Sentence", "imu_board_driver/NmeaSentence"), ["gps/nmea_sentence", "nmea_sentence"], True)),
     ("gps_fix", ("sensor_msgs/NavSatFix", ["gps/fix", "fix", "gps/fix_raw"], True)),
     ("gps_vel", ("geometry_msgs/TwistStamped", ["gps/vel", "vel"], False)),
     ("gps_filtered", ("sensor_msgs/NavSatFix", ["gps/filtered"], False)),
@@ -63,7 +63,8 @@ def resolve_roles(topic_types):
     chosen = {}
     taken = set()
     for role, (msg_type, names, by_type) in ROLES.items():
-        of_type = [t for t, ty in sorted(topic_types.items()) if ty == msg_type and t not in taken]
+        types = (msg_type,) if isinstance(msg_type, str) else msg_type
+        of_type = [t for t, ty in sorted(topic_types.items()) if ty in types and t not in taken]
         pick = None
         for want in names:  # exact name first, then the same name under a namespace
             pick = next((t for t in of_type if _strip(t) == want), None) or \

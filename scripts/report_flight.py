@@ -15,6 +15,8 @@ class Truth(object):
 
     def __init__(self, msgs):
         self.t, self.p, self.q = rd.odom_arrays(msgs)
+        # Stamped when its batch was written: the sampling instants, as demo_summary scores.
+        self.t = ds.regular_stamps(self.t) if hasattr(ds, "regular_stamps") else self.t
         order = np.argsort(self.t, kind="stable")
         self.t, self.p, self.q = self.t[order], self.p[order], self.q[order]
         self.euler = ds.euler_xyz(self.q)
