@@ -7,6 +7,8 @@
   <arg name="loop" default="false"/>
   <arg name="truth_csv" default=""/>
   <arg name="record" default="false"/>
+  <!-- the virtual board's sensor errors as its calibration would find them -->
+  <arg name="calibration" default="$(dirname)/../config/virtual_board_calibration.yaml"/>
   <arg name="bag" default="$(env PWD)/virtual_board.bag"/>
   <!-- the flight ends the launch unless it loops -->
   <arg name="required" default="true"/>
@@ -25,6 +27,7 @@
     <arg name="port" value="$(arg port)"/>
     <arg name="record" value="$(arg record)"/>
     <arg name="bag" value="$(arg bag)"/>
+    <arg name="calibration" value="$(arg calibration)"/>
   </include>
 
   <!-- The simulated field and barometer calibration, over config/altitude.yaml. -->

@@ -7,7 +7,7 @@ build_dir=${1:-build/ws}
 top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top"
 out="$top/demo_output"
-duration_s=${DEMO_DURATION_S:-150}
+duration_s=${DEMO_DURATION_S:-130}
 mkdir -p "$out"
 rm -f "$out/demo.bag" "$out/summary.json"
 

@@ -115,9 +115,16 @@ def wrap(a):
 
 
 def geodetic_to_enu(lat, lon, alt, lat0, lon0, alt0):
-    """Local tangent plane (equirectangular): millimetre-exact over a few km."""
-    e = np.radians(lon - lon0) * EARTH_RADIUS_M * math.cos(math.radians(lat0))
-    n = np.radians(lat - lat0) * EARTH_RADIUS_M
+    """Local tangent plane with the WGS 84 radii of curvature at the datum (meridian M,
+    prime vertical N): centimetre-exact over the few km of a flight."""
+    a, f = 6378137.0, 1.0 / 298.257223563
+    e2 = f * (2 - f)
+    s = math.sin(math.radians(lat0))
+    w = math.sqrt(1 - e2 * s * s)
+    m_radius = a * (1 - e2) / w ** 3 + alt0
+    n_radius = a / w + alt0
+    e = np.radians(lon - lon0) * n_radius * math.cos(math.radians(lat0))
+    n = np.radians(lat - lat0) * m_radius
     return np.stack([e, n, alt - alt0], axis=1)
 
 
@@ -301,8 +308,19 @@ def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0):
     return summary
 
 
+def json_safe(value):
+    """NaN and infinities are not JSON: a figure that could not be computed is null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
+
+
 def finish(summary, out):
-    text = json.dumps(summary, indent=2, sort_keys=True)
+    text = json.dumps(json_safe(summary), indent=2, sort_keys=True)
     if out:
         with open(out, "w") as f:
             f.write(text + "\n")
