@@ -44,13 +44,16 @@ BoardDriverRos::BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh), pnh_(pnh), diagnostics_(nh, pnh) {
   loadParameters();
 
-  imu_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data_raw", 200);
-  mag_pub_ = nh_.advertise<sensor_msgs::MagneticField>("imu/mag", 50);
-  pressure_pub_ = nh_.advertise<sensor_msgs::FluidPressure>("pressure", 20);
-  temperature_pub_ = nh_.advertise<sensor_msgs::Temperature>("temperature", 20);
-  nmea_pub_ = nh_.advertise<NmeaSentence>("gps/nmea_sentence", 50);
-  board_imu_pub_ = nh_.advertise<sensor_msgs::Imu>("board/imu", 50);
-  raw_pub_ = nh_.advertise<RawSample>("board/raw", 200);
+  // Publisher queues hold about a second of each stream: a subscriber that stalls for a
+  // moment (a loaded companion computer, a 4 kHz board) catches up instead of losing
+  // samples, which roscpp would drop silently from a full queue.
+  imu_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data_raw", 4000);
+  mag_pub_ = nh_.advertise<sensor_msgs::MagneticField>("imu/mag", 1000);
+  pressure_pub_ = nh_.advertise<sensor_msgs::FluidPressure>("pressure", 200);
+  temperature_pub_ = nh_.advertise<sensor_msgs::Temperature>("temperature", 200);
+  nmea_pub_ = nh_.advertise<NmeaSentence>("gps/nmea_sentence", 100);
+  board_imu_pub_ = nh_.advertise<sensor_msgs::Imu>("board/imu", 400);
+  raw_pub_ = nh_.advertise<RawSample>("board/raw", 4000);
 
   send_frame_srv_ = pnh_.advertiseService("send_frame", &BoardDriverRos::onSendFrame, this);
   gather_srv_ = pnh_.advertiseService("gather", &BoardDriverRos::onGather, this);
