@@ -67,3 +67,13 @@ mcu: setup
 test-long: build
 	@source $(BUILD_DIR)/devel/setup.bash && fail=0; \
 	for t in test/long/*.test; do rostest imu_stack_tests $$(basename $$t) || fail=1; done; exit $$fail
+
+# Speed (issue 11): Google Benchmark of the cores in a Release build into bench_output/
+# (JSON, 3 repetitions), a table of the headline figures against the goals, then the
+# node-level figures (latency, CPU, memory, offline throughput; BENCH_NODES=0 skips).
+.PHONY: bench bench-nodes
+bench: setup
+	@./scripts/bench.sh build/bench
+
+bench-nodes: setup
+	@/usr/bin/python3 scripts/bench_nodes.py --build-dir build/bench --out bench_output/nodes.json
