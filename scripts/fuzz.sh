@@ -14,6 +14,7 @@ export PATH=/usr/bin:/bin:$PATH
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/.." && pwd)
 build=${1:-$repo/build/fuzz}
+mkdir -p "$build" && build=$(cd "$build" && pwd)  # absolute: tests run from inside it
 mkdir -p "$repo/build" && touch "$repo/build/CATKIN_IGNORE"
 seconds=${FUZZ_SECONDS:-60}
 targets=${FUZZ_TARGETS:-fuzz_frame_decoder fuzz_nmea_parser fuzz_calibration_loader}

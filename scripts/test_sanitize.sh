@@ -14,6 +14,7 @@ export PATH=/usr/bin:/bin:$PATH
 here=$(cd "$(dirname "$0")" && pwd)
 repo=$(cd "$here/.." && pwd)
 build=${1:-$repo/build/sanitize}
+mkdir -p "$build" && build=$(cd "$build" && pwd)  # absolute: tests run from inside it
 jobs=${JOBS:-2}
 timeout_s=${SANITIZE_TIMEOUT_S:-600}
 cxx=${CXX:-$(command -v clang++ || command -v g++)}

@@ -77,7 +77,8 @@ set(STACK_TEST_DEFINITIONS
   IMU_BOARD_CALIBRATION_YAML="${IMU_STACK_ROOT}/config/calibration.yaml"
   CALIBRATE_SCRIPT="${IMU_STACK_ROOT}/imu_fusion/scripts/calibrate"
   BROAD_TO_FLAT="${IMU_STACK_ROOT}/imu_fusion/scripts/broad_to_flat"
-  BROAD_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/broad_flat")
+  BROAD_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/broad_flat"
+  ORIENTATION_CFG="${IMU_STACK_ROOT}/imu_fusion/cfg/Orientation.cfg")
 set(_tool_defs frame_dump FRAME_DUMP_BIN calibrate_tool CALIBRATE_TOOL)
 set(_tool_deps "")
 while(_tool_defs)
