@@ -68,7 +68,7 @@ def inner(args):
     pty = "/tmp/imu_board_bench_%d" % os.getpid()
     launch = subprocess.Popen(
         ["roslaunch", "-p", str(port), os.path.join(ROOT, "launch/virtual_board.launch"),
-         "port:=" + pty, "duration_s:=%d" % (args.duration + 60), "required:=false"],
+         "port:=" + pty, "duration_s:=%d" % max(150, args.duration + args.warmup + 60), "loop:=true", "required:=false"],
         env=env, stdout=open(args.log, "w"), stderr=subprocess.STDOUT)
     try:
         master = rosgraph.Master("/bench_nodes")
@@ -213,8 +213,11 @@ def main():
         print("  %-22s median %.3f ms  p99 %.3f ms  (n=%d)  %s" % (k, v["median"], v["p99"], v["n"], goal))
     total_cpu = 0.0
     for n, v in sorted(live["nodes"].items()):
-        total_cpu += v["cpu_pct_one_core"]
-        print("  %-28s CPU %6.2f %% of one core  RSS %7d kB" % (n, v["cpu_pct_one_core"], v["rss_kb"]))
+        simulator = n.endswith("virtual_board")  # the board's stand-in, not part of the stack
+        if not simulator:
+            total_cpu += v["cpu_pct_one_core"]
+        print("  %-28s CPU %6.2f %% of one core  RSS %7d kB%s" % (n, v["cpu_pct_one_core"], v["rss_kb"],
+                                                                 "  (simulator, not counted)" if simulator else ""))
     print("  %-28s CPU %6.2f %% of one core  (goal < 3 %%: %s)" % ("whole stack", total_cpu,
                                                                  "met" if total_cpu < 3 else "MISSED"))
     res["live"]["total_cpu_pct_one_core"] = total_cpu
