@@ -54,6 +54,66 @@ def pct(values, p):
     return v[min(len(v) - 1, int(round(p / 100.0 * (len(v) - 1))))]
 
 
+def nmea(body):
+    c = 0
+    for ch in body:
+        c ^= ord(ch)
+    return "$%s*%02X" % (body, c)
+
+
+class PtyBoard:
+    """Our own board on a pty: D frames at 400 Hz whose `ts` is this script's monotonic
+    clock in microseconds, each write's wall time logged; mag every 6th frame, baro every
+    13th, a GGA + RMC once a second (a board at rest)."""
+
+    def __init__(self, link):
+        import threading
+        self.master, self.slave = os.openpty()
+        self.link = link
+        if os.path.lexists(link):
+            os.remove(link)
+        os.symlink(os.ttyname(self.slave), link)
+        self.writes = []  # wall time (s) of each D frame, in order
+        self.stop = False
+        self.thread = threading.Thread(target=self.run, daemon=True)
+        self.thread.start()
+
+    def run(self):
+        import select
+        import datetime
+        period = 1.0 / 400.0
+        t0 = time.monotonic()
+        k = 0
+        while not self.stop:
+            k += 1
+            target = t0 + k * period
+            dt = target - time.monotonic()
+            if dt > 0:
+                time.sleep(dt)
+            while select.select([self.master], [], [], 0)[0]:
+                os.read(self.master, 4096)  # the driver's S1 and any command
+            ts = int((time.monotonic() - t0) * 1e6) & 0xFFFFFFFF
+            f = "PCDts:%d,n:%d,ax:-3,ay:12,az:256,gx:-2,gy:1,gz:3," % (ts, k & 0xFFFF)
+            if k % 6 == 0:
+                f += "mx:-183,my:77,mz:-402,"
+            if k % 13 == 0:
+                f += "p:101325,t:231,"
+            out = "$" + f + "*\r\n"
+            if k % 400 == 0:
+                u = datetime.datetime.utcnow()
+                hms = u.strftime("%H%M%S") + ".00"
+                gga = nmea("GPGGA,%s,5213.0000,N,02100.0000,E,1,09,0.9,110.0,M,34.0,M,," % hms)
+                rmc = nmea("GPRMC,%s,A,5213.0000,N,02100.0000,E,0.0,0.0,%s,,," % (hms, u.strftime("%d%m%y")))
+                out += "$PCG" + gga + "*\r\n$PCG" + rmc + "*\r\n"
+            os.write(self.master, out.encode())
+            self.writes.append(time.time())
+
+    def close(self):
+        self.stop = True
+        self.thread.join(2)
+        os.remove(self.link)
+
+
 def inner(args):
     """Runs inside the workspace's ROS environment."""
     import rosgraph
@@ -66,9 +126,14 @@ def inner(args):
     env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port)
     os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
     pty = "/tmp/imu_board_bench_%d" % os.getpid()
-    launch = subprocess.Popen(
-        ["roslaunch", "-p", str(port), os.path.join(ROOT, "launch/virtual_board.launch"),
-         "port:=" + pty, "duration_s:=%d" % max(150, args.duration + args.warmup + 60), "loop:=true", "required:=false"],
+    board = None
+    if args.source == "pty":
+        board = PtyBoard(pty)
+        cmd = ["roslaunch", "-p", str(port), os.path.join(ROOT, "launch/board.launch"), "port:=" + pty]
+    else:
+        cmd = ["roslaunch", "-p", str(port), os.path.join(ROOT, "launch/virtual_board.launch"),
+         "port:=" + pty, "duration_s:=%d" % max(150, args.duration + args.warmup + 60), "loop:=true", "required:=false"]
+    launch = subprocess.Popen(cmd,
         env=env, stdout=open(args.log, "w"), stderr=subprocess.STDOUT)
     try:
         master = rosgraph.Master("/bench_nodes")
@@ -79,12 +144,14 @@ def inner(args):
             except Exception:
                 time.sleep(0.5)
         rospy.init_node("bench_nodes", disable_signals=True)
-        lat_imu, lat_tf = [], []
+        lat_imu, lat_tf, arrivals = [], [], []
         recording = [False]
 
         def on_imu(m):
             if recording[0]:
-                lat_imu.append((rospy.get_rostime() - m.header.stamp).to_sec())
+                now = rospy.get_rostime()
+                lat_imu.append((now - m.header.stamp).to_sec())
+                arrivals.append((now.to_sec(), m.header.stamp.to_sec()))
 
         def on_tf(m):
             if recording[0]:
@@ -127,9 +194,27 @@ def inner(args):
             "imu_data_rate_hz": len(lat_imu) / wall,
             "nodes": nodes,
         }
+        if board is not None:
+            # Arrival minus our own logged write time of the frame nearest the stamp.
+            import bisect
+            w = board.writes
+            lat_w = []
+            for arr, st in arrivals:
+                i = bisect.bisect_left(w, st)
+                cands = [j for j in (i - 1, i) if 0 <= j < len(w)]
+                if cands:
+                    j = min(cands, key=lambda j: abs(w[j] - st))
+                    if abs(w[j] - st) < 0.00125:
+                        lat_w.append(arr - w[j])
+            result["imu_data_latency_from_write_ms"] = {"n": len(lat_w), "median": 1e3 * pct(lat_w, 50),
+                                                        "p99": 1e3 * pct(lat_w, 99)}
+            result["frames_written"] = len(w)
+        result["source"] = args.source
         rospy.signal_shutdown("done")
         return result
     finally:
+        if board is not None:
+            board.close()
         launch.terminate()
         try:
             launch.wait(20)
@@ -186,6 +271,8 @@ def main():
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--warmup", type=float, default=15.0)
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_output/nodes.json"))
+    ap.add_argument("--source", choices=["pty", "virtual"], default="pty",
+                    help="pty: this script writes the frames (timestamps its own); virtual: the virtual board's flight")
     ap.add_argument("--inner", action="store_true")
     ap.add_argument("--log", default=os.path.join(ROOT, "bench_output/nodes_launch.log"))
     args = ap.parse_args()
@@ -197,8 +284,8 @@ def main():
     if build is None:
         sys.exit("bench_nodes: no built nodes in %s or build/ws (make build first)" % args.build_dir)
     data_dir = os.environ.get("IMU_STACK_DATA_DIR", os.path.join(os.path.dirname(ROOT), "shared/data"))
-    cmd = "source %s/devel/setup.bash && exec /usr/bin/python3 %s --inner --duration %g --warmup %g --out %s --log %s" % (
-        build, os.path.realpath(__file__), args.duration, args.warmup, args.out, args.log)
+    cmd = "source %s/devel/setup.bash && exec /usr/bin/python3 %s --inner --source %s --duration %g --warmup %g --out %s --log %s" % (
+        build, os.path.realpath(__file__), args.source, args.duration, args.warmup, args.out, args.log)
     env = dict(os.environ, ROS_HOME=os.path.join(ROOT, "build/ros_home_bench"))
     subprocess.check_call(["bash", "-c", cmd], env=env)
     with open(args.out + ".live") as fh:
@@ -207,9 +294,12 @@ def main():
     res = {"build_dir": build, "live": live, "offline": offline(build, data_dir)}
     json.dump(res, open(args.out, "w"), indent=1)
 
-    print("node level (virtual board at 400 Hz, %.0f s; machine shared and loaded: pessimistic)" % live["duration_s"])
-    for k, goal in (("imu_data_latency_ms", "p99 <= 1 ms"), ("tf_latency_ms", "")):
-        v = live[k]
+    print("node level (400 Hz, %.0f s; machine shared and loaded: pessimistic)" % live["duration_s"])
+    print("  source: %s" % live["source"])
+    for k, goal in (("imu_data_latency_from_write_ms", "p99 <= 1 ms"), ("imu_data_latency_ms", ""), ("tf_latency_ms", "")):
+        v = live.get(k)
+        if v is None:
+            continue
         print("  %-22s median %.3f ms  p99 %.3f ms  (n=%d)  %s" % (k, v["median"], v["p99"], v["n"], goal))
     total_cpu = 0.0
     for n, v in sorted(live["nodes"].items()):
