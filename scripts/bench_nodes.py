@@ -67,16 +67,19 @@ class PtyBoard:
     13th, a GGA + RMC once a second (a board at rest)."""
 
     def __init__(self, link):
-        import threading
+        # A separate process, so that this script's subscriber (rospy threads, the GIL)
+        # does not delay the writes.
+        import multiprocessing
         self.master, self.slave = os.openpty()
         self.link = link
         if os.path.lexists(link):
             os.remove(link)
         os.symlink(os.ttyname(self.slave), link)
-        self.writes = []  # wall time (s) of each D frame, in order
-        self.stop = False
-        self.thread = threading.Thread(target=self.run, daemon=True)
-        self.thread.start()
+        self.log = link + ".writes"
+        self.writes = []  # wall time (s) of each D frame, in order (after close())
+        self.stop_event = multiprocessing.Event()
+        self.proc = multiprocessing.Process(target=self.run, daemon=True)
+        self.proc.start()
 
     def run(self):
         import select
@@ -84,7 +87,8 @@ class PtyBoard:
         period = 1.0 / 400.0
         t0 = time.monotonic()
         k = 0
-        while not self.stop:
+        writes = []
+        while not self.stop_event.is_set():
             k += 1
             target = t0 + k * period
             dt = target - time.monotonic()
@@ -106,11 +110,23 @@ class PtyBoard:
                 rmc = nmea("GPRMC,%s,A,5213.0000,N,02100.0000,E,0.0,0.0,%s,,," % (hms, u.strftime("%d%m%y")))
                 out += "$PCG" + gga + "*\r\n$PCG" + rmc + "*\r\n"
             os.write(self.master, out.encode())
-            self.writes.append(time.time())
+            writes.append(time.time())
+        import array
+        with open(self.log, "wb") as fh:
+            array.array("d", writes).tofile(fh)
 
     def close(self):
-        self.stop = True
-        self.thread.join(2)
+        if self.proc is None:
+            return
+        import array
+        self.stop_event.set()
+        self.proc.join(5)
+        self.proc = None
+        a = array.array("d")
+        with open(self.log, "rb") as fh:
+            a.frombytes(fh.read())
+        self.writes = list(a)
+        os.remove(self.log)
         os.remove(self.link)
 
 
@@ -197,6 +213,7 @@ def inner(args):
         if board is not None:
             # Arrival minus our own logged write time of the frame nearest the stamp.
             import bisect
+            board.close()
             w = board.writes
             lat_w = []
             for arr, st in arrivals:
