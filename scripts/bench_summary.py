@@ -12,7 +12,11 @@ def load(out_dir):
         if not f.endswith(".json") or f == "nodes.json":
             continue
         with open(os.path.join(out_dir, f)) as fh:
-            for b in json.load(fh)["benchmarks"]:
+            doc = json.load(fh)
+        if "benchmarks" not in doc:  # not Google Benchmark output (e.g. node figures)
+            continue
+        if True:
+            for b in doc["benchmarks"]:
                 if b.get("aggregate_name", "median") == "median":
                     rows[b.get("run_name", b["name"])] = b
     return rows
