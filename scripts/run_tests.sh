@@ -15,6 +15,11 @@ if ! make --no-print-directory -C "$build_dir" -j"${JOBS:-2}" tests > "$build_di
   echo "0 passed, 1 failed"
   exit 1
 fi
+# The tests' own scripts import the workspace's messages and call its tools (frame_dump,
+# nmea_dump): give them the devel space's environment, as a user's shell would have.
+set +u
+source "$build_dir/devel/setup.bash"
+set -u
 # One test at a time: rostests start their own master and nodes on a 2-core machine.
 make --no-print-directory -C "$build_dir" -j1 run_tests 2>&1 | tee "$build_dir/run_tests.log" \
   | grep -E '^\[ *(RUN|FAILED|SKIPPED|  PASSED|==========) |^(SUMMARY|FAILURE|ERROR|\[ROSUNIT\])|Skipping' || true

@@ -318,9 +318,24 @@ void BoardDriverRos::handleFrame(const Frame& frame, double host_time_s) {
 void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
   const ros::Time stamp = stampFor(f, host_time_s);
   double accel_raw[3], gyro_raw[3], mag_raw[3];
-  const bool has_accel = getThree(f, FieldId::ax, FieldId::ay, FieldId::az, accel_raw);
-  const bool has_gyro = getThree(f, FieldId::gx, FieldId::gy, FieldId::gz, gyro_raw);
-  const bool has_mag = getThree(f, FieldId::mx, FieldId::my, FieldId::mz, mag_raw);
+  // A value the text protocol allows but no sensor can send (a 20-digit "count" with a
+  // good checksum) could calibrate to infinity: such a sensor reading is dropped.
+  auto plausible = [this](bool has, const double raw[3], const char* what) {
+    if (!has) return false;
+    for (int i = 0; i < 3; ++i) {
+      if (!(std::fabs(raw[i]) < 1e6)) {
+        ROS_WARN_THROTTLE(5.0, "board sent an impossible %s count (%g): reading dropped", what, raw[i]);
+        return false;
+      }
+    }
+    return true;
+  };
+  const bool has_accel =
+      plausible(getThree(f, FieldId::ax, FieldId::ay, FieldId::az, accel_raw), accel_raw, "accelerometer");
+  const bool has_gyro =
+      plausible(getThree(f, FieldId::gx, FieldId::gy, FieldId::gz, gyro_raw), gyro_raw, "gyroscope");
+  const bool has_mag =
+      plausible(getThree(f, FieldId::mx, FieldId::my, FieldId::mz, mag_raw), mag_raw, "magnetometer");
   const bool has_pressure = f.has(FieldId::p);
   const bool has_temperature = f.has(FieldId::t);
 

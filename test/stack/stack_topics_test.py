@@ -3,7 +3,7 @@
 
 Every topic of system.md is published at its rate, in its frame, with valid covariances
 and no NaN anywhere; the tf tree map -> odom -> base_link -> imu_link is complete.
-The expected topics and rates are parameters of the .test file (~topics).
+The expected topics and rates are parameters of the .test file (/stack_test/topics).
 """
 import math
 import threading
@@ -65,8 +65,10 @@ def field(msg, dotted):
 class StackOnVirtualBoard(unittest.TestCase):
     def test_topics_and_tf(self):
         rospy.init_node("stack_topics_test")
-        expected = rospy.get_param("~topics")  # {topic: {rate_hz, frame_id (optional)}}
-        listen_s = float(rospy.get_param("~listen_s", 20.0))
+        # A list of {topic, rate_hz, max_rate_hz (optional), frame_id (optional)}: a list,
+        # because rosparam takes mapping keys that start with '/' as global names.
+        expected = {e["topic"]: e for e in rospy.get_param("/stack_test/topics")}
+        listen_s = float(rospy.get_param("/stack_test/listen_s", 20.0))
         lock = threading.Lock()
         seen = {t: [] for t in expected}
         problems = []
@@ -97,7 +99,7 @@ class StackOnVirtualBoard(unittest.TestCase):
         tf2_ros.TransformListener(tf_buffer)
 
         # Let the stack align and the GPS get its first fixes, then listen.
-        time.sleep(float(rospy.get_param("~settle_s", 15.0)))
+        time.sleep(float(rospy.get_param("/stack_test/settle_s", 15.0)))
         with lock:
             for t in seen:
                 seen[t] = []
@@ -119,7 +121,7 @@ class StackOnVirtualBoard(unittest.TestCase):
         rospy.loginfo("rates: " + "; ".join(report))
         self.assertEqual(problems, [])
 
-        for parent, child in rospy.get_param("~tf_chain", []):
+        for parent, child in rospy.get_param("/stack_test/tf_chain", []):
             self.assertTrue(tf_buffer.can_transform(parent, child, rospy.Time(0), rospy.Duration(2.0)),
                             "no tf %s -> %s" % (parent, child))
 
