@@ -30,6 +30,7 @@ from baro_altitude.msg import Altitude
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from faults_common import wait_for  # noqa: E402
+from still_board import non_finite, quat_angle_deg  # noqa: E402
 
 G = 9.80665
 FIELD_T = (20.3e-6, 0.0, -45.7e-6)  # 50 uT, 66 deg down, x to magnetic north (FLU board level)
@@ -65,24 +66,6 @@ def rmc(t, lat, lon):
     hhmmss = time.strftime("%H%M%S", time.gmtime(t)) + ".00"
     ddmmyy = time.strftime("%d%m%y", time.gmtime(t))
     return nmea("GPRMC,%s,A,%s,%s,%s,%s,0.0,0.0,%s,,,A" % (hhmmss, la, ns, lo, ew, ddmmyy))
-
-
-def non_finite(msg, path="msg"):
-    if isinstance(msg, float):
-        if not math.isfinite(msg):
-            yield path
-        return
-    if isinstance(msg, (list, tuple)):
-        for i, v in enumerate(msg):
-            yield from non_finite(v, "%s[%d]" % (path, i))
-        return
-    for s in getattr(msg, "__slots__", []):
-        yield from non_finite(getattr(msg, s), path + "." + s)
-
-
-def quat_angle_deg(a, b):
-    d = abs(a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z)
-    return math.degrees(2.0 * math.acos(min(1.0, d)))
 
 
 # (name, seconds, what is bad). Each bad phase is followed by 2 s of good input.
