@@ -15,8 +15,12 @@ CMAKE_ARGS ?= -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=RelWithDeb
 setup:
 	@./scripts/setup.sh
 
+# catkin snapshots the devel space's environment at configure time (setup_cached.sh, the
+# environment of every `run_tests` command) and adds only folders that exist: on a clean
+# clone the generated Python messages' folder does not exist yet, so create it first or
+# the tests' scripts could not import the workspace's messages.
 configure: setup
-	@mkdir -p build && touch build/CATKIN_IGNORE
+	@mkdir -p build $(BUILD_DIR)/devel/lib/python3/dist-packages && touch build/CATKIN_IGNORE
 	@cmake -S . -B $(BUILD_DIR) $(CMAKE_ARGS) > build/configure.log 2>&1 || { cat build/configure.log; exit 1; }
 
 build: configure

@@ -15,6 +15,13 @@ if ! make --no-print-directory -C "$build_dir" -j"${JOBS:-2}" tests > "$build_di
   echo "0 passed, 1 failed"
   exit 1
 fi
+# catkin runs every test in the environment it snapshotted at configure time
+# (catkin_generated/setup_cached.sh), which lists only folders that existed then: a build
+# configured before its first message generation would hide the workspace's Python
+# messages from the tests. Re-run the configure step (cheap) so the snapshot has them.
+if ! grep -q "dist-packages" "$build_dir/catkin_generated/setup_cached.sh" 2>/dev/null; then
+  cmake "$build_dir" > "$build_dir/reconfigure.log" 2>&1 || { cat "$build_dir/reconfigure.log"; echo "0 passed, 1 failed"; exit 1; }
+fi
 # The tests' own scripts import the workspace's messages and call its tools (frame_dump,
 # nmea_dump): give them the devel space's environment, as a user's shell would have.
 set +u
