@@ -21,6 +21,8 @@ PACKAGES=(
   python3-h5py python3-numpy python3-matplotlib python3-yaml python3-ruamel.yaml
   # sanitizers, fuzzing, headless display for rviz screenshots
   clang libclang-rt-14-dev xvfb x11-apps imagemagick rviz
+  # ground station: a real browser for its tests, a WebSocket client for its node tests
+  chromium python3-websocket
   # MCU toolchain and emulator
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   # build tools
@@ -31,12 +33,22 @@ missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
+# Node.js and npm build the ground station's page (front-end libraries from the npm
+# registry, pinned by a committed lock file); Debian's own nodejs/npm when none is there.
+command -v npm >/dev/null 2>&1 || missing+=(nodejs npm)
 
-echo "setup: installing ${#missing[@]} missing Debian packages: ${missing[*]}"
-SUDO=""
-[ "$(id -u)" -eq 0 ] || SUDO="sudo"
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-echo "setup: done"
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${#missing[@]} missing Debian packages: ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  echo "setup: done"
+fi
+
+# The ground station's front end: `npm ci` against its lock file and its build, only when
+# the lock file changed since the last install (quiet otherwise).
+here=$(cd "$(dirname "$0")" && pwd)
+[ -x "$here/setup_web.sh" ] && "$here/setup_web.sh"
+exit 0
