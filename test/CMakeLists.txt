@@ -17,6 +17,11 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t ${fault_tests})
     add_rostest(${t})
   endforeach()
+  # Record with record.launch, replay with replay.launch: the same estimates (issue 9).
+  file(GLOB replay_tests RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/replay/*.test)
+  foreach(t ${replay_tests})
+    add_rostest(${t})
+  endforeach()
   # The Cortex-M4F image under QEMU against the host build (issue 8, scripts/mcu.sh).
   file(GLOB mcu_tests RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/mcu/*.test)
   foreach(t ${mcu_tests})

@@ -66,7 +66,9 @@ BoardDriverRos::BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   diagnostics_timer_ =
       nh_.createTimer(ros::Duration(0.5), [this](const ros::TimerEvent&) { diagnostics_.update(); });
 
-  streaming_wanted_ = (params_.mode == "stream");
+  // false: a recorder or a test can subscribe everywhere first, then ~set_streaming true
+  // starts the board, so that the bag holds the flight from its first sample.
+  streaming_wanted_ = (params_.mode == "stream") && params_.start_streaming;
   reader_ = std::thread(&BoardDriverRos::readLoop, this);
 }
 
@@ -85,6 +87,7 @@ void BoardDriverRos::loadParameters() {
   pnh_.param("baud", params_.baud, params_.baud);
   pnh_.param("mode", params_.mode, params_.mode);
   pnh_.param("poll_rate_hz", params_.poll_rate_hz, params_.poll_rate_hz);
+  pnh_.param("start_streaming", params_.start_streaming, params_.start_streaming);
   pnh_.param("frame_id", params_.frame_id, params_.frame_id);
   pnh_.param("gps_frame_id", params_.gps_frame_id, params_.gps_frame_id);
   pnh_.param("linear_acceleration_stddev", params_.linear_acceleration_stddev,

@@ -40,6 +40,7 @@ struct DriverParams {
   std::string port = "/dev/ttyUSB0";
   int baud = 115200;
   std::string mode = "stream";           // "stream" (S1) or "poll" (R1 at poll_rate_hz)
+  bool start_streaming = true;           // stream mode: send S1 on connect (false: wait for ~set_streaming)
   double poll_rate_hz = 100.0;
   std::string frame_id = "imu_link";
   std::string gps_frame_id = "gps";
