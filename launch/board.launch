@@ -5,6 +5,8 @@
   <arg name="record" default="false"/>
   <arg name="bag" default="$(env PWD)/board.bag"/>
   <arg name="calibration" default="$(dirname)/../config/calibration.yaml"/>
+  <!-- the web page on http://127.0.0.1:8080/ (launch/ground_station.launch) -->
+  <arg name="ground_station" default="false"/>
 
   <node pkg="imu_board_driver" type="board_driver_node" name="imu_board_driver" output="screen" required="false">
     <rosparam command="load" file="$(dirname)/../config/board.yaml"/>
@@ -18,4 +20,6 @@
   <include if="$(arg record)" file="$(dirname)/record.launch">
     <arg name="bag" value="$(arg bag)"/>
   </include>
+
+  <include if="$(arg ground_station)" file="$(dirname)/ground_station.launch"/>
 </launch>

@@ -12,6 +12,8 @@
   <arg name="bag" default="$(env PWD)/virtual_board.bag"/>
   <!-- the flight ends the launch unless it loops -->
   <arg name="required" default="true"/>
+  <!-- the web page on http://127.0.0.1:8080/ (launch/ground_station.launch) -->
+  <arg name="ground_station" default="false"/>
 
   <node pkg="imu_board_driver" type="virtual_board" name="virtual_board" output="screen" required="$(arg required)">
     <param name="port" value="$(arg port)"/>
@@ -28,6 +30,7 @@
     <arg name="record" value="$(arg record)"/>
     <arg name="bag" value="$(arg bag)"/>
     <arg name="calibration" value="$(arg calibration)"/>
+    <arg name="ground_station" value="$(arg ground_station)"/>
   </include>
 
   <!-- The simulated field and barometer calibration, over config/altitude.yaml. -->

@@ -1,0 +1,36 @@
+// HTTP helpers of the ground station's server (ROS-free): which WebSocket origins are
+// allowed, which file a request path names under www_root (never outside it), content
+// types.
+#pragma once
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace ground_station {
+
+// The allowed Origin values. Empty `configured` (comma/space separated list) means the
+// page's own origins: http://<bind>:<port>, http://localhost:<port>,
+// http://127.0.0.1:<port> (and http://[::1]:<port>). "*" allows any origin (only for
+// deliberate use behind something else that checks).
+std::vector<std::string> allowedOrigins(std::string_view configured, std::string_view bind_address, int port);
+
+// An Origin header is allowed when it equals one of the list (case-insensitive, a
+// trailing '/' ignored). A missing Origin (empty: not a browser, which always sends one
+// on a WebSocket handshake) is allowed: the check is there against other web sites
+// driving the user's browser, not against local programs.
+bool originAllowed(std::string_view origin, const std::vector<std::string>& allowed);
+
+// Resolves a request target ("/app.js?x=1") to a regular file under root. "/" maps to
+// index.html. Refused (false, reason in *why): percent-decoding errors, NUL, backslash,
+// any ".." or "." segment, a resolved path (symlinks followed) outside root's real path,
+// anything but a regular file.
+bool resolveStaticPath(const std::string& root, std::string_view target, std::string* path, std::string* why);
+
+// Content-Type by extension (text types with charset=utf-8); application/octet-stream
+// when unknown.
+std::string_view mimeType(std::string_view path);
+
+// Percent-decoding; false on a bad escape.
+bool percentDecode(std::string_view in, std::string* out);
+
+}  // namespace ground_station

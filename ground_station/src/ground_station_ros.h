@@ -1,0 +1,94 @@
+// The ground station node's ROS wiring: subscriptions fill a State under a mutex (the
+// callbacks never touch the network), the server thread encodes snapshots; commands and
+// recordings run on a worker thread of their own (a service call can take a while).
+#pragma once
+#include <ros/ros.h>
+
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <baro_altitude/Altitude.h>
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/TwistStamped.h>
+#include <imu_board_driver/NmeaSentence.h>
+#include <nav_msgs/Odometry.h>
+#include <rosgraph_msgs/Log.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/MagneticField.h>
+#include <sensor_msgs/NavSatFix.h>
+
+#include "gps_nmea_bridge/sentence_parser.h"
+#include "ground_station/recorder.h"
+#include "ground_station/server.h"
+#include "ground_station/state.h"
+
+namespace ground_station {
+
+class GroundStationRos {
+ public:
+  GroundStationRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+  ~GroundStationRos();
+  bool start();
+  void stop();
+
+ private:
+  void onImu(const sensor_msgs::Imu::ConstPtr& m);
+  void onImuRaw(const sensor_msgs::Imu::ConstPtr& m);
+  void onMag(const sensor_msgs::MagneticField::ConstPtr& m);
+  void onFix(const sensor_msgs::NavSatFix::ConstPtr& m);
+  void onVel(const geometry_msgs::TwistStamped::ConstPtr& m);
+  void onNmea(const imu_board_driver::NmeaSentence::ConstPtr& m);
+  void onOdometry(const nav_msgs::Odometry::ConstPtr& m);
+  void onAltitude(const baro_altitude::Altitude::ConstPtr& m);
+  void onBaroAltitude(const baro_altitude::Altitude::ConstPtr& m);
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m);
+  void onRosout(const rosgraph_msgs::Log::ConstPtr& m);
+  void onCheckRecorder(const ros::WallTimerEvent&);
+  void touch(const ros::Time& stamp);  // under mutex_
+  void setRecording(bool on, const std::string& file);
+
+  std::string snapshot();
+  void command(const std::string& frame, Server::CommandDone done);
+  void record(bool on, Server::RecordDone done);
+  bool post(std::function<void()> job);
+  void workerLoop();
+
+  ros::NodeHandle nh_, pnh_;
+  // parameters (README)
+  std::string bind_address_, www_root_, allowed_origins_, driver_ns_, driver_name_, record_dir_, rosout_topic_;
+  int port_ = 8080, max_clients_ = 8;
+  bool allow_commands_ = false, allow_record_ = true;
+  double declination_rad_ = 0.0, service_timeout_s_ = 2.0, console_rate_limit_hz_ = 50.0;
+  std::vector<std::string> record_topics_;
+
+  std::mutex mutex_;  // guards state_, nmea_, gps origin, console bucket
+  State state_;
+  gps_nmea::SentenceParser nmea_;
+  bool have_rmc_ = false;
+  std::optional<std::array<double, 3>> gps_origin_;
+  double console_tokens_ = 0.0;
+  ros::WallTime console_last_;
+  uint64_t console_suppressed_ = 0;
+
+  std::vector<ros::Subscriber> subs_;
+  ros::WallTimer recorder_timer_;
+  std::unique_ptr<Server> server_;
+
+  // worker: commands and recorder start/stop
+  std::mutex work_mutex_;
+  std::condition_variable work_cv_;
+  std::deque<std::function<void()>> work_;
+  bool work_stop_ = false;
+  std::thread worker_;
+  Recorder recorder_;  // touched by the worker thread (and by onCheckRecorder under recorder_mutex_)
+  std::mutex recorder_mutex_;
+};
+
+}  // namespace ground_station

@@ -1,0 +1,18 @@
+<!-- The ground station: the stack's state as a web page on http://<bind>:<port>/
+     roslaunch launch/ground_station.launch [port:=8080] [bind:=127.0.0.1] [allow_commands:=false]
+     Also included by board.launch / virtual_board.launch with ground_station:=true.
+     Safe by default: local only, commands to the board refused; see ground_station/README.md. -->
+<launch>
+  <arg name="port" default="8080"/>
+  <arg name="bind" default="127.0.0.1"/>
+  <arg name="allow_commands" default="false"/>
+  <!-- empty: only the page's own origins (http://localhost:<port>, http://127.0.0.1:<port>, http://<bind>:<port>) -->
+  <arg name="allowed_origins" default=""/>
+
+  <node pkg="ground_station" type="ground_station_node" name="ground_station" output="screen" required="false">
+    <param name="port" value="$(arg port)"/>
+    <param name="bind_address" value="$(arg bind)"/>
+    <param name="allow_commands" value="$(arg allow_commands)"/>
+    <param name="allowed_origins" value="$(arg allowed_origins)"/>
+  </node>
+</launch>
