@@ -14,6 +14,14 @@ declination: 0.0             # rad, east positive: magnetic -> true north
 yaw_offset: 0.0              # rad, added to the yaw after the declination
 use_mag: true                # false: 6D (no imu/mag subscription)
 
+# Input robustness (imu_fusion/README.md, "Time, clipping, magnets"); values = defaults.
+time_jump_back_s: 1.0        # s, default 1.0: stamps this far back reset (bag loop); less: sample skipped
+max_gap_s: 0.5               # s, default 0.5: a longer forward gap re-aligns instead of being integrated
+accel_clip_mps2: 150.0       # m/s^2, default 150 (96 % of the ADXL345's +-16 g): an axis at it = clipped, gyro only; 0 off
+mag_reject_ratio: 2.0        # unitless, default 2: |m| beyond 2x / under 1/2 of the field always rejected; <= 1 off
+mag_expected_norm: 0.0       # imu/mag unit (T), default 0 = learn the field from the first readings
+align_mag_wait_s: 0.25       # s, default 0.25: after a (re)start, wait this long for imu/mag before a tilt-only start
+
 # The board (thesis table 2): accelerometer 5, 3, 0 mm from the gyroscope.
 lever_arm_x_m: 0.005
 lever_arm_y_m: 0.003

@@ -51,4 +51,7 @@ if(CATKIN_ENABLE_TESTING)
               work_dir:=${CMAKE_CURRENT_BINARY_DIR}/ahrs_broad_test DEPENDENCIES ahrs_node broad_eval_core)
   add_rostest(test/ahrs_upside_down.test ARGS data_dir:=${IMU_FUSION_ORIENT_DATA_DIR} DEPENDENCIES ahrs_node)
   add_rostest(test/ahrs_shaken.test ARGS data_dir:=${IMU_FUSION_ORIENT_DATA_DIR} DEPENDENCIES ahrs_node)
+  # Synthetic, no data needed: stamps out of order / 60 s back / a gap, clipped
+  # accelerometer, a magnet (issue 10).
+  add_rostest(test/ahrs_robustness.test DEPENDENCIES ahrs_node)
 endif()

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
 
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Vector3Stamped.h>
@@ -19,8 +22,18 @@ namespace {
 
 constexpr std::size_t kMaxPendingMag = 64;
 constexpr std::size_t kHistory = 256;  // IMU samples of orientation history
+// A magnetometer reading up to this much older than the first IMU sample after a
+// (re)start is applied as if taken then (one magnetometer period of a 20 Hz sensor);
+// older ones are stale, s.
+constexpr double kMagMaxEarlyS = 0.05;
+// Diagnostics: a clipped or rejected input within this wall time keeps the WARN, s.
+constexpr double kWarnHoldS = 1.5;
+constexpr double kDiagPeriodS = 1.0;
+// Largest dip used for the heading error caused by a tilt error (tan 80 deg).
+constexpr double kMaxTanDip = 5.67;
 
 bool finite3(double x, double y, double z) { return std::isfinite(x) && std::isfinite(y) && std::isfinite(z); }
+bool zero3(double x, double y, double z) { return x == 0 && y == 0 && z == 0; }
 
 // FLU body -> FRD body (REP 103 NED convention): 180 deg about x.
 const Quat<double> kFluToFrd(0, 1, 0, 0);
@@ -30,7 +43,7 @@ const Quat<double> kEnuToNed(0, 0.70710678118654752, 0.70710678118654752, 0);
 }  // namespace
 
 AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_) {
+    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_), diagnostics_(nh, pnh) {
   pnh_.param<std::string>("fixed_frame", fixed_frame_, "odom");
   pnh_.param<std::string>("base_frame", base_frame_, "base_link");
   pnh_.param("publish_tf", publish_tf_, true);
@@ -38,6 +51,14 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   pnh_.param("declination", declination_rad_, 0.0);
   pnh_.param("yaw_offset", yaw_offset_rad_, 0.0);
   pnh_.param("orientation_stddev", orientation_stddev_, 0.0);
+  pnh_.param("time_jump_back_s", time_jump_back_s_, 1.0);
+  pnh_.param("max_gap_s", max_gap_s_, 0.5);
+  pnh_.param("accel_clip_mps2", accel_clip_mps2_, 150.0);
+  pnh_.param("mag_reject_ratio", mag_reject_ratio_, 2.0);
+  pnh_.param("mag_expected_norm", mag_expected_norm_, 0.0);
+  pnh_.param("align_mag_wait_s", align_mag_wait_s_, 0.25);
+  if (!(time_jump_back_s_ > 0)) time_jump_back_s_ = 1.0;
+  if (!(max_gap_s_ > 0)) max_gap_s_ = 0.5;
   std::string world;
   pnh_.param<std::string>("world_frame", world, "enu");
   if (world == "enu") world_ = World::kEnu;
@@ -71,6 +92,13 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   imu_sub_ = nh_.subscribe("imu/data_raw", 2000, &AhrsRos::imuCallback, this, ros::TransportHints().tcpNoDelay());
   if (use_mag_) mag_sub_ = nh_.subscribe("imu/mag", 2000, &AhrsRos::magCallback, this, ros::TransportHints().tcpNoDelay());
   vel_sub_ = nh_.subscribe("gps/vel", 20, &AhrsRos::velCallback, this);
+
+  // Diagnostics on a wall timer: they go on while /clock stands still or jumps back
+  // (diagnostic_updater's own rate check uses ros::Time and would stall after a loop).
+  diagnostics_.setHardwareID("ahrs");
+  diagnostics_.add("orientation filter", this, &AhrsRos::diagnose);
+  diag_timer_ = nh_.createWallTimer(ros::WallDuration(kDiagPeriodS),
+                                    [this](const ros::WallTimerEvent&) { diagnostics_.force_update(); });
 }
 
 void AhrsRos::reconfigure(OrientationConfig& config, uint32_t) {
@@ -81,6 +109,9 @@ void AhrsRos::reconfigure(OrientationConfig& config, uint32_t) {
       ROS_INFO("ahrs: switching filter %s -> %s (reset)", filter_->name().c_str(), config.filter.c_str());
       filter_ = std::move(f);
       started_ = false;
+      aligned_ = false;
+      heading_from_mag_ = false;
+      history_.clear();
     } else {
       ROS_ERROR("ahrs: unknown filter '%s' ignored", config.filter.c_str());
       config.filter = filter_->name();
@@ -98,88 +129,249 @@ void AhrsRos::applyConfig(const OrientationConfig& config) {
     if (d->type != "double") continue;
     boost::any value;
     d->getValue(config, value);
-    filter_->setParam(d->name, boost::any_cast<double>(value));
+    const double v = boost::any_cast<double>(value);
+    filter_->setParam(d->name, v);
+    // The node's magnetometer monitor uses the same mag_* parameters as the filters.
+    mag_params_.visit([&](const char* n, double& ref, const char*) {
+      if (d->name == n) ref = v;
+    });
   }
 }
 
-void AhrsRos::resetFilter(const std::string& why) {
-  ROS_WARN("ahrs: %s: resetting the orientation filter", why.c_str());
+void AhrsRos::resetFilter(const std::string& why, const ros::Time& stamp) {
+  ROS_WARN("ahrs: %s: resetting the orientation filter (re-aligning from the accelerometer and magnetometer)",
+           why.c_str());
   filter_->reset();
   started_ = false;
-  pending_mag_.clear();
+  aligned_ = false;
+  heading_from_mag_ = false;
   history_.clear();
+  have_mag_stamp_ = false;
+  // Readings of the old time line (far ahead of or behind the new stamp) are dropped;
+  // those of the new one (they may overtake the IMU sample that tells of the jump) stay.
+  pending_mag_.erase(std::remove_if(pending_mag_.begin(), pending_mag_.end(),
+                                    [&](const PendingMag& p) {
+                                      return std::fabs((p.stamp - stamp).toSec()) >= time_jump_back_s_;
+                                    }),
+                     pending_mag_.end());
 }
 
 void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
   boost::recursive_mutex::scoped_lock lock(mutex_);
+  last_imu_wall_ = ros::WallTime::now();
   const auto& w = msg->angular_velocity;
   const auto& a = msg->linear_acceleration;
-  if (!finite3(w.x, w.y, w.z) || !finite3(a.x, a.y, a.z)) {
-    ROS_WARN_THROTTLE(5.0, "ahrs: dropping imu/data_raw message with NaN/Inf values");
+  if (!finite3(w.x, w.y, w.z)) {
+    ++count_.imu_non_finite;
+    ROS_WARN_THROTTLE(5.0, "ahrs: dropping imu/data_raw message with a NaN/Inf angular velocity (%lu so far)",
+                      count_.imu_non_finite);
     return;
   }
-  const ros::Time stamp = msg->header.stamp;
-  if (started_ && stamp < last_stamp_) {
-    resetFilter("time jumped backwards by " + std::to_string((last_stamp_ - stamp).toSec()) + " s");
+  ++count_.imu;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double acc[3] = {a.x, a.y, a.z};
+  bool acc_usable = true;
+  if (!finite3(a.x, a.y, a.z) || zero3(a.x, a.y, a.z)) {
+    // The gyro is still good: it carries the orientation through this sample.
+    ++count_.accel_invalid;
+    acc_usable = false;
+    ROS_WARN_THROTTLE(5.0, "ahrs: imu/data_raw acceleration NaN/Inf/zero: gyro only for this sample (%lu so far)",
+                      count_.accel_invalid);
+  } else if (accel_clip_mps2_ > 0 && (std::fabs(a.x) >= accel_clip_mps2_ || std::fabs(a.y) >= accel_clip_mps2_ ||
+                                      std::fabs(a.z) >= accel_clip_mps2_)) {
+    // An axis pinned at the sensor's range: the vector's direction is wrong, so it must
+    // not tilt the estimate (the cores only reject readings above max_acc_mps2).
+    ++count_.accel_clipped;
+    acc_usable = false;
+    last_clip_wall_ = last_imu_wall_;
+    ROS_WARN_THROTTLE(5.0, "ahrs: accelerometer clipped (an axis at >= %.1f m/s^2, ~accel_clip_mps2): tilt "
+                      "carried by the gyro (%lu samples so far)", accel_clip_mps2_, count_.accel_clipped);
   }
+  if (!acc_usable) std::fill(acc, acc + 3, nan);
   const double gyr[3] = {w.x, w.y, w.z};
-  const double acc[3] = {a.x, a.y, a.z};
-  double dt = 0;
+  const ros::Time stamp = msg->header.stamp;
+
   if (started_) {
-    dt = (stamp - last_stamp_).toSec();
-    if (dt <= 0) {
-      ROS_WARN_THROTTLE(5.0, "ahrs: imu/data_raw stamp did not advance; sample skipped");
+    const double step = (stamp - last_stamp_).toSec();
+    if (step <= 0 && -step >= time_jump_back_s_) {
+      ++count_.resets_time_jump;
+      char why[160];
+      std::snprintf(why, sizeof why, "time jumped backwards by %.3f s (>= ~time_jump_back_s %.2f s)", -step,
+                    time_jump_back_s_);
+      resetFilter(why, stamp);
+    } else if (step <= 0) {
+      // Out of order or repeated (two transports, a driver re-sending): the sample's
+      // time has already been integrated; skipping it is exact, resetting would not be.
+      if (step == 0) ++count_.duplicate; else ++count_.out_of_order;
+      ROS_WARN_THROTTLE(5.0, "ahrs: imu/data_raw stamp %.3f s behind the last one: sample skipped (%lu out of "
+                        "order, %lu duplicate so far)", -step, count_.out_of_order, count_.duplicate);
       return;
+    } else if (step > max_gap_s_) {
+      // What the sensor did during the gap is unknown: one huge step would integrate
+      // this sample's rate over it; re-aligning is honest.
+      ++count_.resets_gap;
+      char why[160];
+      std::snprintf(why, sizeof why, "gap of %.3f s in imu/data_raw (> ~max_gap_s %.2f s)", step, max_gap_s_);
+      resetFilter(why, stamp);
     }
-  } else {
-    dt = 0.01;  // only used to initialise from this first valid sample
   }
-  filter_->update(gyr, acc, dt);
-  if (!filter_->initialised()) return;  // waits for a usable accelerometer sample
-  started_ = true;
+
+  if (!started_) {
+    if (!acc_usable) return;  // the alignment needs a valid accelerometer sample
+    filter_->update(gyr, acc, 0.01);  // dt unused by the initialising step
+    if (!filter_->initialised()) return;
+    started_ = true;
+    aligned_ = !use_mag_;
+    heading_from_mag_ = false;
+    align_start_ = stamp;
+    // Tilt error of a one-sample alignment: the accelerometer's noise (its reported
+    // covariance) and its departure from g (acceleration other than gravity).
+    double g = 9.81;
+    filter_->getParam("gravity_mps2", &g);
+    const double sigma_a = msg->linear_acceleration_covariance[0] > 0
+                               ? std::sqrt(msg->linear_acceleration_covariance[0]) : 0.0;
+    const double dev = std::fabs(std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z) - g);
+    align_tilt_std_rad_ = std::atan2(std::hypot(sigma_a, dev), g);
+    align_tan_dip_ = 0;
+    if (!use_mag_) ++count_.align_tilt_only;
+  } else {
+    filter_->update(gyr, acc, (stamp - last_stamp_).toSec());
+  }
   last_stamp_ = stamp;
+  const Vec3<double> bias = filter_->gyroBias();
+  // Raw rate, as the cores' own monitors use it ("moving" for the new-field test).
+  last_gyr_rate_rad_s_ = Vec3<double>(w.x, w.y, w.z).norm();
   history_.emplace_back(stamp, filter_->quaternion());
   if (history_.size() > kHistory) history_.pop_front();
-  while (!pending_mag_.empty() && pending_mag_.front().stamp <= stamp) {
-    filter_->updateMag(pending_mag_.front().m);
-    pending_mag_.pop_front();
+
+  // Magnetometer readings that waited for this sample, in stamp order.
+  auto due = std::stable_partition(pending_mag_.begin(), pending_mag_.end(),
+                                   [&](const PendingMag& p) { return p.stamp > stamp; });
+  std::vector<PendingMag> ready(due, pending_mag_.end());
+  pending_mag_.erase(due, pending_mag_.end());
+  std::stable_sort(ready.begin(), ready.end(),
+                   [](const PendingMag& x, const PendingMag& y) { return x.stamp < y.stamp; });
+  for (const PendingMag& p : ready) {
+    double moved[3];
+    if (carryMagToNow(p.m, p.stamp, moved)) applyMag(moved, p.stamp);
+    else ++count_.mag_stale;
   }
-  const Vec3<double> bias = filter_->gyroBias();
+
+  if (!aligned_) {
+    if (heading_from_mag_) {
+      aligned_ = true;
+      ++count_.align_mag;
+    } else if ((stamp - align_start_).toSec() >= align_mag_wait_s_) {
+      aligned_ = true;
+      ++count_.align_tilt_only;
+      ROS_WARN("ahrs: no accepted imu/mag reading within %.2f s (~align_mag_wait_s) of the start: tilt-only "
+               "alignment, yaw 0 with heading variance pi^2 until the magnetometer aligns it", align_mag_wait_s_);
+    } else {
+      return;  // nothing unaligned is ever published
+    }
+  }
+  if (!filter_->quaternion().isFinite()) {
+    resetFilter("non-finite filter state", stamp);
+    return;
+  }
+  // imu/data passes the acceleration through: a NaN/Inf one must not reach the output
+  // (the gyro has carried the orientation; the next sample is published again).
+  if (!finite3(a.x, a.y, a.z)) return;
   publish(*msg, Vec3<double>(w.x - bias.x, w.y - bias.y, w.z - bias.z));
+}
+
+bool AhrsRos::carryMagToNow(const double* m, const ros::Time& ts, double* out) const {
+  if (history_.empty()) return false;
+  if (ts < history_.front().first) {
+    if ((history_.front().first - ts).toSec() > kMagMaxEarlyS) return false;
+    std::copy(m, m + 3, out);
+    return true;
+  }
+  for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
+    if (it->first > ts) continue;
+    if (it == history_.rbegin()) break;  // measured at the latest sample: nothing to do
+    // The orientation at the reading's stamp and the rotation since then.
+    const Vec3<double> m_world = it->second.rotate(Vec3<double>(m[0], m[1], m[2]));
+    const Vec3<double> m_now = filter_->quaternion().rotateInverse(m_world);
+    out[0] = m_now.x;
+    out[1] = m_now.y;
+    out[2] = m_now.z;
+    return true;
+  }
+  std::copy(m, m + 3, out);
+  return true;
+}
+
+void AhrsRos::applyMag(const double* mag, const ros::Time& stamp) {
+  const Vec3<double> m(mag[0], mag[1], mag[2]);
+  const double n = m.norm();
+  if (!(n > 0) || !std::isfinite(n)) {
+    ++count_.mag_invalid;
+    return;
+  }
+  const double ref = mag_expected_norm_ > 0 ? mag_expected_norm_ : mag_monitor_.referenceNorm();
+  last_mag_ratio_ = ref > 0 ? n / ref : 1.0;
+  // Far from the field (a magnet on the sensor, a motor): never used, and never shown to
+  // the monitor, so that it cannot adopt it as "a new place" either.
+  if (mag_reject_ratio_ > 1 && ref > 0 && (n > mag_reject_ratio_ * ref || n * mag_reject_ratio_ < ref)) {
+    ++count_.mag_disturbed;
+    last_mag_reject_wall_ = ros::WallTime::now();
+    ROS_WARN_THROTTLE(5.0, "ahrs: magnetometer field %.2f x the expected one (beyond ~mag_reject_ratio %.1f): "
+                      "rejected, heading carried by the gyro (%lu readings so far)", last_mag_ratio_,
+                      mag_reject_ratio_, count_.mag_disturbed);
+    return;
+  }
+  const Vec3<double> me = filter_->quaternion().rotate(m);
+  double dt = 0;
+  if (have_mag_stamp_ && stamp > last_mag_stamp_) dt = std::min((stamp - last_mag_stamp_).toSec(), max_gap_s_);
+  last_mag_stamp_ = stamp;
+  have_mag_stamp_ = true;
+  const bool moving = last_gyr_rate_rad_s_ > mag_params_.mag_new_field_min_rate_rad_s;
+  const double f = mag_monitor_.update(mag_params_, n, me.z / n, dt, moving);
+  if (!(f > 0)) {
+    ++count_.mag_disturbed;
+    last_mag_reject_wall_ = ros::WallTime::now();
+    ROS_WARN_THROTTLE(5.0, "ahrs: magnetometer disturbed (norm %.2f x the learned field, or its dip moved): "
+                      "rejected, heading carried by the gyro (%lu readings so far)", last_mag_ratio_,
+                      count_.mag_disturbed);
+    return;
+  }
+  filter_->updateMag(mag);
+  ++count_.mag_accepted;
+  if (!heading_from_mag_) {
+    heading_from_mag_ = true;
+    const double horiz = std::hypot(me.x, me.y);
+    align_tan_dip_ = horiz > 0 ? std::min(std::fabs(me.z) / horiz, kMaxTanDip) : kMaxTanDip;
+  }
 }
 
 void AhrsRos::magCallback(const sensor_msgs::MagneticField::ConstPtr& msg) {
   boost::recursive_mutex::scoped_lock lock(mutex_);
   const auto& m = msg->magnetic_field;
-  if (!finite3(m.x, m.y, m.z)) {
-    ROS_WARN_THROTTLE(5.0, "ahrs: dropping imu/mag message with NaN/Inf values");
+  if (!finite3(m.x, m.y, m.z) || zero3(m.x, m.y, m.z)) {
+    ++count_.mag_invalid;
+    ROS_WARN_THROTTLE(5.0, "ahrs: dropping imu/mag message with NaN/Inf/zero values (%lu so far)",
+                      count_.mag_invalid);
     return;
   }
   const double mag[3] = {m.x, m.y, m.z};
-  if (!started_ || msg->header.stamp > last_stamp_) {
-    // Ahead of the IMU stream (or before the first sample): applied right after the IMU
-    // sample of the same time. Bounded: a magnetometer without an IMU stream keeps only
-    // its newest readings.
+  const ros::Time ts = msg->header.stamp;
+  // Ahead of the IMU stream (or before the first sample): applied right after the IMU
+  // sample of the same time. Far behind it (the clock jumped back and this reading
+  // overtook the IMU sample that will say so): kept for the new time line. Bounded: a
+  // magnetometer without an IMU stream keeps only its newest readings.
+  if (!started_ || ts > last_stamp_ || (last_stamp_ - ts).toSec() >= time_jump_back_s_) {
     PendingMag p;
-    p.stamp = msg->header.stamp;
+    p.stamp = ts;
     std::copy(mag, mag + 3, p.m);
     pending_mag_.push_back(p);
     if (pending_mag_.size() > kMaxPendingMag) pending_mag_.pop_front();
     return;
   }
-  // Late: find the orientation at the reading's stamp and carry the reading over the
-  // rotation since then.
-  const ros::Time ts = msg->header.stamp;
-  for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
-    if (it->first > ts) continue;
-    if (it == history_.rbegin()) break;  // measured at the latest sample: nothing to do
-    const Vec3<double> m_world = it->second.rotate(Vec3<double>(mag[0], mag[1], mag[2]));
-    const Vec3<double> m_now = filter_->quaternion().rotateInverse(m_world);
-    const double moved[3] = {m_now.x, m_now.y, m_now.z};
-    filter_->updateMag(moved);
-    return;
-  }
-  filter_->updateMag(mag);
+  // Late: carried over the rotation since its stamp.
+  double moved[3];
+  if (carryMagToNow(mag, ts, moved)) applyMag(moved, ts);
+  else ++count_.mag_stale;
 }
 
 void AhrsRos::velCallback(const geometry_msgs::TwistStamped::ConstPtr& msg) {
@@ -219,8 +411,15 @@ void AhrsRos::publish(const sensor_msgs::Imu& in, const Vec3<double>& gyr) {
   out.orientation.x = q.x;
   out.orientation.y = q.y;
   out.orientation.z = q.z;
-  const double tilt = orientation_stddev_ > 0 ? orientation_stddev_ : filter_->tiltStd();
-  const double heading = orientation_stddev_ > 0 ? orientation_stddev_ : filter_->headingStd();
+  double tilt = orientation_stddev_ > 0 ? orientation_stddev_ : filter_->tiltStd();
+  double heading = orientation_stddev_ > 0 ? orientation_stddev_ : filter_->headingStd();
+  if (orientation_stddev_ <= 0 && (last_stamp_ - align_start_).toSec() < kAlignFloorS) {
+    // Right after the alignment the filter's own figures assume a converged state; the
+    // one-sample alignment is only as good as that sample (and a tilt error turns the
+    // magnetometer heading by tan(dip) times as much).
+    tilt = std::max(tilt, align_tilt_std_rad_);
+    if (heading_from_mag_) heading = std::max(heading, std::hypot(filter_->headingStd(), align_tilt_std_rad_ * align_tan_dip_));
+  }
   out.orientation_covariance = {tilt * tilt, 0, 0, 0, tilt * tilt, 0, 0, 0, heading * heading};
   out.angular_velocity.x = w.x;
   out.angular_velocity.y = w.y;
@@ -229,6 +428,7 @@ void AhrsRos::publish(const sensor_msgs::Imu& in, const Vec3<double>& gyr) {
   out.linear_acceleration.y = a.y;
   out.linear_acceleration.z = a.z;
   imu_pub_.publish(out);
+  ++count_.published;
 
   geometry_msgs::Vector3Stamped rpy;
   rpy.header = out.header;
@@ -263,6 +463,47 @@ void AhrsRos::publish(const sensor_msgs::Imu& in, const Vec3<double>& gyr) {
   t.child_frame_id = child;
   t.transform = tf2::toMsg(world_sensor);
   tf_broadcaster_.sendTransform(t);
+}
+
+void AhrsRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  boost::recursive_mutex::scoped_lock lock(mutex_);
+  const ros::WallTime now = ros::WallTime::now();
+  std::string warn;
+  auto add = [&](const std::string& w) { warn += (warn.empty() ? "" : "; ") + w; };
+  if (last_imu_wall_.isZero() || (now - last_imu_wall_).toSec() > kWarnHoldS) add("no imu/data_raw");
+  else if (!started_ || !aligned_) add("aligning");
+  if (!last_clip_wall_.isZero() && (now - last_clip_wall_).toSec() < kWarnHoldS)
+    add("accelerometer clipped: tilt carried by the gyro");
+  if (!last_mag_reject_wall_.isZero() && (now - last_mag_reject_wall_).toSec() < kWarnHoldS) {
+    char b[120];
+    std::snprintf(b, sizeof b, "magnetometer disturbed (%.2f x the field): heading carried by the gyro",
+                  last_mag_ratio_);
+    add(b);
+  }
+  if (warn.empty()) stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "running");
+  else stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, warn);
+  stat.add("filter", filter_->name());
+  stat.add("aligned", aligned_);
+  stat.add("heading_from_mag", heading_from_mag_);
+  stat.add("imu_samples", count_.imu);
+  stat.add("published", count_.published);
+  stat.add("imu_non_finite", count_.imu_non_finite);
+  stat.add("accel_invalid", count_.accel_invalid);
+  stat.add("accel_clipped", count_.accel_clipped);
+  stat.add("skipped_out_of_order", count_.out_of_order);
+  stat.add("skipped_duplicate", count_.duplicate);
+  stat.add("resets_time_jump", count_.resets_time_jump);
+  stat.add("resets_gap", count_.resets_gap);
+  stat.add("mag_accepted", count_.mag_accepted);
+  stat.add("mag_rejected", count_.mag_disturbed);
+  stat.add("mag_invalid", count_.mag_invalid);
+  stat.add("mag_stale", count_.mag_stale);
+  stat.add("aligned_with_mag", count_.align_mag);
+  stat.add("aligned_tilt_only", count_.align_tilt_only);
+  stat.addf("mag_reference_norm", "%g", mag_expected_norm_ > 0 ? mag_expected_norm_ : mag_monitor_.referenceNorm());
+  stat.addf("mag_norm_ratio", "%.3f", last_mag_ratio_);
+  stat.addf("tilt_std_deg", "%.3f", started_ ? filter_->tiltStd() * 180.0 / M_PI : 180.0);
+  stat.addf("heading_std_deg", "%.3f", started_ ? filter_->headingStd() * 180.0 / M_PI : 180.0);
 }
 
 }  // namespace imu_fusion

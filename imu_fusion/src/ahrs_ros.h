@@ -3,6 +3,11 @@
 // and gps/vel (forward speed for the coordinated-turn compensation); publishes
 // imu/data, imu/rpy and the tf from ~fixed_frame to the sensor (or base_link).
 // Parameters and topics: README.md, section "AHRS node".
+// Input robustness (README "AHRS node", "Time, clipping, magnets"): stamps that step back
+// a little or repeat are skipped, a large jump back or a forward gap re-aligns the
+// filter; the first output after every (re)start is the accelerometer + magnetometer
+// alignment; clipped accelerometer samples and disturbed magnetometer readings are kept
+// from the filter (the gyro carries the orientation); all of it counted on /diagnostics.
 #pragma once
 
 #include <deque>
@@ -10,6 +15,7 @@
 #include <boost/thread/recursive_mutex.hpp>
 #include <string>
 
+#include <diagnostic_updater/diagnostic_updater.h>
 #include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <ros/ros.h>
@@ -20,6 +26,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "imu_fusion/OrientationConfig.h"
+#include "imu_fusion/orientation/common.h"
 #include "imu_fusion/orientation/orientation_filter.h"
 
 namespace imu_fusion {
@@ -36,7 +43,17 @@ class AhrsRos {
   void velCallback(const geometry_msgs::TwistStamped::ConstPtr& msg);
   void reconfigure(OrientationConfig& config, uint32_t level);
   void applyConfig(const OrientationConfig& config);
-  void resetFilter(const std::string& why);
+  // Forget the filter state; the next valid sample starts a new alignment. `why` is
+  // logged once (a reset is an event, not a stream). Pending magnetometer readings
+  // within time_jump_back_s of `stamp` are kept (they belong to the new time line).
+  void resetFilter(const std::string& why, const ros::Time& stamp);
+  // Gate + apply one magnetometer reading (already in the sensor frame of the latest
+  // IMU sample): validity, norm against the learned field, the core's MagFieldMonitor.
+  void applyMag(const double* m, const ros::Time& stamp);
+  // A reading stamped at ts: rotated from the orientation at ts into the latest one
+  // (history_); false when ts lies before the history (stale).
+  bool carryMagToNow(const double* m, const ros::Time& ts, double* out) const;
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   // Orientation of the sensor (FLU) in the output world frame, with declination and
   // yaw offset applied.
   orientation::Quat<double> outputOrientation() const;
@@ -62,7 +79,45 @@ class AhrsRos {
   double declination_rad_ = 0, yaw_offset_rad_ = 0;
   double orientation_stddev_ = 0;  // > 0: fixed covariance instead of the filter's
   ros::Time last_stamp_;
-  bool started_ = false;
+  bool started_ = false;  // the filter is initialised (from a valid accelerometer sample)
+  // After (re)start the filter runs but nothing is published until its heading has been
+  // aligned from an accepted magnetometer reading, or align_mag_wait_s of stamps passed
+  // without one (then tilt-only: yaw 0, heading variance pi^2).
+  bool aligned_ = false;
+  bool heading_from_mag_ = false;  // since the last (re)start
+  ros::Time align_start_;
+  // Tilt uncertainty of the single-sample alignment (accelerometer noise and its
+  // departure from g), a floor under the filter's tilt std for kAlignFloorS.
+  double align_tilt_std_rad_ = 0, align_tan_dip_ = 0;
+
+  // Parameters of the input checks (README "AHRS node").
+  double time_jump_back_s_ = 1.0;   // >= this back: reset; less: skip the sample
+  double max_gap_s_ = 0.5;          // forward gap above this: re-align instead of integrating
+  double accel_clip_mps2_ = 150.0;  // any axis at or above: clipped (0 disables)
+  double mag_reject_ratio_ = 2.0;   // |m| beyond ratio x / ref: always rejected (0 disables)
+  double mag_expected_norm_ = 0.0;  // > 0: the reference norm instead of the learned one
+  double align_mag_wait_s_ = 0.25;  // stamps to wait for a magnetometer at (re)start
+  // The node's own copy of the core's field monitor (common.h), with the filter's
+  // mag_* parameters: the filter interface does not say when it rejects, so the node
+  // decides, counts and reports, and passes only accepted readings on. Survives resets
+  // (the field belongs to the place, not to the time line).
+  orientation::MagFieldMonitor<double> mag_monitor_;
+  orientation::MagRejectParams<double> mag_params_;
+  ros::Time last_mag_stamp_;
+  bool have_mag_stamp_ = false;
+  double last_gyr_rate_rad_s_ = 0;
+  double last_mag_ratio_ = 0;  // |m| / reference of the latest reading
+
+  // Counters (diagnostics).
+  struct Counters {
+    unsigned long imu = 0, published = 0, imu_non_finite = 0, accel_invalid = 0, accel_clipped = 0;
+    unsigned long out_of_order = 0, duplicate = 0, resets_time_jump = 0, resets_gap = 0;
+    unsigned long mag_accepted = 0, mag_disturbed = 0, mag_invalid = 0, mag_stale = 0;
+    unsigned long align_mag = 0, align_tilt_only = 0;
+  } count_;
+  ros::WallTime last_imu_wall_, last_clip_wall_, last_mag_reject_wall_;
+  diagnostic_updater::Updater diagnostics_;
+  ros::WallTimer diag_timer_;
   // A magnetometer reading stamped after the last processed IMU sample (it overtook the
   // IMU message on another connection) waits for that IMU sample, so the order of the
   // corrections follows the stamps, not the transport; at most one sample period late.
@@ -71,6 +126,7 @@ class AhrsRos {
     double m[3];
   };
   std::deque<PendingMag> pending_mag_;  // bounded (kMaxPendingMag), oldest first
+  static constexpr double kAlignFloorS = 1.0;
   // Recent (stamp, orientation) after each IMU sample: a magnetometer reading that
   // arrives after later IMU samples is rotated into the sensor frame of now before it
   // corrects (the sensor has turned since it was measured).

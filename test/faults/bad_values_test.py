@@ -69,10 +69,10 @@ def rmc(t, lat, lon):
 
 
 # (name, seconds, what is bad). Each bad phase is followed by 2 s of good input.
-# The last two are known AHRS issues (reported to the lead, imu_fusion is being changed
-# by its owner): a clipped accelerometer tilts it by ~40 deg and a 10x field turns it by
-# ~20 deg, without a warning. They run last so they do not spoil the other phases; for
-# them only finite output is asserted and the figures are printed as KNOWN ISSUE.
+# The AHRS skips clipped accelerometer samples (~accel_clip_mps2) and rejects a
+# magnetometer far from the learned field (~mag_reject_ratio), with a warning each
+# (imu_fusion README, "Time, clipping, magnets"); before that fix a clipped accelerometer
+# tilted it by ~40 deg and a 10x field turned it by ~20 deg, silently.
 PHASES = [
     ("imu NaN", 2.0), ("imu Inf", 2.0), ("imu zeros", 2.0), ("mag NaN", 2.0),
     ("pressure NaN", 2.0), ("pressure Inf", 2.0), ("GPS 1 km jump", 3.0),
@@ -80,7 +80,6 @@ PHASES = [
     ("GPS up 1 km", 3.0), ("HDOP 99.9", 3.0),
     ("accel clipped +-16 g", 2.0), ("magnet 10x", 3.0),
 ]
-KNOWN_AHRS_ISSUES = {"accel clipped +-16 g", "magnet 10x"}
 
 
 class BadValues(unittest.TestCase):
@@ -230,17 +229,14 @@ class BadValues(unittest.TestCase):
         for name, turn, alt_move, n_imu, n_alt, warned, counts, fixes in results:
             self.assertGreater(n_imu, 50, "%s: the AHRS stopped publishing" % name)
             self.assertGreater(n_alt, 10, "%s: the altitude stopped publishing" % name)
-            if name in KNOWN_AHRS_ISSUES:
-                print("KNOWN ISSUE: %s moves the AHRS by %.1f deg" % (name, turn), flush=True)
-            else:
-                self.assertLess(turn, 3.0, "%s: the AHRS orientation moved %.2f deg" % (name, turn))
+            self.assertLess(turn, 3.0, "%s: the AHRS orientation moved %.2f deg" % (name, turn))
             self.assertLess(alt_move, 2.0, "%s: the altitude moved %.2f m" % (name, alt_move))
             by_node = {}
             for n, _ in warned:
                 by_node[n] = by_node.get(n, 0) + 1
             for n, c in by_node.items():
                 self.assertLessEqual(c, 6, "%s: %s warned %d times (not throttled)" % (name, n, c))
-            if name in ("imu NaN", "imu Inf", "mag NaN"):
+            if name in ("imu NaN", "imu Inf", "mag NaN", "accel clipped +-16 g", "magnet 10x"):
                 self.assertIn("/ahrs", by_node, "%s: no warning from the AHRS" % name)
             if name.startswith("pressure"):
                 self.assertIn("/baro_altitude", by_node, "%s: no warning from baro_altitude" % name)

@@ -101,15 +101,14 @@ class BagLoop(unittest.TestCase):
         steps = [still_board.quat_angle_deg(p.orientation, q.orientation) for p, q in zip(o, o[1:])]
         sigma_deg = [math.degrees(math.sqrt(max(m.orientation_covariance[0], m.orientation_covariance[4],
                                                 m.orientation_covariance[8]))) for m in o]
-        # Known AHRS issue (reported): the first output after a (re)start is aligned from the
-        # accelerometer alone (yaw 0) with the yaw sigma of an aligned filter, and the next
-        # one, with the magnetometer, turns by the true heading. Those steps are counted
-        # and printed; every other step must lie within 3 sigma.
+        # The first output after a (re)start is the accelerometer + magnetometer alignment
+        # (imu_fusion README, "Time, clipping, magnets"), so the steps across a restart are
+        # held to 3 sigma like every other (they used to be exempt: the first output was
+        # yaw 0 and the next one turned by the true heading).
         first_after_start = {0} | {i + d for i, j in enumerate(jumps) if j > 1.0 for d in (0, 1)}
         unaligned = sum(1 for i, (st, sd) in enumerate(zip(steps, sigma_deg[1:]))
                         if i in first_after_start and st > 3.0 * max(sd, 0.1))
-        worst = max([st / max(sd, 0.1) for i, (st, sd) in enumerate(zip(steps, sigma_deg[1:]))
-                     if i not in first_after_start] or [0.0])
+        worst = max([st / max(sd, 0.1) for st, sd in zip(steps, sigma_deg[1:])] or [0.0])
         print("AHRS steps beyond 3 sigma right after a (re)start: %d of %d starts" %
               (unaligned, len(first_after_start)), flush=True)
         # Against the altitude the node settled at in the first loop (its absolute value is
@@ -137,6 +136,7 @@ class BagLoop(unittest.TestCase):
         self.assertGreater(len(a), BAG_S * 20 * 0.25)
         self.assertGreaterEqual(resets_ahrs, LOOPS - 1, warnings[-10:])
         self.assertGreaterEqual(resets_baro, LOOPS - 1, diag)
+        self.assertEqual(unaligned, 0, "an unaligned output after a (re)start")
         self.assertLess(worst, 3.0, "an orientation step beyond 3 sigma")
         self.assertLess(max(alt_err or [0]), 0.5, "an altitude jump outside 3 sigma")
 
