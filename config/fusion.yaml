@@ -13,6 +13,7 @@ world_frame: enu             # enu | ned | nwu (ned renames frames *_ned, body F
 declination: 0.0             # rad, east positive: magnetic -> true north
 yaw_offset: 0.0              # rad, added to the yaw after the declination
 use_mag: true                # false: 6D (no imu/mag subscription)
+use_gps_speed: true          # gps/vel gives the forward speed for the turn compensation; false: airspeed_mps only. Default true
 
 # Input robustness (imu_fusion/README.md, "Time, clipping, magnets"); values = defaults.
 time_jump_back_s: 1.0        # s, default 1.0: stamps this far back reset (bag loop); less: sample skipped

@@ -75,6 +75,7 @@ class AhrsRos {
   std::string fixed_frame_, base_frame_;
   bool publish_tf_ = true;
   bool use_mag_ = true;
+  bool use_gps_speed_ = true;  // subscribe gps/vel for the forward speed
   World world_ = World::kEnu;
   double declination_rad_ = 0, yaw_offset_rad_ = 0;
   double orientation_stddev_ = 0;  // > 0: fixed covariance instead of the filter's
