@@ -149,9 +149,20 @@ let stateDirty = false;
 let plotsDirty = false;
 let trackDirty = false;
 
-function pushSeries(data, t, values) {
+// Series whose values are angles in (-180, 180]: a wrap gets a gap, not a vertical line.
+const RPY_WRAPPING = [false, false, true, false, false, true];
+
+function pushSeries(data, t, values, wrapping) {
   const ts = data[0];
   if (ts.length && t < ts[ts.length - 1]) for (const a of data) a.length = 0;  // time went back (bag loop, restart)
+  if (wrapping && ts.length) {
+    const n = ts.length - 1;
+    const jumps = wrapping.map((w, i) => w && num(values[i]) && num(data[i + 1][n]) && Math.abs(values[i] - data[i + 1][n]) > 180);
+    if (jumps.some(Boolean)) {
+      ts.push((ts[n] + t) / 2);
+      for (let i = 0; i < values.length; i++) data[i + 1].push(jumps[i] || !num(values[i]) ? null : values[i]);
+    }
+  }
   ts.push(t);
   for (let i = 0; i < values.length; i++) data[i + 1].push(num(values[i]) ? values[i] : null);
   // drop what left the window, in batches so that splice is rare
@@ -179,7 +190,7 @@ function ingestState(m) {
   const t = num(m.stamp) ? m.stamp : Date.now() / 1000;
   const f = (m.orientation && m.orientation.rpy_deg) || [];
   const r = (m.raw_angles && m.raw_angles.rpy_deg) || [];
-  pushSeries(rpyData, t, [f[0], f[1], f[2], r[0], r[1], r[2]]);
+  pushSeries(rpyData, t, [f[0], f[1], f[2], r[0], r[1], r[2]], RPY_WRAPPING);
   const a = m.altitude || {};
   pushSeries(altData, t, [a.baro_m, a.gps_m, a.fused_m]);
   if (m.track) {

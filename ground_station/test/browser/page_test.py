@@ -1,0 +1,336 @@
+#!/usr/bin/python3
+"""rostest: the ground station's page in a real browser against the stack on the virtual board.
+
+Starts ground_station_node on a free port (commands allowed, recordings into the test's
+output folder), runs page_test.mjs (Debian's Chromium through playwright-core), then checks
+what the page showed:
+- it loads with no console error, no failed request, and connects;
+- the attitude and the GPS table it shows follow the virtual board's truth;
+- S0 / R1 / S1 clicked on the page reach the board: "streaming stopped" comes back on the
+  page's console, and R1 on the quiet line makes the board send exactly one D frame
+  (virtual_board/data_frames_sent);
+- the refresh-rate selector changes the rate of state messages (1 Hz and 50 Hz);
+- the record button starts and stops a bag;
+- a screenshot is saved (ROS_HOME/ground_station_page_test/) and is not blank.
+"""
+import json
+import math
+import os
+import shutil
+import socket
+import subprocess
+import threading
+import time
+import unittest
+import urllib.request
+
+import roslib.packages
+import rospkg
+import rospy
+import rostest
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Imu, NavSatFix
+from std_msgs.msg import UInt64
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SCRIPT = os.path.join(HERE, "page_test.mjs")
+WWW = os.path.normpath(os.path.join(HERE, "..", "..", "www"))
+
+
+def rpy_deg(q):
+    """REP 103 roll, pitch, yaw (R = Rz(yaw) Ry(pitch) Rx(roll)) of a geometry_msgs quaternion."""
+    w, x, y, z = q.w, q.x, q.y, q.z
+    roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
+    yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return [math.degrees(roll), math.degrees(pitch), math.degrees(yaw)]
+
+
+def angle_diff_deg(a, b):
+    return (a - b + 180.0) % 360.0 - 180.0
+
+
+def free_port():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()
+    return port
+
+
+def metres_between(lat1, lon1, lat2, lon2):
+    k = math.radians(1.0) * 6371000.0
+    return math.hypot((lat1 - lat2) * k, (lon1 - lon2) * k * math.cos(math.radians(lat1)))
+
+
+class Recorder:
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.truth = []       # (stamp s, rpy deg)
+        self.fixes = []       # (receive wall s, lat, lon, alt)
+        self.data_sent = []   # (receive wall s, count)
+        self.imu = 0
+        self.imu_rpy = []     # (stamp s, rpy deg) of imu/data, what the node sends on
+        rospy.Subscriber("virtual_board/truth", Odometry, self.on_truth, queue_size=1000)
+        rospy.Subscriber("virtual_board/truth_fix", NavSatFix, self.on_fix, queue_size=100)
+        rospy.Subscriber("virtual_board/data_frames_sent", UInt64, self.on_sent, queue_size=10)
+        rospy.Subscriber("imu/data", Imu, self.on_imu, queue_size=10)
+
+    def on_truth(self, m):
+        with self.lock:
+            self.truth.append((m.header.stamp.to_sec(), rpy_deg(m.pose.pose.orientation)))
+
+    def on_fix(self, m):
+        with self.lock:
+            self.fixes.append((time.time(), m.latitude, m.longitude, m.altitude))
+
+    def on_sent(self, m):
+        with self.lock:
+            self.data_sent.append((time.time(), m.data))
+
+    def on_imu(self, m):
+        with self.lock:
+            self.imu += 1
+            self.imu_rpy.append((m.header.stamp.to_sec(), rpy_deg(m.orientation)))
+
+    def truth_at(self, stamp):
+        with self.lock:
+            best = min(self.truth, key=lambda s: abs(s[0] - stamp), default=None)
+        return best if best and abs(best[0] - stamp) < 0.1 else None
+
+    def imu_at(self, stamp):
+        with self.lock:
+            best = min(self.imu_rpy, key=lambda s: abs(s[0] - stamp), default=None)
+        return best if best and abs(best[0] - stamp) < 0.02 else None
+
+
+def wait_for(cond, timeout_s):
+    end = time.time() + timeout_s
+    while time.time() < end and not rospy.is_shutdown():
+        if cond():
+            return True
+        time.sleep(0.1)
+    return cond()
+
+
+class PageTest(unittest.TestCase):
+    out = None
+
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("ground_station_page_test")
+        cls.rec = Recorder()
+        cls.out_dir = os.path.join(rospkg.get_ros_home(), "ground_station_page_test")
+        shutil.rmtree(cls.out_dir, ignore_errors=True)
+        os.makedirs(os.path.join(cls.out_dir, "record"))
+        if not os.path.isfile(os.path.join(WWW, "vendor", "uPlot.esm.js")) or \
+                not os.path.isdir(os.path.join(WWW, "node_modules", "playwright-core")):
+            raise RuntimeError("ground_station/www is not built: run scripts/setup_web.sh")
+        if not wait_for(lambda: cls.rec.imu > 50, 60.0):
+            raise RuntimeError("the stack publishes no imu/data")
+        cls.port = free_port()
+        cls.url = "http://127.0.0.1:%d/" % cls.port
+        cls.node_log = open(os.path.join(cls.out_dir, "ground_station_node.log"), "w")
+        cls.start_node()
+        t0 = time.time()
+        p = subprocess.Popen(["node", SCRIPT, cls.url, cls.out_dir, "--restart-handshake"],
+                             stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             universal_newlines=True, bufsize=1)
+        watchdog = threading.Timer(240.0, p.kill)
+        watchdog.start()
+        lines = []
+        try:
+            for line in p.stdout:
+                line = line.strip()
+                if line == "STOP_NODE":
+                    cls.stop_node()
+                    p.stdin.write("stopped\n")
+                    p.stdin.flush()
+                elif line == "START_NODE":
+                    cls.start_node()
+                    p.stdin.write("started\n")
+                    p.stdin.flush()
+                elif line.startswith("{"):
+                    lines.append(line)
+            cls.script_stderr = p.stderr.read()
+            cls.script_rc = p.wait()
+        finally:
+            watchdog.cancel()
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        cls.script_s = time.time() - t0
+        cls.out = json.loads(lines[-1]) if lines else None
+        perf = (cls.out or {}).get("perf", {})
+        rospy.loginfo("page_test.mjs: rc %d in %.1f s; perf %s; rates %s", cls.script_rc, cls.script_s,
+                      json.dumps(perf), json.dumps((cls.out or {}).get("rates")))
+        print("PERF " + json.dumps({"perf": perf, "rates": (cls.out or {}).get("rates")}))
+
+    @classmethod
+    def start_node(cls):
+        found = roslib.packages.find_node("ground_station", "ground_station_node")
+        if not found:
+            raise RuntimeError("ground_station_node is not built")
+        cls.node = subprocess.Popen(
+            [found[0], "__name:=ground_station",
+             "_port:=%d" % cls.port, "_allow_commands:=true",
+             # rostest starts no rosout node, so there is no /rosout_agg: listen to the nodes
+             "_rosout_topic:=/rosout",
+             "_record_dir:=%s" % os.path.join(cls.out_dir, "record")],
+            stdout=cls.node_log, stderr=subprocess.STDOUT)
+
+        def up():
+            try:
+                with urllib.request.urlopen(cls.url + "api/state", timeout=1.0) as r:
+                    return r.status == 200
+            except Exception:
+                return False
+        if not wait_for(up, 30.0):
+            raise RuntimeError("ground_station_node does not answer on %s" % cls.url)
+
+    @classmethod
+    def stop_node(cls):
+        node = getattr(cls, "node", None)
+        if node and node.poll() is None:
+            node.terminate()
+            try:
+                node.wait(10)
+            except subprocess.TimeoutExpired:
+                node.kill()
+                node.wait()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.stop_node()
+
+    def setUp(self):
+        self.assertIsNotNone(self.out, "page_test.mjs printed no JSON: %s" % self.script_stderr[-2000:])
+        self.assertNotIn("error", self.out, self.out.get("error"))
+        self.assertEqual(self.script_rc, 0)
+
+    def test_1_page_loads_clean(self):
+        o = self.out
+        self.assertEqual(o["console_errors"], [])
+        self.assertEqual(o["page_errors"], [])
+        self.assertEqual(o["failed_requests"], [])
+        self.assertEqual(o["bad_responses"], [])
+        self.assertEqual(o["connection_badge"], "connected")
+        self.assertTrue(o["hello"]["allow_commands"])
+        self.assertEqual(o["hello"]["version"], 1)
+        # load time, frames/s and heap are reported (PERF line), not asserted: no timed tests
+
+    def test_2_attitude_follows_the_estimate_and_truth(self):
+        samples = self.out["samples"]
+        stamps = sorted(set(s["stamp"] for s in samples + self.out["samples_after"]))
+        self.assertGreaterEqual(len(stamps), 10, "the attitude did not update: %s" % stamps)
+        self.assertGreaterEqual(len(set(tuple(s["rpy"]) for s in samples)), 8, "the shown angles do not change")
+        shown_vs_imu, shown_vs_truth = [], []
+        with open(os.path.join(self.out_dir, "attitude_vs_truth.txt"), "w") as f:
+            f.write("# stamp, shown filtered rpy, shown raw rpy, imu/data rpy, truth rpy (deg)\n")
+            for s in samples:
+                imu = self.rec.imu_at(s["stamp"])
+                truth = self.rec.truth_at(s["stamp"])
+                self.assertIsNotNone(imu, "no imu/data near the shown stamp %.3f" % s["stamp"])
+                self.assertIsNotNone(truth, "no truth near the shown stamp %.3f" % s["stamp"])
+                f.write("%.3f %s %s %s %s\n" % (s["stamp"], s["rpy"], s["raw"], [round(v, 1) for v in imu[1]],
+                                                [round(v, 1) for v in truth[1]]))
+                shown_vs_imu.append([abs(angle_diff_deg(s["rpy"][i], imu[1][i])) for i in range(3)])
+                shown_vs_truth.append([abs(angle_diff_deg(s["rpy"][i], truth[1][i])) for i in range(3)])
+                for i in range(3):
+                    self.assertTrue(math.isfinite(s["raw"][i]), "raw angles not shown: %s" % s)
+        worst_imu = [max(e[i] for e in shown_vs_imu) for i in range(3)]
+        median_truth = [sorted(e[i] for e in shown_vs_truth)[len(samples) // 2] for i in range(3)]
+        rospy.loginfo("shown attitude: worst |shown - imu/data| %.2f %.2f %.2f deg; median |shown - truth| "
+                      "%.1f %.1f %.1f deg (roll, pitch, yaw)", *(worst_imu + median_truth))
+        # The page shows what the AHRS published at that stamp (0.1 deg display, the state's
+        # stamp within a few ms of an imu/data stamp at 400 Hz).
+        for i in range(3):
+            self.assertLess(worst_imu[i], 1.0, "shown vs imu/data: %s" % worst_imu)
+        # And that is the virtual board's attitude, in the same convention (the AHRS's own
+        # accuracy is its tests' business; this only catches a wrong axis or sign).
+        self.assertLess(median_truth[0], 8.0, "roll vs truth: %s" % median_truth)
+        self.assertLess(median_truth[1], 8.0, "pitch vs truth: %s" % median_truth)
+
+    def test_3_gps_table_follows_truth(self):
+        samples = self.out["samples"]
+        times = set(s["gps"]["time"] for s in samples)
+        self.assertGreaterEqual(len(times), 3, "the GPS time did not update: %s" % times)
+        for s in samples:
+            g = s["gps"]
+            self.assertRegex(g["time"], r"^\d\d:\d\d:\d\d(\.\d+)?$")
+            self.assertGreaterEqual(int(g["sats"]), 4)
+            self.assertRegex(g["dop"], r"^\d+\.\d\d / \d+\.\d\d$")
+            self.assertRegex(g["quality"], r"^[1-8] \(")
+            self.assertRegex(g["speed"], r"^\d+\.\d\d m/s")
+            self.assertTrue(math.isfinite(float(g["course"])))
+            with self.rec.lock:
+                near = [f for f in self.rec.fixes if s["wall"] - 3.0 <= f[0] <= s["wall"] + 0.2]
+            self.assertTrue(near, "no truth fix near %.1f" % s["wall"])
+            # a fix a second old, GPS noise and the 1e-7 deg display: well within 25 m
+            d = min(metres_between(g["lat"], g["lon"], f[1], f[2]) for f in near)
+            self.assertLess(d, 25.0, "shown position %.7f %.7f is %.1f m from the truth" % (g["lat"], g["lon"], d))
+            # MSL vs the truth's ellipsoid height: the geoid is within 110 m of it everywhere
+            self.assertLess(min(abs(g["alt"] - f[3]) for f in near), 110.0)
+
+    def test_4_commands_reach_the_board(self):
+        c = self.out["commands"]
+        for k in ("S0", "R1", "S1"):
+            self.assertTrue(c[k]["result"]["ok"], "%s: %s" % (k, c[k]["result"]))
+            self.assertEqual(c[k]["result"]["frame"], k)
+        self.assertTrue(c["S0"]["console_streaming_stopped"], "the board's answer to S0 is not on the page")
+        self.assertTrue(c["S1"]["console_streaming"], "the board's answer to S1 is not on the page")
+        self.assertGreaterEqual(c["results_shown"], 3)
+        with self.rec.lock:
+            sent = list(self.rec.data_sent)
+        # The board's count (published once a second) on the quiet line before R1 and after it.
+        before = [v for t, v in sent if c["quiet_from_wall"] - 1.5 <= t <= c["R1"]["clicked_wall"]]
+        after = [v for t, v in sent if c["R1"]["result_wall"] + 1.0 <= t <= c["quiet_to_wall"]]
+        self.assertTrue(before and after, "no board counts in the quiet window: %s %s" % (sent[-10:], c))
+        self.assertEqual(before[0], before[-1], "the board still streams after S0")
+        self.assertEqual(after[-1] - before[-1], 1, "R1 from the page: the board sent %d D frames" % (after[-1] - before[-1]))
+        streaming_again = [v for t, v in sent if t > c["S1"]["result_wall"] + 1.0]
+        self.assertTrue(streaming_again and streaming_again[-1] > after[-1] + 100)
+
+    def test_5_rate_selector(self):
+        r = self.out["rates"]
+        self.assertGreater(r["hz1"]["states_per_s"], 0.6)
+        self.assertLess(r["hz1"]["states_per_s"], 1.5)
+        # 50 Hz asked: well above what 10 Hz could give even on a loaded machine, never above 50
+        self.assertGreater(r["hz50"]["states_per_s"], 20.0)
+        self.assertLess(r["hz50"]["states_per_s"], 55.0)
+
+    def test_6_record_button(self):
+        rec = self.out["record"]
+        self.assertTrue(rec["start"]["ok"], rec["start"])
+        self.assertTrue(rec["start"]["on"])
+        self.assertIn("Stop", rec["button_while_on"])
+        self.assertTrue(rec["stop"]["ok"], rec["stop"])
+        self.assertFalse(rec["stop"]["on"])
+        files = [os.path.join(dp, f) for dp, _, fs in os.walk(os.path.join(self.out_dir, "record")) for f in fs]
+        bags = [f for f in files if f.endswith(".bag")]
+        self.assertTrue(bags, "no bag in the record folder: %s" % files)
+        self.assertGreater(max(os.path.getsize(f) for f in bags), 1000)
+
+    def test_7_reconnects_alone(self):
+        r = self.out["reconnect"]
+        self.assertIsNotNone(r)
+        self.assertTrue(r["badge_down"].startswith("disconnected"), r)
+        self.assertGreaterEqual(r["connects"], 2)
+        # the page retries at most 5 s apart (bound, not a speed goal)
+        self.assertLess(r["seconds"], 15.0)
+
+    def test_8_screenshot(self):
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.image
+        path = self.out["screenshot"]
+        self.assertTrue(os.path.isfile(path))
+        img = matplotlib.image.imread(path)
+        self.assertGreater(img.shape[0], 800)
+        self.assertGreater(img.shape[1], 1000)
+        self.assertGreater(float(img[..., :3].std()), 0.05, "screenshot is blank")
+        self.assertGreater(self.out["horizon_colours"], 20, "the horizon is not drawn")
+
+
+if __name__ == "__main__":
+    rostest.rosrun("ground_station", "ground_station_page", PageTest)
