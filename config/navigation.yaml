@@ -43,6 +43,11 @@ init_accel_bias_stddev_mps2: 0.3
 # Gating and GPS
 gate_probability: 0.9995
 gps_reacquire_after_rejections: 10
+gps_delay_s: 0.05                  # s from the GPS epoch to the fix's stamp (the bridge stamps the first
+                                   # NMEA sentence's arrival): fix and velocity are compared with the state
+                                   # of their epoch. 0.05 = the virtual board's receiver; 0.1-0.3 typical
+                                   # for others (PX4 EKF2_GPS_DELAY: 0.11). Range 0..1
+gps_velocity_vertical: false       # fuse gps/vel's z too; false for NMEA (no vertical speed, the bridge sends 0)
 gps_default_stddev_m: 5.0
 gps_horizontal_stddev_floor_m: 0.5
 gps_vertical_stddev_floor_m: 1.0

@@ -142,6 +142,12 @@ void NavigationRos::loadParameters() {
 
   pnh_.param("gate_probability", c.gate_probability, c.gate_probability);
   pnh_.param("gps_reacquire_after_rejections", c.gps_reacquire_after_rejections, c.gps_reacquire_after_rejections);
+  pnh_.param("gps_delay_s", c.gps_delay_s, c.gps_delay_s);
+  if (!std::isfinite(c.gps_delay_s) || c.gps_delay_s < 0.0 || c.gps_delay_s > 1.0) {
+    ROS_WARN("navigation: ~gps_delay_s %.3f outside [0, 1] s, using 0.05", c.gps_delay_s);
+    c.gps_delay_s = 0.05;
+  }
+  pnh_.param("gps_velocity_vertical", c.gps_velocity_vertical, c.gps_velocity_vertical);
   pnh_.param("gps_default_stddev_m", c.gps_default_stddev_m, c.gps_default_stddev_m);
   pnh_.param("gps_horizontal_stddev_floor_m", c.gps_horizontal_stddev_floor_m, c.gps_horizontal_stddev_floor_m);
   pnh_.param("gps_vertical_stddev_floor_m", c.gps_vertical_stddev_floor_m, c.gps_vertical_stddev_floor_m);

@@ -3,12 +3,14 @@
 // gamma; coordinated turns (bank = atan(V psi_dot / g), no sideslip), so the body x axis
 // follows the velocity. Sensors: IMU 400 Hz (noise, constant bias, accelerometer lever
 // arm), magnetometer 75 Hz, baro 30 Hz (noise + drift), GPS 1 Hz (white + Gauss-Markov
-// position error, velocity noise).
+// position error, velocity noise), optionally delivered late (receiver latency) and
+// with the vertical velocity zeroed (NMEA has none).
 #pragma once
 
 #include "imu_fusion/navigation/local_datum.h"
 #include "imu_fusion/navigation/nav_types.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -48,6 +50,11 @@ struct SimConfig {
   double gps_white_h_m = 1.62, gps_white_v_m = 2.4;  // per axis
   double gps_gm_h_m = 0.7, gps_gm_v_m = 1.0, gps_gm_tau_s = 60.0;  // random-walk-like part
   double gps_vel_noise_mps = 0.1;
+  /// Fix and velocity describe the epoch but arrive (and are stamped) this much later,
+  /// as a receiver's computation and output delay makes them (s).
+  double gps_latency_s = 0.0;
+  /// false: gps/vel's z is 0, as the NMEA bridge publishes it.
+  bool gps_velocity_vertical = true;
   Vec3 gps_antenna_lever_arm_m = Vec3(0.2, 0.0, 0.1);
   double datum_lat_deg = 50.0614, datum_lon_deg = 19.9366, datum_alt_m = 260.0;
   double initial_heading_rad = 0.5;
@@ -163,6 +170,7 @@ class FlightSim {
     const Vec3 gm_sd(cfg_.gps_gm_h_m, cfg_.gps_gm_h_m, cfg_.gps_gm_v_m);
     gm = gm_sd.cwiseProduct(nvec());
     Vec3 w_prev = Vec3::Zero();
+    const std::size_t gps_lag_samples = static_cast<std::size_t>(std::lround(cfg_.gps_latency_s * cfg_.imu_rate_hz));
     for (std::size_t k = 1; k + 1 < N; ++k) {
       const Truth& tr = truth_[k];
       // Body rate: from the attitude increments around k (central), and its derivative.
@@ -204,7 +212,10 @@ class FlightSim {
         b.baro.variance_m2 = cfg_.baro_noise_m * cfg_.baro_noise_m;
         events_.push_back(b);
       }
-      if (k % gps_every == 0) {
+      if (k % gps_every == 0 && k + gps_lag_samples + 1 < N) {
+        // Measured at k, delivered (and stamped) at k + lag.
+        const std::size_t k_out = k + gps_lag_samples;
+        const double t_out = truth_[k_out].t_s;
         gm = gm_phi * gm + std::sqrt(1.0 - gm_phi * gm_phi) * gm_sd.cwiseProduct(nvec());
         const Vec3 white = Vec3(cfg_.gps_white_h_m, cfg_.gps_white_h_m, cfg_.gps_white_v_m).cwiseProduct(nvec());
         const Vec3 antenna = tr.p_m + tr.q * cfg_.gps_antenna_lever_arm_m;
@@ -213,9 +224,9 @@ class FlightSim {
         const Vec3 meas = antenna + err;
         Event g{};
         g.type = EventType::kGpsFix;
-        g.t_s = tr.t_s;
-        g.truth_index = k;
-        g.fix.t_s = tr.t_s;
+        g.t_s = t_out;
+        g.truth_index = k_out;
+        g.fix.t_s = t_out;
         datum_.toGeodetic(meas, &g.fix.latitude_deg, &g.fix.longitude_deg, &g.fix.altitude_m);
         g.fix.has_fix = true;
         g.fix.covariance_known = true;
@@ -226,14 +237,21 @@ class FlightSim {
 
         Event v{};
         v.type = EventType::kGpsVel;
-        v.t_s = tr.t_s;
-        v.truth_index = k;
-        v.vel.t_s = tr.t_s;
+        v.t_s = t_out;
+        v.truth_index = k_out;
+        v.vel.t_s = t_out;
         v.vel.velocity_enu_mps = tr.v_mps + tr.q * w.cross(cfg_.gps_antenna_lever_arm_m) + cfg_.gps_vel_noise_mps * nvec();
+        if (!cfg_.gps_velocity_vertical) v.vel.velocity_enu_mps.z() = 0.0;
         v.vel.variance_m2ps2 = cfg_.gps_vel_noise_mps * cfg_.gps_vel_noise_mps;
         events_.push_back(v);
       }
     }
+    // Delayed GPS events into time order; at equal stamps the IMU sample comes first,
+    // the rest keep their order (with no latency the order is unchanged).
+    std::stable_sort(events_.begin(), events_.end(), [](const Event& a, const Event& b) {
+      if (a.t_s != b.t_s) return a.t_s < b.t_s;
+      return a.type == EventType::kImu && b.type != EventType::kImu;
+    });
   }
 
   Vec3 bodyRate(std::size_t k) const {

@@ -25,6 +25,8 @@ nav::NavigatorConfig configFor(const nav_sim::SimConfig& s) {
   c.gps_antenna_lever_arm_m = s.gps_antenna_lever_arm_m;
   c.declination_rad = 0.1;
   c.gravity_mps2 = s.gravity_mps2;
+  c.gps_delay_s = s.gps_latency_s;
+  c.gps_velocity_vertical = s.gps_velocity_vertical;
   // The truth is expressed around the simulator's datum.
   c.datum_fixed = true;
   c.datum_latitude_deg = s.datum_lat_deg;
@@ -227,6 +229,85 @@ TEST(NavigationSim, TenSecondGpsOutageThenSmoothReturn) {
   EXPECT_LT(max_odom_excess, 0.01);                           // odom never jumps (REP 105)
   EXPECT_LT(st.max_odom_step_excess_m, 0.01);
   EXPECT_LE(st.rmsePosH(), 1.6);
+}
+
+/// Position error when the GPS returns after dropping fixes in [t_out, t_back).
+struct OutageResult {
+  RunStats st;
+  double err_at_return_m = -1.0;
+};
+OutageResult runWithOutage(const nav_sim::FlightSim& sim, nav::Navigator& navr, double t_out, double t_back) {
+  OutageResult r;
+  auto drop = [&](Event& e) {
+    return !((e.type == EventType::kGpsFix || e.type == EventType::kGpsVel) && e.t_s >= t_out && e.t_s < t_back);
+  };
+  auto watch = [&](const Event& e, const nav::Navigator& n) {
+    if (e.t_s < t_back) r.err_at_return_m = (n.output().state.position_m - sim.truth()[e.truth_index].p_m).norm();
+  };
+  r.st = run(sim, navr, 20.0, drop, watch);
+  return r;
+}
+
+// A receiver's fix describes an epoch 0.1-0.3 s before it arrives. At 18 m/s, 0.2 s is
+// 3.6 m along the track: taken as current, the fix and the velocity pull the state back
+// along the track and the estimate lags the aircraft. With ~gps_delay_s they are
+// compared with the state of their epoch. The velocity is NMEA's (no vertical part).
+TEST(NavigationSim, GpsLatencyOf200msIsCompensated) {
+  nav_sim::SimConfig sc;
+  sc.gps_latency_s = 0.2;
+  sc.gps_velocity_vertical = false;
+  const nav_sim::FlightSim sim(sc);
+
+  nav::Navigator navr(configFor(sc));
+  const RunStats st = run(sim, navr, 20.0);
+  nav::Navigator navr_out(configFor(sc));
+  const OutageResult out = runWithOutage(sim, navr_out, 100.0, 110.0);
+
+  nav::NavigatorConfig uncompensated = configFor(sc);
+  uncompensated.gps_delay_s = 0.0;
+  nav::Navigator navr_unc(uncompensated);
+  const RunStats st_unc = run(sim, navr_unc, 20.0);
+  nav::Navigator navr_unc_out(uncompensated);
+  const OutageResult out_unc = runWithOutage(sim, navr_unc_out, 100.0, 110.0);
+
+  std::printf("GPS latency 0.2 s, compensated: horizontal %.2f m, 3-D %.2f m, velocity %.3f m/s, "
+              "NEES inside %.1f %%, drift after 10 s outage %.2f m\n",
+              st.rmsePosH(), st.rmsePos3d(), st.rmseVel(), 100.0 * st.nees_inside / st.nees_epochs, out.err_at_return_m);
+  std::printf("GPS latency 0.2 s, taken as current: horizontal %.2f m, 3-D %.2f m, velocity %.3f m/s, "
+              "NEES inside %.1f %%, drift %.2f m\n",
+              st_unc.rmsePosH(), st_unc.rmsePos3d(), st_unc.rmseVel(), 100.0 * st_unc.nees_inside / st_unc.nees_epochs,
+              out_unc.err_at_return_m);
+  ASSERT_GT(st.n, 1000);
+  EXPECT_TRUE(st.all_finite);
+  EXPECT_LE(st.rmsePosH(), 1.5);
+  EXPECT_LE(st.rmsePos3d(), 2.0);
+  EXPECT_LE(st.rmseVel(), 0.3);
+  EXPECT_LE(out.err_at_return_m, 5.0);
+  EXPECT_GE(static_cast<double>(st.nees_inside) / st.nees_epochs, 0.95);
+  EXPECT_EQ(navr.counters().get(nav::Sensor::kGpsFix, nav::InputResult::kRejectedGate), 0u);
+  EXPECT_EQ(navr.counters().get(nav::Sensor::kGpsVelocity, nav::InputResult::kRejectedGate), 0u);
+  // The compensation is what makes the difference.
+  EXPECT_LT(st.rmsePosH(), 0.8 * st_unc.rmsePosH());
+  EXPECT_LT(st.rmseVel(), 0.8 * st_unc.rmseVel());
+}
+
+// NMEA gives no vertical speed and the bridge publishes 0: in a climb that zero must
+// not be fused (it would fight the baro and gate the whole velocity update).
+TEST(NavigationSim, HorizontalOnlyGpsVelocityIsNotGatedInClimbs) {
+  nav_sim::SimConfig sc;
+  sc.gps_velocity_vertical = false;
+  const nav_sim::FlightSim sim(sc);
+  nav::Navigator navr(configFor(sc));
+  const RunStats st = run(sim, navr, 20.0);
+  EXPECT_EQ(navr.counters().get(nav::Sensor::kGpsVelocity, nav::InputResult::kRejectedGate), 0u);
+  EXPECT_LE(st.rmseVel(), 0.3);
+  EXPECT_LE(st.rmsePosH(), 1.5);
+  // Fusing the zero as if it were measured: the climb gates velocity updates.
+  nav::NavigatorConfig wrong = configFor(sc);
+  wrong.gps_velocity_vertical = true;
+  nav::Navigator navr_wrong(wrong);
+  run(sim, navr_wrong, 20.0);
+  EXPECT_GT(navr_wrong.counters().get(nav::Sensor::kGpsVelocity, nav::InputResult::kRejectedGate), 5u);
 }
 
 TEST(NavigationSim, GpsJumpOf100mIsRejected) {

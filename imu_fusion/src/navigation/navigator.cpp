@@ -64,6 +64,7 @@ void Navigator::setConfig(const NavigatorConfig& config) {
   cfg_ = config;
   cfg_.body_from_imu.normalize();
   gate1_ = chiSquareQuantile(cfg_.gate_probability, 1);
+  gate2_ = chiSquareQuantile(cfg_.gate_probability, 2);
   gate3_ = chiSquareQuantile(cfg_.gate_probability, 3);
   filter_.setProcessNoise(cfg_.process_noise);
   filter_.setGravity(cfg_.gravity_from_latitude && datum_.isSet() ? datum_.normalGravityMps2() : cfg_.gravity_mps2);
@@ -92,6 +93,56 @@ void Navigator::reset() {
   last_gps_accepted_t_s_ = -1.0;
   gps_consecutive_rejections_ = 0;
   baro_offset_known_ = false;
+  history_.clear();
+}
+
+double Navigator::historyLength() const {
+  // A measurement may be max_measurement_age_s old on arrival and describe an instant
+  // gps_delay_s before its stamp.
+  return std::max(0.0, cfg_.gps_delay_s) + cfg_.max_measurement_age_s;
+}
+
+void Navigator::recordHistory() {
+  const NominalState& x = filter_.state();
+  PastState s;
+  s.t_s = last_imu_t_s_;
+  s.position_m = x.position_m;
+  s.velocity_mps = x.velocity_mps;
+  s.orientation = x.orientation;
+  s.angular_rate_body_rps = filter_.lastAngularRate();
+  history_.push_back(s);
+  const double keep_from = last_imu_t_s_ - historyLength();
+  while (history_.size() > 2 && history_[1].t_s <= keep_from) history_.pop_front();
+}
+
+Navigator::PastState Navigator::stateAt(double t_s, double* lag_s) const {
+  PastState now;
+  now.t_s = last_imu_t_s_;
+  now.position_m = filter_.state().position_m;
+  now.velocity_mps = filter_.state().velocity_mps;
+  now.orientation = filter_.state().orientation;
+  now.angular_rate_body_rps = filter_.lastAngularRate();
+  *lag_s = 0.0;
+  if (history_.empty() || t_s >= history_.back().t_s) return now;
+  if (t_s <= history_.front().t_s) {
+    *lag_s = last_imu_t_s_ - history_.front().t_s;
+    return history_.front();
+  }
+  // First entry after t_s (the deque is in time order).
+  const auto it = std::upper_bound(history_.begin(), history_.end(), t_s,
+                                   [](double t, const PastState& e) { return t < e.t_s; });
+  const PastState& b = *it;
+  const PastState& a = *(it - 1);
+  const double span = b.t_s - a.t_s;
+  const double u = span > 0.0 ? (t_s - a.t_s) / span : 1.0;
+  PastState s;
+  s.t_s = t_s;
+  s.position_m = a.position_m + u * (b.position_m - a.position_m);
+  s.velocity_mps = a.velocity_mps + u * (b.velocity_mps - a.velocity_mps);
+  s.orientation = a.orientation.slerp(u, b.orientation).normalized();
+  s.angular_rate_body_rps = a.angular_rate_body_rps + u * (b.angular_rate_body_rps - a.angular_rate_body_rps);
+  *lag_s = last_imu_t_s_ - t_s;
+  return s;
 }
 
 bool Navigator::measurementTimeOk(double t_s) const {
@@ -199,6 +250,7 @@ void Navigator::tryInitialise(const GpsFix* fix) {
   P.block<3, 3>(ErrorStateFilter::kPos, ErrorStateFilter::kGpsBias) = -P.block<3, 3>(ErrorStateFilter::kGpsBias, ErrorStateFilter::kGpsBias);
   P.block<3, 3>(ErrorStateFilter::kGpsBias, ErrorStateFilter::kPos) = -P.block<3, 3>(ErrorStateFilter::kGpsBias, ErrorStateFilter::kGpsBias);
   filter_.initialise(x, P);
+  history_.clear();
   odom_.reset(x.position_m);
   naive_.reset(x.position_m, x.velocity_mps);
   baro_offset_known_ = false;
@@ -211,8 +263,23 @@ template <int M>
 UpdateOutcome Navigator::runUpdate(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, kErrorStates>& H,
                                    const Eigen::Matrix<double, M, M>& R, double gate) {
   odom_.noteYawBeforeUpdate(filter_.state().orientation);
+  const NominalState before = filter_.state();
   const UpdateOutcome out = filter_.update<M>(y, H, R, gate);
   odom_.noteYawAfterUpdate(filter_.state().orientation);
+  if (out.accepted && !history_.empty()) {
+    // The correction applies to the recent past as well: without this, a delayed
+    // measurement arriving after another update would be compared with a trajectory
+    // that still carries the error the first one removed.
+    const NominalState& after = filter_.state();
+    const Vec3 dp = after.position_m - before.position_m;
+    const Vec3 dv = after.velocity_mps - before.velocity_mps;
+    const Quat dq = (before.orientation.conjugate() * after.orientation).normalized();  // body-frame correction
+    for (PastState& e : history_) {
+      e.position_m += dp;
+      e.velocity_mps += dv;
+      e.orientation = (e.orientation * dq).normalized();
+    }
+  }
   return out;
 }
 
@@ -274,12 +341,14 @@ InputResult Navigator::addImu(const ImuSample& s) {
   if (gap) {
     filter_.bridgeGap(dt);
     odom_.integrate(filter_.state().velocity_mps, dt);
+    history_.clear();  // nothing is known about the motion inside the gap
     result = InputResult::kGapBridged;
   } else {
     filter_.predict(f_body, w_body, dt);
     odom_.integrate(filter_.state().velocity_mps, dt);
     naive_.step(filter_.state().orientation, f_body, filter_.gravity(), dt);
   }
+  recordHistory();
   record(Sensor::kImu, result);
 
   if (s.has_orientation) {
@@ -341,10 +410,16 @@ InputResult Navigator::addGpsFix(const GpsFix& f) {
   Rm(2, 2) = std::max(R_total(2, 2) - gv * gv, fv * fv);
   if (!Rm.allFinite()) return record(Sensor::kGpsFix, InputResult::kRejectedBadCovariance);
   const NominalState& x = filter_.state();
-  const Mat3 Rb = x.orientation.toRotationMatrix();
-  const Vec3 h = x.position_m + Rb * cfg_.gps_antenna_lever_arm_m + x.gps_bias_m;
+  // The fix describes the epoch gps_delay_s before its stamp: compare it with the state
+  // then. Its error then is the current error propagated back over the lag,
+  // dp(t - lag) = dp(t) - lag dv(t) to first order, hence the velocity column of H.
+  double lag = 0.0;
+  const PastState past = stateAt(f.t_s - cfg_.gps_delay_s, &lag);
+  const Mat3 Rb = past.orientation.toRotationMatrix();
+  const Vec3 h = past.position_m + Rb * cfg_.gps_antenna_lever_arm_m + x.gps_bias_m;
   Eigen::Matrix<double, 3, kErrorStates> H = Eigen::Matrix<double, 3, kErrorStates>::Zero();
   H.block<3, 3>(0, ErrorStateFilter::kPos).setIdentity();
+  H.block<3, 3>(0, ErrorStateFilter::kVel) = -lag * Mat3::Identity();
   H.block<3, 3>(0, ErrorStateFilter::kGpsBias).setIdentity();
   H.block<3, 3>(0, ErrorStateFilter::kAtt) = -Rb * skew(cfg_.gps_antenna_lever_arm_m);
   const UpdateOutcome o = runUpdate<3>(Vec3(z - h), H, Rm, gate3_);
@@ -355,10 +430,12 @@ InputResult Navigator::addGpsFix(const GpsFix& f) {
       return record(Sensor::kGpsFix, InputResult::kRejectedGate);
     }
     // The GPS has disagreed for long: trust it again rather than drift on forever.
-    const Vec3 p = z - Rb * cfg_.gps_antenna_lever_arm_m;
+    // Carried forward over the lag with the estimated motion.
+    const Vec3 p = z - Rb * cfg_.gps_antenna_lever_arm_m + (x.position_m - past.position_m);
     // Position only: the velocity is kept by the GPS velocity updates (an old velocity
     // sample would be wrong in a turn).
     filter_.reseedPositionVelocity(p, R_total, nullptr, nullptr);
+    history_.clear();
     gps_consecutive_rejections_ = 0;
     last_gps_accepted_t_s_ = f.t_s;
     return record(Sensor::kGpsFix, InputResult::kResetGpsReacquired);
@@ -368,9 +445,10 @@ InputResult Navigator::addGpsFix(const GpsFix& f) {
   return record(Sensor::kGpsFix, InputResult::kAccepted);
 }
 
-InputResult Navigator::updateYaw(double measured_yaw, double var, Sensor sensor) {
+InputResult Navigator::updateYaw(double measured_yaw, double var, Sensor sensor, const Quat* q_then) {
   const Quat& q = filter_.state().orientation;
-  const double y = wrapAngle(measured_yaw - yawOf(q));
+  // A delayed heading (GPS course) is compared with the yaw at its own instant.
+  const double y = wrapAngle(measured_yaw - yawOf(q_then ? *q_then : q));
   const Eigen::Matrix<double, 1, kErrorStates> H = yawJacobian(q);
   const double P_yaw = (H * filter_.covariance() * H.transpose())(0, 0);
   if (P_yaw > 0.5 * 0.5) {
@@ -390,6 +468,7 @@ InputResult Navigator::updateYaw(double measured_yaw, double var, Sensor sensor)
     P.block<kErrorStates, 3>(0, ErrorStateFilter::kAtt).setZero();
     P.block<3, 3>(ErrorStateFilter::kAtt, ErrorStateFilter::kAtt) = R.transpose() * Pw * R;
     filter_.initialise(x, P);
+    history_.clear();  // the past attitude is as unknown as the present one was
     odom_.noteYawAfterUpdate(x.orientation);
     return record(sensor, InputResult::kAccepted);
   }
@@ -413,13 +492,27 @@ InputResult Navigator::addGpsVelocity(const GpsVelocity& v) {
 
   double var = v.variance_m2ps2 > 0.0 ? v.variance_m2ps2 : cfg_.gps_velocity_stddev_mps * cfg_.gps_velocity_stddev_mps;
   var = std::max(var, cfg_.gps_velocity_stddev_floor_mps * cfg_.gps_velocity_stddev_floor_mps);
-  const NominalState& x = filter_.state();
-  const Mat3 Rb = x.orientation.toRotationMatrix();
+  // Same epoch as the fix: compare with the state gps_delay_s before the stamp. The
+  // velocity error then is dv(t) - lag dv'(t), dv' = -R [f]x dtheta - R dba.
+  double lag = 0.0;
+  const PastState past = stateAt(v.t_s - cfg_.gps_delay_s, &lag);
+  const Mat3 Rb = past.orientation.toRotationMatrix();
   // The antenna moves with w x l on top of the body velocity.
-  const Vec3 h = x.velocity_mps + Rb * filter_.lastAngularRate().cross(cfg_.gps_antenna_lever_arm_m);
+  const Vec3 h = past.velocity_mps + Rb * past.angular_rate_body_rps.cross(cfg_.gps_antenna_lever_arm_m);
+  const Mat3 Rnow = filter_.state().orientation.toRotationMatrix();
+  const Vec3 f_world = filter_.lastAccelerationWorld() - filter_.gravityVector();  // R f
   Eigen::Matrix<double, 3, kErrorStates> H = Eigen::Matrix<double, 3, kErrorStates>::Zero();
   H.block<3, 3>(0, ErrorStateFilter::kVel).setIdentity();
-  const UpdateOutcome o = runUpdate<3>(Vec3(v.velocity_enu_mps - h), H, Mat3::Identity() * var, gate3_);
+  H.block<3, 3>(0, ErrorStateFilter::kAtt) = lag * skew(f_world) * Rnow;
+  H.block<3, 3>(0, ErrorStateFilter::kAccelBias) = lag * Rnow;
+  const Vec3 y = v.velocity_enu_mps - h;
+  UpdateOutcome o;
+  if (cfg_.gps_velocity_vertical) {
+    o = runUpdate<3>(y, H, Mat3::Identity() * var, gate3_);
+  } else {
+    o = runUpdate<2>(Eigen::Vector2d(y.head<2>()), Eigen::Matrix<double, 2, kErrorStates>(H.topRows<2>()),
+                     Eigen::Matrix2d(Eigen::Matrix2d::Identity() * var), gate2_);
+  }
   const InputResult r = o.numerical_failure ? InputResult::kRejectedNumerical
                         : o.accepted        ? InputResult::kAccepted
                                             : InputResult::kRejectedGate;
@@ -434,7 +527,7 @@ InputResult Navigator::addGpsVelocity(const GpsVelocity& v) {
     } else {
       const double course = std::atan2(v.velocity_enu_mps.y(), v.velocity_enu_mps.x());
       const double course_var = var / (speed_h * speed_h) + cfg_.crab_angle_tolerance_rad * cfg_.crab_angle_tolerance_rad;
-      updateYaw(course, course_var, Sensor::kGpsCourse);
+      updateYaw(course, course_var, Sensor::kGpsCourse, &past.orientation);
     }
   }
   return r;

@@ -10,6 +10,8 @@
 #include "imu_fusion/navigation/nav_types.h"
 #include "imu_fusion/navigation/odom_frame.h"
 
+#include <deque>
+
 namespace imu_fusion {
 namespace navigation {
 
@@ -48,6 +50,17 @@ struct NavigatorConfig {
   int gps_reacquire_after_rejections = 10;  ///< consecutive rejected fixes -> re-seed
 
   // GPS.
+  /// Time from the GPS epoch (the instant the fix and velocity describe) to the stamp
+  /// the fix arrives with (s). The bridge stamps the arrival of the epoch's first NMEA
+  /// sentence, so this is the receiver's computation + output delay: 0.05 s for the
+  /// virtual board's Venus638FLPx model, typically 0.1-0.3 s for other receivers. The
+  /// fix and velocity are compared with the state of that earlier instant (kept in a
+  /// short history of the IMU-propagated state), as PX4 EKF2's fusion time horizon does.
+  double gps_delay_s = 0.05;
+  /// Whether gps/vel's vertical component is a measurement. NMEA (RMC/VTG) has no
+  /// vertical speed and the bridge publishes 0 there: fusing it would pull the climb
+  /// rate to zero and gate whole velocity updates in climbs.
+  bool gps_velocity_vertical = false;
   double gps_default_stddev_m = 5.0;        ///< when the fix has no covariance
   double gps_horizontal_stddev_floor_m = 0.5;
   double gps_vertical_stddev_floor_m = 1.0;
@@ -131,7 +144,7 @@ class Navigator {
   double lastImuTime() const { return last_imu_t_s_; }
   double lastGpsTime() const { return last_gps_accepted_t_s_; }  ///< < 0: none yet
   double lastGpsMahalanobis2() const { return last_gps_d2_; }
-  double gateThreshold(int dof) const { return dof == 1 ? gate1_ : gate3_; }
+  double gateThreshold(int dof) const { return dof == 1 ? gate1_ : dof == 2 ? gate2_ : gate3_; }
   double gravity() const { return filter_.gravity(); }
 
  private:
@@ -142,15 +155,30 @@ class Navigator {
   bool measurementTimeOk(double t_s) const;
   void accumulateInitWindow(const Vec3& f_body, const Vec3& w_body, double t_s);
   void tryInitialise(const GpsFix* fix);
-  InputResult updateYaw(double measured_yaw_rad, double variance_rad2, Sensor sensor);
+  InputResult updateYaw(double measured_yaw_rad, double variance_rad2, Sensor sensor, const Quat* q_then = nullptr);
   template <int M>
   UpdateOutcome runUpdate(const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, kErrorStates>& H,
                           const Eigen::Matrix<double, M, M>& R, double gate);
   Vec3 removeLeverArm(const Vec3& f_body, const Vec3& w_body, double dt_s);
   Mat3 gpsCovariance(const GpsFix& f) const;
 
+  /// The IMU-propagated state at an earlier instant, for delayed measurements. The
+  /// history is corrected together with the state (each update shifts it by the same
+  /// correction), so it is the current best estimate of the past trajectory.
+  struct PastState {
+    double t_s = 0.0;
+    Vec3 position_m = Vec3::Zero();
+    Vec3 velocity_mps = Vec3::Zero();
+    Quat orientation = Quat::Identity();
+    Vec3 angular_rate_body_rps = Vec3::Zero();
+  };
+  /// The state at t_s (interpolated; the oldest kept if older; the current one if newer
+  /// or without history). `lag_s` = filter time - the returned state's time.
+  PastState stateAt(double t_s, double* lag_s) const;
+  void recordHistory();
+  double historyLength() const;
   NavigatorConfig cfg_;
-  double gate1_ = 0.0, gate3_ = 0.0;
+  double gate1_ = 0.0, gate2_ = 0.0, gate3_ = 0.0;
   ErrorStateFilter filter_;
   LocalDatum datum_;
   OdomFrame odom_;
@@ -197,6 +225,8 @@ class Navigator {
 
   // Baro: whether its offset state has been started.
   bool baro_offset_known_ = false;
+
+  std::deque<PastState> history_;  ///< oldest first, one per IMU prediction
 };
 
 }  // namespace navigation
