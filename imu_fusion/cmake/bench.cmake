@@ -10,3 +10,6 @@ if(benchmark_FOUND)
     target_link_libraries(bench_navigation imu_fusion_navigation benchmark::benchmark)
   endif()
 endif()
+# Instructions per update under callgrind (load-independent): scripts/count_orientation.sh.
+add_executable(count_orientation bench/count_orientation.cpp)
+target_link_libraries(count_orientation imu_fusion_orientation)

@@ -11,6 +11,14 @@
 //     after it stayed consistent for long enough.
 //   - InputGuard: rejects NaN/Inf/zero-length vectors and unusable time steps.
 //
+// Speed: every coefficient that depends only on the parameters and the time step (the
+// exp() of a low-pass gain, squared thresholds) lives in a *Coefficients struct that the
+// filters design once per time step change (> 1 % jitter) or parameter change; the
+// per-sample path then has no exp(), and compares squared norms instead of taking square
+// roots where only a comparison is needed. The step(coefficients, ...) overloads are the
+// filters' hot path; the older signatures (used by the AHRS node and the tests) keep
+// working on a coefficient cache of their own.
+//
 // Portable: no heap, no exceptions, fixed-size state, Scalar float or double.
 #pragma once
 
@@ -85,6 +93,13 @@ bool finiteArray3(const S* v) {
   return v != nullptr && sm::isFinite(v[0]) && sm::isFinite(v[1]) && sm::isFinite(v[2]);
 }
 
+// True when dt_s is within 1 % of the step the coefficients were designed for (sample
+// jitter); false for the "never designed" marker dt = -1 and for NaN.
+template <typename S>
+bool sameStep(S dt_s, S designed_dt_s) {
+  return sm::fabs(dt_s - designed_dt_s) <= S(0.01) * designed_dt_s;
+}
+
 // Parameters every filter shares. Defaults describe the board of the thesis (table 2)
 // and an RC aircraft; all are runtime-settable.
 template <typename S>
@@ -134,23 +149,43 @@ struct CommonParams {
 };
 
 // Validity of one reading: finite and below the plausibility limit (acc also non-zero).
+// A NaN or Inf in any component makes the squared norm NaN or Inf, so one test of the
+// squared norm checks all three components (NaN fails every comparison).
 template <typename S>
 bool validGyro(const CommonParams<S>& p, const S* g) {
-  return finiteArray3(g) && Vec3<S>::fromArray(g).squaredNorm() <= p.max_gyro_rad_s * p.max_gyro_rad_s;
+  const S n2 = Vec3<S>::fromArray(g).squaredNorm();
+  return n2 <= p.max_gyro_rad_s * p.max_gyro_rad_s && sm::isFinite(n2);
 }
 template <typename S>
 bool validAcc(const CommonParams<S>& p, const S* a) {
-  if (!finiteArray3(a)) return false;
   const S n2 = Vec3<S>::fromArray(a).squaredNorm();
-  return n2 > S(1e-6) && n2 <= p.max_acc_mps2 * p.max_acc_mps2;
+  return n2 > S(1e-6) && n2 <= p.max_acc_mps2 * p.max_acc_mps2 && sm::isFinite(n2);
 }
 // Magnetometer: finite, non-zero, and not so large that squaring overflows float.
 template <typename S>
 bool validMag(const S* m) {
-  if (!finiteArray3(m)) return false;
+  if (m == nullptr) return false;
   const S n2 = Vec3<S>::fromArray(m).squaredNorm();
-  return n2 > S(0) && sm::isFinite(n2) && n2 < S(1e30);
+  return n2 > S(0) && n2 < S(1e30);
 }
+
+// Per-step constants of AccelPreprocessor.
+template <typename S>
+struct AccelPreprocessorCoefficients {
+  S dt = S(-1), inv_dt = S(0), k_omega_dot = S(0), k_turn = S(0);
+  S omega_dot_tau = S(-1), turn_tau = S(-1);
+  void design(const CommonParams<S>& p, S dt_s) {
+    dt = dt_s;
+    inv_dt = S(1) / dt_s;
+    omega_dot_tau = p.angular_accel_tau_s;
+    turn_tau = p.turn_rate_tau_s;
+    k_omega_dot = lowPassGain(p.angular_accel_tau_s, dt_s);
+    k_turn = lowPassGain(p.turn_rate_tau_s, dt_s);
+  }
+  bool matches(const CommonParams<S>& p, S dt_s) const {
+    return sameStep(dt_s, dt) && omega_dot_tau == p.angular_accel_tau_s && turn_tau == p.turn_rate_tau_s;
+  }
+};
 
 // Rigid-body and coordinated-turn acceleration removal. Keeps the previous gyro sample
 // to differentiate; reset() forgets it.
@@ -174,14 +209,21 @@ class AccelPreprocessor {
   // (0, 1] by which the filter should scale its accelerometer gain.
   Vec3<S> apply(const CommonParams<S>& p, const Vec3<S>& gyr, const Vec3<S>& acc,
                 const Vec3<S>& up_body, S dt, S* trust) {
+    if (dt > S(0) && !own_.matches(p, dt)) own_.design(p, dt);
+    return apply(p, own_, gyr, acc, up_body, dt, trust);
+  }
+  // The same with coefficients the filter designed for (about) this dt.
+  Vec3<S> apply(const CommonParams<S>& p, const AccelPreprocessorCoefficients<S>& c, const Vec3<S>& gyr,
+                const Vec3<S>& acc, const Vec3<S>& up_body, S dt, S* trust) {
     Vec3<S> a = acc;
     // Lever arm: a_meas = a_ref + omegadot x r + omega x (omega x r).
     const Vec3<S> r(p.lever_arm_x_m, p.lever_arm_y_m, p.lever_arm_z_m);
     if (r.squaredNorm() > S(0)) {
       if (have_prev_ && dt > S(0)) {
-        const Vec3<S> raw = (gyr - prev_gyr_) * (S(1) / dt);
-        const S k = omega_dot_gain_.get(p.angular_accel_tau_s, dt);
-        omega_dot_ += (raw - omega_dot_) * k;
+        // The exact step for the derivative (the cached 1/dt only when dt is that step).
+        const S inv_dt = dt == c.dt ? c.inv_dt : S(1) / dt;
+        const Vec3<S> raw = (gyr - prev_gyr_) * inv_dt;
+        omega_dot_ += (raw - omega_dot_) * c.k_omega_dot;
         if (!omega_dot_.isFinite()) omega_dot_ = Vec3<S>();
       }
       a -= omega_dot_.cross(r) + gyr.cross(gyr.cross(r));
@@ -196,7 +238,7 @@ class AccelPreprocessor {
     if (speed_age_s_ <= p.speed_timeout_s) speed = speed_mps_;
     else if (p.airspeed_mps > S(0)) speed = p.airspeed_mps;
     const S turn_rate = gyr.dot(up_body);
-    turn_rate_lp_ += (turn_rate - turn_rate_lp_) * turn_gain_.get(p.turn_rate_tau_s, dt);
+    turn_rate_lp_ += (turn_rate - turn_rate_lp_) * c.k_turn;
     *trust = S(1);
     if (speed > S(0)) {
       a -= gyr.cross(Vec3<S>(speed, 0, 0));
@@ -216,7 +258,7 @@ class AccelPreprocessor {
   S turn_rate_lp_ = S(0);
   S speed_mps_ = S(0);
   S speed_age_s_ = S(1e9);
-  CachedLowPassGain<S> omega_dot_gain_, turn_gain_;
+  AccelPreprocessorCoefficients<S> own_;  // for the signature without coefficients
 };
 
 template <typename S>
@@ -240,26 +282,48 @@ struct RestParams {
   }
 };
 
+// Per-step constants of RestDetector: the low-pass gain and the thresholds squared, the
+// test | |a| - g | < ta written as (g - ta)^2 < |a|^2 < (g + ta)^2 (no square root).
+template <typename S>
+struct RestCoefficients {
+  S k = S(0), gyr2 = S(0), acc2 = S(0), norm_lo2 = S(0), norm_hi2 = S(0), min_time_s = S(0);
+  void design(const RestParams<S>& p, S gravity, S dt_s) {
+    k = lowPassGain(p.rest_filter_tau_s, dt_s);
+    const S tg = p.rest_gyro_threshold_rad_s, ta = p.rest_acc_threshold_mps2;
+    gyr2 = tg * tg;
+    acc2 = ta * ta;
+    const S lo = gravity - ta, hi = gravity + ta;
+    norm_lo2 = lo > S(0) ? lo * lo : S(-1);
+    norm_hi2 = hi > S(0) ? hi * hi : S(-1);
+    min_time_s = p.rest_min_time_s;
+  }
+};
+
 template <typename S>
 class RestDetector {
  public:
   void reset() { initialised_ = false; rest_time_s_ = S(0); }
   // Returns true while resting. gyr_lp() is the low-passed raw gyro (the bias at rest).
   bool update(const RestParams<S>& p, const Vec3<S>& gyr, const Vec3<S>& acc, S gravity, S dt) {
+    const S k = gain_.get(p.rest_filter_tau_s, dt);
+    own_.design(p, gravity, S(0));
+    own_.k = k;
+    return update(own_, gyr, acc, dt);
+  }
+  // The same with coefficients the filter designed for (about) this dt.
+  bool update(const RestCoefficients<S>& c, const Vec3<S>& gyr, const Vec3<S>& acc, S dt) {
     if (!initialised_) {
       gyr_lp_ = gyr;
       acc_lp_ = acc;
       initialised_ = true;
     }
-    const S k = gain_.get(p.rest_filter_tau_s, dt);
-    gyr_lp_ += (gyr - gyr_lp_) * k;
-    acc_lp_ += (acc - acc_lp_) * k;
-    const S tg = p.rest_gyro_threshold_rad_s, ta = p.rest_acc_threshold_mps2;
-    const bool still = (gyr - gyr_lp_).squaredNorm() < tg * tg && gyr_lp_.squaredNorm() < tg * tg &&
-                       (acc - acc_lp_).squaredNorm() < ta * ta &&
-                       sm::fabs(acc.norm() - gravity) < ta;
+    gyr_lp_ += (gyr - gyr_lp_) * c.k;
+    acc_lp_ += (acc - acc_lp_) * c.k;
+    const S a2 = acc.squaredNorm();
+    const bool still = (gyr - gyr_lp_).squaredNorm() < c.gyr2 && gyr_lp_.squaredNorm() < c.gyr2 &&
+                       (acc - acc_lp_).squaredNorm() < c.acc2 && a2 > c.norm_lo2 && a2 < c.norm_hi2;
     rest_time_s_ = still ? rest_time_s_ + dt : S(0);
-    return rest_time_s_ >= p.rest_min_time_s;
+    return rest_time_s_ >= c.min_time_s;
   }
   bool atRest(const RestParams<S>& p) const { return rest_time_s_ >= p.rest_min_time_s; }
   const Vec3<S>& gyrLowPass() const { return gyr_lp_; }
@@ -268,7 +332,8 @@ class RestDetector {
   bool initialised_ = false;
   Vec3<S> gyr_lp_, acc_lp_;
   S rest_time_s_ = S(0);
-  CachedLowPassGain<S> gain_;
+  CachedLowPassGain<S> gain_;  // for the signature without coefficients
+  RestCoefficients<S> own_;
 };
 
 template <typename S>
@@ -334,9 +399,9 @@ class MagFieldMonitor {
       norm_lp_ = norm_raw;
       sin_dip_lp_ = sin_dip_raw;
     } else {
-      const S kc = current_gain_.get(p.mag_current_tau_s, dt);
-      norm_lp_ += (norm_raw - norm_lp_) * kc;
-      sin_dip_lp_ += (sin_dip_raw - sin_dip_lp_) * kc;
+      if (!c_.matches(p, dt)) c_.design(p, dt);
+      norm_lp_ += (norm_raw - norm_lp_) * c_.k_current;
+      sin_dip_lp_ += (sin_dip_raw - sin_dip_lp_) * c_.k_current;
     }
     const S norm = norm_lp_, sin_dip = sin_dip_lp_;
     if (!have_ref_) {
@@ -344,9 +409,9 @@ class MagFieldMonitor {
       return S(1);
     }
     if (!(p.mag_norm_threshold > S(0))) { disturbed_ = false; return S(1); }
-    disturbed_ = departs(p, norm, sin_dip, ref_norm_, ref_sin_dip_, ref_cos_dip_);
+    disturbed_ = departs(p, norm, sin_dip, ref_norm_, ref_sin_dip_, ref_cos2_dip_);
     if (!disturbed_) {
-      const S k = ref_gain_.get(p.mag_ref_tau_s, dt);
+      const S k = c_.k_ref;
       ref_norm_ += (norm - ref_norm_) * k;
       setRef(ref_norm_, ref_sin_dip_ + (sin_dip - ref_sin_dip_) * k);
       rejection_time_s_ = rejection_time_s_ - dt * p.mag_rejection_factor;
@@ -362,7 +427,7 @@ class MagFieldMonitor {
       candidate_time_s_ = S(0);
       have_candidate_ = true;
     } else {
-      const S k = cand_gain_.get(S(1), dt);
+      const S k = c_.k_cand;
       cand_norm_ += (norm - cand_norm_) * k;
       cand_sin_dip_ += (sin_dip - cand_sin_dip_) * k;
       if (moving) candidate_time_s_ += dt;
@@ -383,24 +448,44 @@ class MagFieldMonitor {
   S referenceNorm() const { return ref_norm_; }
 
  private:
+  // The three low-pass gains for the reading interval, recomputed only when the
+  // interval moves by more than 1 % or a time constant changes (one test per reading).
+  struct Coefficients {
+    S dt = S(-1), tau_current = S(-1), tau_ref = S(-1);
+    S k_current = S(0), k_ref = S(0), k_cand = S(0);
+    bool matches(const MagRejectParams<S>& p, S dt_s) const {
+      return sameStep(dt_s, dt) && tau_current == p.mag_current_tau_s && tau_ref == p.mag_ref_tau_s;
+    }
+    void design(const MagRejectParams<S>& p, S dt_s) {
+      dt = dt_s;
+      tau_current = p.mag_current_tau_s;
+      tau_ref = p.mag_ref_tau_s;
+      k_current = lowPassGain(p.mag_current_tau_s, dt_s);
+      k_ref = lowPassGain(p.mag_ref_tau_s, dt_s);
+      k_cand = lowPassGain(S(1), dt_s);  // the candidate field's averaging, 1 s
+    }
+  };
   void setRef(S norm, S sin_dip) {
     ref_norm_ = norm;
     ref_sin_dip_ = clampValue(sin_dip, S(-1), S(1));
-    ref_cos_dip_ = sm::sqrt(S(1) - ref_sin_dip_ * ref_sin_dip_);
+    ref_cos2_dip_ = S(1) - ref_sin_dip_ * ref_sin_dip_;
     have_ref_ = true;
   }
   // Dip compared through sin(dip): d(sin) = cos(dip) d(dip), so the angle threshold maps
-  // to cos(dip) * threshold (no asin in the hot path).
-  static bool departs(const MagRejectParams<S>& p, S norm, S sin_dip, S rn, S rs, S rc) {
-    const S dip_tol = p.mag_dip_threshold_rad * (rc > S(0.2) ? rc : S(0.2));
-    return sm::fabs(norm - rn) > p.mag_norm_threshold * rn || sm::fabs(sin_dip - rs) > dip_tol;
+  // to cos(dip) * threshold (no asin in the hot path); both sides squared (no sqrt for
+  // cos(dip)): |d sin| > thr * max(cos, 0.2)  <=>  d sin^2 > thr^2 * max(cos^2, 0.04).
+  static bool departs(const MagRejectParams<S>& p, S norm, S sin_dip, S rn, S rs, S rc2) {
+    const S thr = p.mag_dip_threshold_rad;
+    const S d = sin_dip - rs;
+    const bool dip_departs = thr < S(0) || d * d > thr * thr * (rc2 > S(0.04) ? rc2 : S(0.04));
+    return sm::fabs(norm - rn) > p.mag_norm_threshold * rn || dip_departs;
   }
 
   bool have_ref_ = false, have_candidate_ = false, disturbed_ = false;
-  S ref_norm_ = S(0), ref_sin_dip_ = S(0), ref_cos_dip_ = S(1);
+  S ref_norm_ = S(0), ref_sin_dip_ = S(0), ref_cos2_dip_ = S(1);
   S cand_norm_ = S(0), cand_sin_dip_ = S(0);
   S norm_lp_ = S(0), sin_dip_lp_ = S(0);
-  CachedLowPassGain<S> current_gain_, ref_gain_, cand_gain_;
+  Coefficients c_;
   S rejection_time_s_ = S(0), candidate_time_s_ = S(0), age_s_ = S(0);
 };
 

@@ -19,6 +19,13 @@
 //
 // Coordinated turns and the lever arm are handled by the shared AccelPreprocessor; the
 // accelerometer's trust factor slows the low-pass (trusting it less).
+//
+// Speed (the same maths, fewer operations): every gain is designed once per time step
+// change (Coefficients); the heading correction is kept as the quaternion about z it
+// stands for (no sin/cos per output) and its error is found from the measured and the
+// current heading directions (atan2 only for errors above 7 deg); the tilt correction's
+// shortest-arc quaternion is formed unnormalised and normalised once; products of unit
+// quaternions are renormalised by a series instead of sqrt and division.
 #pragma once
 
 #include "imu_fusion/orientation/scalar_math.h"
@@ -70,7 +77,9 @@ class Decoupled {
   struct State {
     Quat<S> q_gyr;          // sensor -> almost-inertial frame I
     Quat<S> q_tilt;         // I -> tilt-corrected frame E'
-    S delta_rad = S(0);     // heading correction E' -> ENU
+    // Heading correction E' -> ENU: the rotation by delta about z, kept as the unit
+    // quaternion (cos(delta/2), 0, 0, sin(delta/2)) with w >= 0 (delta in [-pi, pi]).
+    S heading_w = S(1), heading_z = S(0);
     LowPass2Vec3<S> acc_lp_i;  // low-passed specific force in I, m/s^2
     Vec3<S> bias;           // gyro bias estimate, rad/s
     Vec3<S> last_gyr;
@@ -88,14 +97,22 @@ class Decoupled {
     S dt = S(-1);
     LowPass2Coefficients<S> acc_lp;
     S k_rest = S(0);
+    S inv_bias_tau = S(0);  // 1 / bias_tau_s, 0 when bias learning in motion is off
+    AccelPreprocessorCoefficients<S> pre;
+    RestCoefficients<S> rest;
+  };
+  // The heading correction's gain for the magnetometer interval (its own step).
+  struct MagCoefficients {
+    S dt = S(-1), k = S(0);
   };
 
   explicit Decoupled(const Params& p = Params()) : p_(p) { reset(); }
-  void setParams(const Params& p) { p_ = p; c_.dt = S(-1); }
+  void setParams(const Params& p) { p_ = p; c_.dt = S(-1); cm_.dt = S(-1); }
   const Params& params() const { return p_; }
   void reset() {
     s_ = State();
     c_ = Coefficients();
+    cm_ = MagCoefficients();
     pre_.reset();
     rest_.reset();
     mag_mon_.reset();
@@ -104,7 +121,7 @@ class Decoupled {
   void setForwardSpeed(S speed_mps) { pre_.setForwardSpeed(speed_mps); }
 
   void update(const S* gyr, const S* acc, S dt) {
-    if (!validGyro(p_.common, gyr) || !sm::isFinite(dt) || !(dt > S(0))) return;
+    if (!(dt > S(0)) || !sm::isFinite(dt) || !validGyro(p_.common, gyr)) return;
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     const Vec3<S> g = Vec3<S>::fromArray(gyr);
     const bool acc_ok = validAcc(p_.common, acc);
@@ -121,23 +138,22 @@ class Decoupled {
       s_.initialised = true;
       return;
     }
-    if (sm::fabs(dt - c_.dt) > S(0.01) * c_.dt) updateCoefficients(dt);  // jitter < 1 %: keep
+    if (!sameStep(dt, c_.dt)) updateCoefficients(dt);  // jitter < 1 %: keep
     s_.last_gyr = g;
     s_.time_since_mag_s += dt;
 
     // Strapdown integration of the bias-corrected gyro into I.
     const Vec3<S> gc = g - s_.bias;
-    Quat<S> qg = s_.q_gyr * Quat<S>::fromRotationVectorFast(gc * dt);
-    qg = qg.normalized();
+    const Quat<S> qg = (s_.q_gyr * Quat<S>::fromRotationVectorFast(gc * dt)).renormalized();
     if (qg.isFinite()) s_.q_gyr = qg;
 
     S w_a = S(0);
     if (acc_ok) {
       const Quat<S> q_tg = s_.q_tilt * s_.q_gyr;
-      const Vec3<S> up_body = q_tg.rotateInverse(Vec3<S>(0, 0, 1));
+      const Vec3<S> up_body = q_tg.rotateInverseUnitZ();
       S trust = S(1);
-      const Vec3<S> a = pre_.apply(p_.common, g, Vec3<S>::fromArray(acc), up_body, dt, &trust);
-      const bool resting = rest_.update(p_.rest, g, a, p_.common.gravity_mps2, dt);
+      const Vec3<S> a = pre_.apply(p_.common, c_.pre, g, Vec3<S>::fromArray(acc), up_body, dt, &trust);
+      const bool resting = rest_.update(c_.rest, g, a, dt);
       // No gating by |a|: dropping the samples where |a| is far from g would bias the
       // average (accelerations along gravity are the ones dropped). Trust < 1 (turning
       // without a known speed) pulls the input towards the current output instead.
@@ -153,18 +169,35 @@ class Decoupled {
         s_.acc_lp_i.step(c_.acc_lp, a_i);
       }
       if (!s_.acc_lp_i.isFinite()) s_.acc_lp_i.init(a_i);
-      // Tilt correction: make the filtered gravity direction vertical.
-      const Vec3<S> a_e = s_.q_tilt.rotate(s_.acc_lp_i.y).normalized();
-      if (a_e.squaredNorm() > S(0.5)) {
-        const Quat<S> corr = quatFromTwoVectors(a_e, Vec3<S>(0, 0, 1));
-        const Quat<S> qt = (corr * s_.q_tilt).normalized();
+      // Tilt correction: make the filtered gravity direction v (in E') vertical. The
+      // shortest arc from v/|v| to z is (1 + d, c) normalised, d = v.z/|v|,
+      // c = (v.y, -v.x, 0)/|v|; scaled by |v| it is (|v| + v.z, v.y, -v.x, 0), whose norm
+      // is sqrt(2 |v| (|v| + v.z)): one square root for |v|, one for the normalisation.
+      const Vec3<S> v = s_.q_tilt.rotate(s_.acc_lp_i.y);
+      const S n2 = v.squaredNorm();
+      if (n2 > S(0) && sm::isFinite(n2)) {
+        const S n = sm::sqrt(n2);
+        const S sum = n + v.z;
+        const Quat<S>& t = s_.q_tilt;
+        Quat<S> corr, qt;
+        if (sum > S(1e-6) * n) {  // quatFromTwoVectors' antiparallel limit, d > -0.999999
+          const S inv = S(1) / sm::sqrt(S(2) * n * sum);
+          corr = Quat<S>(sum * inv, v.y * inv, -v.x * inv, S(0));
+          // corr * q_tilt with corr.z = 0 written out.
+          qt = Quat<S>(corr.w * t.w - corr.x * t.x - corr.y * t.y, corr.w * t.x + corr.x * t.w + corr.y * t.z,
+                       corr.w * t.y - corr.x * t.z + corr.y * t.w, corr.w * t.z + corr.x * t.y - corr.y * t.x);
+        } else {
+          corr = quatFromTwoVectors(v * (S(1) / n), Vec3<S>(0, 0, 1));
+          qt = corr * t;
+        }
+        qt = qt.renormalized();
         if (qt.isFinite()) {
           s_.q_tilt = qt;
           // Persistent correction = drift: feed the bias (the correction's rotation
           // vector, small angle, seen from the sensor frame).
-          if (p_.bias_tau_s > S(0) && !resting) {
+          if (c_.inv_bias_tau > S(0) && !resting) {
             const Vec3<S> theta_e(corr.x * S(2), corr.y * S(2), S(0));
-            s_.bias -= q_tg.rotateInverse(theta_e) * (S(1) / p_.bias_tau_s);
+            s_.bias -= q_tg.rotateInverse(theta_e) * c_.inv_bias_tau;
           }
         }
       }
@@ -186,9 +219,9 @@ class Decoupled {
     S dt = s_.time_since_mag_s;
     s_.time_since_mag_s = S(0);
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
-    const S measured = sm::atan2(me.x, me.y);
     if (!s_.heading_aligned) {
-      s_.delta_rad = measured;
+      // The measured heading, atan2(me.x, me.y), becomes the correction at once.
+      setHeading(sm::atan2(me.x, me.y));
       s_.heading_aligned = true;
       mag_mon_.update(p_.mag, n, me.z / n, S(0), false);
       unc_.magAccepted();
@@ -198,10 +231,34 @@ class Decoupled {
     const S f = mag_mon_.update(p_.mag, n, me.z / n, dt, s_.last_gyr.squaredNorm() > rate * rate);
     if (!(f > S(0))) return;
     unc_.magAccepted();
-    const S err = wrapAngle(measured - s_.delta_rad);
-    const S k = mag_gain_.get(p_.tau_mag_s / f, dt);
-    const S step = err * k;
-    s_.delta_rad = wrapAngle(s_.delta_rad + step);
+    // err = wrap(measured - delta), measured = atan2(me.x, me.y): the angle from the
+    // current heading direction (sin delta, cos delta) to (me.x, me.y).
+    const S hw = s_.heading_w, hz = s_.heading_z;
+    const S cd = hw * hw - hz * hz, sd = S(2) * hw * hz;
+    const S err = atan2SmallAngle(me.x * cd - me.y * sd, me.y * cd + me.x * sd);
+    S k;
+    if (f == S(1)) {
+      if (!sameStep(dt, cm_.dt)) {
+        cm_.dt = dt;
+        cm_.k = lowPassGain(p_.tau_mag_s, dt);
+      }
+      k = cm_.k;
+    } else {
+      k = lowPassGain(p_.tau_mag_s / f, dt);  // after a long rejection only
+    }
+    // delta += err * k: turn the heading quaternion by the step about z.
+    S c, sn;
+    halfAngleCosSin(err * k, &c, &sn);
+    S w = hw * c - hz * sn, z = hw * sn + hz * c;
+    const S e = w * w + z * z - S(1);
+    const S inv = S(1) - e * (S(0.5) - S(0.375) * e);  // |e| ~ rounding: series of 1/sqrt
+    w *= inv;
+    z *= inv;
+    if (w < S(0)) { w = -w; z = -z; }  // delta back into [-pi, pi], as wrapAngle did
+    if (sm::isFinite(w) && sm::isFinite(z)) {
+      s_.heading_w = w;
+      s_.heading_z = z;
+    }
     // The heading correction is not fed into the bias: magnetometer heading errors
     // (calibration, field gradients) are larger than what a gyro bias drifts.
   }
@@ -212,8 +269,14 @@ class Decoupled {
   }
 
   Quat<S> quaternion() const {
-    return (Quat<S>::aboutZ(s_.delta_rad) * s_.q_tilt * s_.q_gyr).normalized();
+    // (heading about z) * q_tilt written out: the heading quaternion has only w and z.
+    const Quat<S>& t = s_.q_tilt;
+    const S hw = s_.heading_w, hz = s_.heading_z;
+    const Quat<S> ht(hw * t.w - hz * t.z, hw * t.x - hz * t.y, hw * t.y + hz * t.x, hw * t.z + hz * t.w);
+    return (ht * s_.q_gyr).renormalized();
   }
+  // The heading correction delta (E' -> ENU about z), rad.
+  S headingCorrectionRad() const { return S(2) * sm::atan2(s_.heading_z, s_.heading_w); }
   Vec3<S> gyroBias() const { return s_.bias; }
   S tiltStd() const { return unc_.tiltStd(p_.uncertainty); }
   S headingStd() const { return unc_.headingStd(p_.uncertainty); }
@@ -227,6 +290,14 @@ class Decoupled {
     c_.dt = dt;
     c_.acc_lp.design(p_.tau_acc_s, dt);
     c_.k_rest = lowPassGain(p_.rest_bias_tau_s, dt);
+    c_.inv_bias_tau = p_.bias_tau_s > S(0) ? S(1) / p_.bias_tau_s : S(0);
+    c_.pre.design(p_.common, dt);
+    c_.rest.design(p_.rest, p_.common.gravity_mps2, dt);
+  }
+  void setHeading(S delta_rad) {
+    s_.heading_w = sm::cos(S(0.5) * delta_rad);
+    s_.heading_z = sm::sin(S(0.5) * delta_rad);
+    if (s_.heading_w < S(0)) { s_.heading_w = -s_.heading_w; s_.heading_z = -s_.heading_z; }
   }
   void clampBias() {
     const S l = p_.bias_limit_rad_s;
@@ -243,7 +314,7 @@ class Decoupled {
   RestDetector<S> rest_;
   MagFieldMonitor<S> mag_mon_;
   UncertaintyTracker<S> unc_;
-  CachedLowPassGain<S> mag_gain_;
+  MagCoefficients cm_;
 };
 
 }  // namespace orientation

@@ -17,6 +17,12 @@
 // to products), and quaternion() returns the sensor-to-ENU orientation.
 // The thesis sums the error per sample (Ki sum e); here the integral is Ki * integral
 // of e dt so the gain does not depend on the sample rate (Ki_thesis = Ki * T_sample).
+//
+// Speed (the same maths, fewer operations): the gains and squared thresholds are designed
+// once per time step change (Coefficients); the heading-only magnetometer error is
+// written in closed form (its projection on the vertical is -h_y * b_xy, so eq. 3.13's
+// reference field in the sensor frame is not needed), and the quaternion is renormalised
+// by a series instead of sqrt and division while its norm is within 1e-4 of 1.
 #pragma once
 
 #include "imu_fusion/orientation/scalar_math.h"
@@ -111,11 +117,24 @@ class Mahony {
     bool heading_aligned = false;
   };
 
+  // Per-step constants, designed when dt changes by more than 1 % or params are set.
+  struct Coefficients {
+    S dt = S(-1);
+    S k_rest = S(0);
+    AccelPreprocessorCoefficients<S> pre;
+    RestCoefficients<S> rest;
+    // accelNormWeight's bands in m/s^2 (| |a| - g | compared without dividing by g).
+    S full_band = S(0), zero_band = S(0), inv_band_width = S(0);
+    bool band_ok = false;  // zero band above the full band
+    S integral_rate2 = S(0), integral_acc_band = S(0);
+  };
+
   explicit Mahony(const Params& p = Params()) : p_(p) { reset(); }
-  void setParams(const Params& p) { p_ = p; }
+  void setParams(const Params& p) { p_ = p; c_.dt = S(-1); }
   const Params& params() const { return p_; }
   void reset() {
     s_ = State();
+    c_ = Coefficients();
     pre_.reset();
     rest_.reset();
     mag_mon_.reset();
@@ -137,7 +156,7 @@ class Mahony {
     s_.time_since_mag_s = S(0);
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     Vec3<S> e;
-    if (!magError(m, dt, &e) || !(dt > S(0))) return;
+    if (!magError(m, dt, s_.q_nwu.rotateInverseUnitZ(), &e) || !(dt > S(0))) return;
     const S gain = gainFactor();
     applyCorrection(e * (p_.kp * gain * p_.mag_gain_factor), e * (p_.ki * gain * p_.mag_gain_factor), dt);
   }
@@ -153,7 +172,7 @@ class Mahony {
 
  private:
   void step(const S* gyr_in, const S* acc_in, const S* mag_in, S dt) {
-    if (!validGyro(p_.common, gyr_in) || !sm::isFinite(dt) || !(dt > S(0))) return;
+    if (!(dt > S(0)) || !sm::isFinite(dt) || !validGyro(p_.common, gyr_in)) return;
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     const Vec3<S> g = Vec3<S>::fromArray(gyr_in);
     const bool acc_ok = validAcc(p_.common, acc_in);
@@ -175,32 +194,33 @@ class Mahony {
       s_.last_gyr = g;
       return;
     }
+    if (!sameStep(dt, c_.dt)) updateCoefficients(dt);  // jitter < 1 %: keep
     s_.last_gyr = g;
     s_.time_since_mag_s += dt;
     const Quat<S>& q = s_.q_nwu;
     // Estimated direction of gravity (up) in the sensor frame, eq. 3.14.
-    const Vec3<S> v(S(2) * (q.x * q.z - q.w * q.y), S(2) * (q.w * q.x + q.y * q.z),
-                    q.w * q.w - q.x * q.x - q.y * q.y + q.z * q.z);
+    const Vec3<S> v = q.rotateInverseUnitZ();
     Vec3<S> e;
     S w_a = S(0);
     bool gentle = false;
     if (acc_ok) {
       S trust = S(1);
-      const Vec3<S> a = pre_.apply(p_.common, g, Vec3<S>::fromArray(acc_in), v, dt, &trust);
-      const bool resting = rest_.update(p_.rest, g, a, p_.common.gravity_mps2, dt);
+      const Vec3<S> a = pre_.apply(p_.common, c_.pre, g, Vec3<S>::fromArray(acc_in), v, dt, &trust);
+      const bool resting = rest_.update(c_.rest, g, a, dt);
       const S n = a.norm();
       if (n > S(1e-3)) {
-        w_a = accelNormWeight(n, p_.common.gravity_mps2, p_.acc_full_weight_band, p_.acc_zero_weight_band) * trust;
-        const S r = p_.integral_max_rate_rad_s;
-        gentle = g.squaredNorm() < r * r &&
-                 sm::fabs(n - p_.common.gravity_mps2) < p_.integral_acc_band * p_.common.gravity_mps2;
+        // accelNormWeight with the bands in m/s^2.
+        const S dev = sm::fabs(n - p_.common.gravity_mps2);
+        S weight = S(1);
+        if (dev > c_.full_band) weight = (dev >= c_.zero_band || !c_.band_ok) ? S(0) : (c_.zero_band - dev) * c_.inv_band_width;
+        w_a = weight * trust;
+        gentle = g.squaredNorm() < c_.integral_rate2 && dev < c_.integral_acc_band;
         const Vec3<S> an = a * (S(1) / n);
         e = an.cross(v) * w_a;  // eq. 3.15, accelerometer part
       }
       if (resting) {
         // At rest the gyro reads its bias: the integral (= -bias) follows it directly.
-        const S k = rest_gain_.get(p_.rest_bias_tau_s, dt);
-        s_.integral += (-rest_.gyrLowPass() - s_.integral) * k;
+        s_.integral += (-rest_.gyrLowPass() - s_.integral) * c_.k_rest;
         clampIntegral();
       }
     }
@@ -220,7 +240,7 @@ class Mahony {
         const S dt_m = s_.time_since_mag_s;
         s_.time_since_mag_s = S(0);
         Vec3<S> em;
-        if (magError(m, dt_m, &em)) e += em * p_.mag_gain_factor;
+        if (magError(m, dt_m, v, &em)) e += em * p_.mag_gain_factor;
       }
     }
 
@@ -242,13 +262,14 @@ class Mahony {
                q.x + (q.w * gf.x + q.y * gf.z - q.z * gf.y) * h,
                q.y + (q.w * gf.y - q.x * gf.z + q.z * gf.x) * h,
                q.z + (q.w * gf.z + q.x * gf.y - q.y * gf.x) * h);
-    qn = qn.normalized();
+    qn = qn.renormalized();
     if (qn.isFinite()) s_.q_nwu = qn;
   }
 
   // Magnetometer error (eqs. 3.12, 3.13, 3.15), heading-only when configured, zero when
-  // the reading is rejected. Returns false for an unusable reading.
-  bool magError(const Vec3<S>& m_raw, S dt, Vec3<S>* e_out) {
+  // the reading is rejected. Returns false for an unusable reading. `up`: the earth's z
+  // axis in the sensor frame (eq. 3.14's v for the current q).
+  bool magError(const Vec3<S>& m_raw, S dt, const Vec3<S>& up, Vec3<S>* e_out) {
     const S n = m_raw.norm();
     if (!(n > S(0))) return false;
     const Vec3<S> m = m_raw * (S(1) / n);
@@ -264,16 +285,18 @@ class Mahony {
     unc_.magAccepted();
     const S bxy = sm::sqrt(hx * hx + hy * hy);
     const S bz = hz;
+    if (p_.mag_heading_only > S(0.5)) {
+      // e = m x w (eq. 3.15) with m = R^T h and w = R^T b (eq. 3.13, b = (bxy, 0, bz)) is
+      // R^T (h x b); its component along up = R^T z is (h x b).z = -hy * bxy, so the
+      // heading-only error up * (e . up) needs neither w nor the cross product.
+      *e_out = up * (-hy * bxy * f);
+      return true;
+    }
     // Eq. 3.13: the reference field seen from the sensor.
     const S wx = S(2) * (bxy * (S(0.5) - q2 * q2 - q3 * q3) + bz * (q1 * q3 - q0 * q2));
     const S wy = S(2) * (bxy * (q1 * q2 - q0 * q3) + bz * (q0 * q1 + q2 * q3));
     const S wz = S(2) * (bxy * (q0 * q2 + q1 * q3) + bz * (S(0.5) - q1 * q1 - q2 * q2));
-    Vec3<S> e(m.y * wz - m.z * wy, m.z * wx - m.x * wz, m.x * wy - m.y * wx);  // eq. 3.15
-    if (p_.mag_heading_only > S(0.5)) {
-      const Vec3<S> up(S(2) * (q1 * q3 - q0 * q2), S(2) * (q0 * q1 + q2 * q3),
-                       q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3);
-      e = up * e.dot(up);
-    }
+    const Vec3<S> e(m.y * wz - m.z * wy, m.z * wx - m.x * wz, m.x * wy - m.y * wx);  // eq. 3.15
     *e_out = e * f;
     return true;
   }
@@ -304,9 +327,23 @@ class Mahony {
   void applyCorrection(const Vec3<S>& p_term, const Vec3<S>& i_term, S dt) {
     s_.integral += i_term * dt;
     clampIntegral();
-    const Quat<S> dq = Quat<S>::fromRotationVector(p_term * dt);
-    const Quat<S> qn = (s_.q_nwu * dq).normalized();
+    const Quat<S> dq = Quat<S>::fromRotationVectorFast(p_term * dt);
+    const Quat<S> qn = (s_.q_nwu * dq).renormalized();
     if (qn.isFinite()) s_.q_nwu = qn;
+  }
+
+  void updateCoefficients(S dt) {
+    c_.dt = dt;
+    c_.k_rest = lowPassGain(p_.rest_bias_tau_s, dt);
+    c_.pre.design(p_.common, dt);
+    c_.rest.design(p_.rest, p_.common.gravity_mps2, dt);
+    const S g = p_.common.gravity_mps2;
+    c_.full_band = p_.acc_full_weight_band * g;
+    c_.zero_band = p_.acc_zero_weight_band * g;
+    c_.band_ok = p_.acc_zero_weight_band > p_.acc_full_weight_band;
+    c_.inv_band_width = c_.band_ok ? S(1) / (c_.zero_band - c_.full_band) : S(0);
+    c_.integral_rate2 = p_.integral_max_rate_rad_s * p_.integral_max_rate_rad_s;
+    c_.integral_acc_band = p_.integral_acc_band * g;
   }
 
   void clampIntegral() {
@@ -323,7 +360,7 @@ class Mahony {
   RestDetector<S> rest_;
   MagFieldMonitor<S> mag_mon_;
   UncertaintyTracker<S> unc_;
-  CachedLowPassGain<S> rest_gain_;
+  Coefficients c_;
 };
 
 }  // namespace orientation

@@ -63,7 +63,7 @@ struct Quat {
   }
   // Same as fromRotationVector, with a Taylor series below 0.5 rad (error < 1e-9 rad,
   // no sin/cos in the per-sample hot path).
-  static Quat fromRotationVectorFast(const Vec3<S>& v) {
+  IMU_FUSION_HOT_INLINE static Quat fromRotationVectorFast(const Vec3<S>& v) {
     const S t2 = v.squaredNorm();
     if (t2 > S(0.25)) return fromRotationVector(v);
     const S c = S(1) - t2 * (S(1) / 8) + t2 * t2 * (S(1) / 384) - t2 * t2 * t2 * (S(1) / 46080);
@@ -72,7 +72,7 @@ struct Quat {
   }
   static Quat aboutZ(S angle_rad) { return Quat(sm::cos(angle_rad / 2), 0, 0, sm::sin(angle_rad / 2)); }
 
-  Quat operator*(const Quat& o) const {
+  IMU_FUSION_HOT_INLINE Quat operator*(const Quat& o) const {
     return Quat(w * o.w - x * o.x - y * o.y - z * o.z,
                 w * o.x + x * o.w + y * o.z - z * o.y,
                 w * o.y - x * o.z + y * o.w + z * o.x,
@@ -89,14 +89,30 @@ struct Quat {
     const S inv = S(1) / n;
     return Quat(w * inv, x * inv, y * inv, z * inv);
   }
+  // normalized() for a quaternion that is already unit but for rounding or a small
+  // integration step (products of unit quaternions, q + dq): while | |q|^2 - 1 | < 1e-4,
+  // 1/|q| comes from its series 1 - e/2 + 3e^2/8 (relative error < 5e-13, and only the
+  // length changes, never the direction, which the next step corrects anyway): no
+  // square root, no division. Anything else (and NaN) goes through normalized().
+  IMU_FUSION_HOT_INLINE Quat renormalized() const {
+    const S e = w * w + x * x + y * y + z * z - S(1);
+    if (!(sm::fabs(e) < S(1e-4))) return normalized();
+    const S inv = S(1) - e * (S(0.5) - S(0.375) * e);
+    return Quat(w * inv, x * inv, y * inv, z * inv);
+  }
   // v' = q v conj(q), written out (cheaper than two quaternion products).
-  Vec3<S> rotate(const Vec3<S>& v) const {
+  IMU_FUSION_HOT_INLINE Vec3<S> rotate(const Vec3<S>& v) const {
     const Vec3<S> u(x, y, z);
     const Vec3<S> t = u.cross(v) * S(2);
     return v + t * w + u.cross(t);
   }
   // conj(q) v q: the earth-to-sensor direction.
-  Vec3<S> rotateInverse(const Vec3<S>& v) const { return conjugate().rotate(v); }
+  IMU_FUSION_HOT_INLINE Vec3<S> rotateInverse(const Vec3<S>& v) const { return conjugate().rotate(v); }
+  // rotateInverse(0, 0, 1) written out: the earth's z axis seen from the sensor (the
+  // third row of the rotation matrix), for a unit quaternion.
+  Vec3<S> rotateInverseUnitZ() const {
+    return Vec3<S>(S(2) * (x * z - w * y), S(2) * (y * z + w * x), w * w - x * x - y * y + z * z);
+  }
 };
 
 template <typename S>
@@ -119,6 +135,32 @@ S wrapAngle(S a) {
 
 template <typename S>
 S clampValue(S v, S lo, S hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+// atan2(s, c) with the library call only for large angles: while c > 0 and |s| <= c / 8
+// (|angle| < 7.2 deg, the steady state of a correction error) the odd series of
+// atan(s / c) up to t^9 (error < 2e-11 rad); otherwise sm::atan2.
+template <typename S>
+S atan2SmallAngle(S s, S c) {
+  if (c > S(0) && sm::fabs(s) <= S(0.125) * c) {
+    const S t = s / c, t2 = t * t;
+    return t * (S(1) - t2 * (S(1) / 3 - t2 * (S(1) / 5 - t2 * (S(1) / 7 - t2 * (S(1) / 9)))));
+  }
+  return sm::atan2(s, c);
+}
+
+// cos and sin of angle/2 (a rotation about one axis by `angle`), by their series while
+// |angle| < 0.5 rad (error < 1e-9, as Quat::fromRotationVectorFast), else the library.
+template <typename S>
+void halfAngleCosSin(S angle, S* c, S* s) {
+  const S h = S(0.5) * angle, h2 = h * h;
+  if (h2 < S(0.0625)) {
+    *c = S(1) - h2 * (S(0.5) - h2 * (S(1) / 24 - h2 * (S(1) / 720)));
+    *s = h * (S(1) - h2 * (S(1) / 6 - h2 * (S(1) / 120 - h2 * (S(1) / 5040))));
+    return;
+  }
+  *c = sm::cos(h);
+  *s = sm::sin(h);
+}
 
 // Thesis eq. 3.8; asin argument clamped so that |pitch| = 90 deg never gives NaN.
 template <typename S>
@@ -186,14 +228,17 @@ S rotationAngle(const Quat<S>& q) {
 // z up) is the frame the thesis's Mahony and Madgwick's filter work in.
 template <typename S>
 Quat<S> enuFromNwu(const Quat<S>& q_nwu) {
-  // ENU = Rz(+90 deg) NWU: north (x_nwu) becomes +y_enu.
+  // ENU = Rz(+90 deg) NWU: north (x_nwu) becomes +y_enu. (h, 0, 0, h) * q written out.
   const S h = S(0.70710678118654752440);
-  return Quat<S>(h, 0, 0, h) * q_nwu;
+  const Quat<S>& q = q_nwu;
+  return Quat<S>(h * (q.w - q.z), h * (q.x - q.y), h * (q.y + q.x), h * (q.z + q.w));
 }
 template <typename S>
 Quat<S> nwuFromEnu(const Quat<S>& q_enu) {
+  // (h, 0, 0, -h) * q written out.
   const S h = S(0.70710678118654752440);
-  return Quat<S>(h, 0, 0, -h) * q_enu;
+  const Quat<S>& q = q_enu;
+  return Quat<S>(h * (q.w + q.z), h * (q.x + q.y), h * (q.y - q.x), h * (q.z - q.w));
 }
 
 }  // namespace orientation

@@ -7,6 +7,15 @@
 
 #include <math.h>
 
+// The small vector/quaternion operations of the per-sample path are always inlined: left
+// to its heuristics the compiler keeps some of them out of line (a call per quaternion
+// product), and which ones changes with unrelated edits.
+#if defined(__GNUC__)
+#define IMU_FUSION_HOT_INLINE inline __attribute__((always_inline))
+#else
+#define IMU_FUSION_HOT_INLINE inline
+#endif
+
 namespace imu_fusion {
 namespace orientation {
 namespace sm {
