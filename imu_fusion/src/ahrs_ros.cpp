@@ -48,7 +48,6 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   pnh_.param<std::string>("base_frame", base_frame_, "base_link");
   pnh_.param("publish_tf", publish_tf_, true);
   pnh_.param("use_mag", use_mag_, true);
-  pnh_.param("use_gps_speed", use_gps_speed_, true);
   pnh_.param("declination", declination_rad_, 0.0);
   pnh_.param("yaw_offset", yaw_offset_rad_, 0.0);
   pnh_.param("orientation_stddev", orientation_stddev_, 0.0);
@@ -92,9 +91,7 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   // Large queues: a bag replayed faster than real time must not lose samples.
   imu_sub_ = nh_.subscribe("imu/data_raw", 2000, &AhrsRos::imuCallback, this, ros::TransportHints().tcpNoDelay());
   if (use_mag_) mag_sub_ = nh_.subscribe("imu/mag", 2000, &AhrsRos::magCallback, this, ros::TransportHints().tcpNoDelay());
-  // The GPS speed feeds the coordinated-turn removal; false: airspeed_mps only (a
-  // replay then depends on imu/data_raw alone, as test/replay/deterministic.yaml needs).
-  if (use_gps_speed_) vel_sub_ = nh_.subscribe("gps/vel", 20, &AhrsRos::velCallback, this);
+  vel_sub_ = nh_.subscribe("gps/vel", 20, &AhrsRos::velCallback, this);
 
   // Diagnostics on a wall timer: they go on while /clock stands still or jumps back
   // (diagnostic_updater's own rate check uses ros::Time and would stall after a loop).
@@ -206,8 +203,9 @@ void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
       // Out of order or repeated (two transports, a driver re-sending): the sample's
       // time has already been integrated; skipping it is exact, resetting would not be.
       if (step == 0) ++count_.duplicate; else ++count_.out_of_order;
-      ROS_WARN_THROTTLE(5.0, "ahrs: imu/data_raw stamp %.3f s behind the last one: sample skipped (%lu out of "
-                        "order, %lu duplicate so far)", -step, count_.out_of_order, count_.duplicate);
+      ROS_WARN_THROTTLE(5.0, "ahrs: imu/data_raw stamp did not advance (%.3f s behind the last one): sample "
+                        "skipped (%lu out of order, %lu duplicate so far)", -step, count_.out_of_order,
+                        count_.duplicate);
       return;
     } else if (step > max_gap_s_) {
       // What the sensor did during the gap is unknown: one huge step would integrate
