@@ -48,6 +48,7 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   pnh_.param<std::string>("base_frame", base_frame_, "base_link");
   pnh_.param("publish_tf", publish_tf_, true);
   pnh_.param("use_mag", use_mag_, true);
+  pnh_.param("use_gps_speed", use_gps_speed_, true);
   pnh_.param("declination", declination_rad_, 0.0);
   pnh_.param("yaw_offset", yaw_offset_rad_, 0.0);
   pnh_.param("orientation_stddev", orientation_stddev_, 0.0);
@@ -91,7 +92,9 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   // Large queues: a bag replayed faster than real time must not lose samples.
   imu_sub_ = nh_.subscribe("imu/data_raw", 2000, &AhrsRos::imuCallback, this, ros::TransportHints().tcpNoDelay());
   if (use_mag_) mag_sub_ = nh_.subscribe("imu/mag", 2000, &AhrsRos::magCallback, this, ros::TransportHints().tcpNoDelay());
-  vel_sub_ = nh_.subscribe("gps/vel", 20, &AhrsRos::velCallback, this);
+  // The GPS speed feeds the coordinated-turn removal; false: airspeed_mps only (a
+  // replay then depends on imu/data_raw alone, as test/replay/deterministic.yaml needs).
+  if (use_gps_speed_) vel_sub_ = nh_.subscribe("gps/vel", 20, &AhrsRos::velCallback, this);
 
   // Diagnostics on a wall timer: they go on while /clock stands still or jumps back
   // (diagnostic_updater's own rate check uses ros::Time and would stall after a loop).
