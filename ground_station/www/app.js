@@ -13,6 +13,7 @@ const MAX_TRACK_POINTS = 20000;
 const MAX_COMMAND_LENGTH = 200; // the node refuses client messages over 4 kB anyway
 const RETRY_MIN_MS = 500;
 const RETRY_MAX_MS = 5000;
+const PROTOCOL_VERSION = 1;
 
 // Counters and the latest messages, for the browser test and for a look from the
 // developer console (`groundStation`). Nothing here drives the page.
@@ -92,6 +93,9 @@ function onMessage(data) {
     case 'hello':
       stats.hello = m;
       allowCommands = !!m.allow_commands;
+      if (m.version !== PROTOCOL_VERSION) {
+        appendConsole('page', 'warn', `the node speaks protocol version ${m.version}, this page ${PROTOCOL_VERSION}: reload the page`);
+      }
       if (!wantedRateHz && num(m.rate_hz)) selectRate(m.rate_hz);
       updateControls();
       break;
