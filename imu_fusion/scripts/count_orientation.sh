@@ -19,7 +19,7 @@ for f in $FILTERS; do
       valgrind --tool=callgrind --toggle-collect='*countLoop*' --callgrind-out-file="$tmp/out" \
         "$BIN" "$f" "$mode" "$type" "$FLAT" "$N" > /dev/null 2> "$tmp/log"
       ir=$(awk '/^summary:/ {print $2}' "$tmp/out")
-      printf '%-14s %s %-6s %8.0f instructions/update\n' "$f" "$mode" "$type" "$(echo "$ir / $N" | bc -l)"
+      awk -v f="$f" -v m="$mode" -v t="$type" -v ir="$ir" -v n="$N" 'BEGIN {printf "%-14s %s %-6s %8.0f instructions/update\n", f, m, t, ir / n}'
     done
   done
 done
