@@ -15,6 +15,7 @@ baro_reference_time_s: 2.0         # s of pressure averaged at start. Default 2
 gps_reference_time_s: 10.0         # s of good fixes averaged (gps mode). Default 10
 gps_reference_max_stddev_m: 10.0   # m, a "good" fix has a vertical sigma below this. Default 10
 gps_reference_timeout_s: 120.0     # s without good fixes -> reference_altitude_m (gps mode). Default 120
+provisional_reference_stddev_m: 1000.0  # m, gps mode: sigma of the absolute level until the GPS reference is averaged (added to the MSL variance). Default 1000
 use_measured_temperature: false    # ISA reference temperature from the sensor instead of the standard. Default false
 
 # Temperature compensation p_corr = p - coeff * (T - T_ref), coeff = d(p_measured)/dT.

@@ -35,6 +35,7 @@ bool loadParams(const ros::NodeHandle& pnh, NodeParams& p, std::string& error) {
   param(pnh, "gps_reference_time_s", c.reference.gps_reference_time_s);
   param(pnh, "gps_reference_max_stddev_m", c.reference.gps_reference_max_stddev_m);
   param(pnh, "gps_reference_timeout_s", c.gps_reference_timeout_s);
+  param(pnh, "provisional_reference_stddev_m", c.provisional_reference_stddev_m);
   param(pnh, "use_measured_temperature", c.reference.use_measured_temperature);
   if (checkPressure(c.reference.qnh_pa) != InputError::kNone) { error = "~qnh_pa out of range"; return false; }
   if (checkAltitude(c.reference.reference_altitude_m) != InputError::kNone) {

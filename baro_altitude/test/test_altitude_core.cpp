@@ -173,11 +173,20 @@ TEST(AltitudeEstimator, GpsReferenceModeOutputsBeforeTheFixesAreAveraged) {
   EXPECT_FALSE(est.reference().altitudeReady());
   EXPECT_EQ(est.solution().source, Source::kBaroOnly);
   EXPECT_EQ(est.solution().gps_rejected_count, 0u);
+  // The provisional level is a guess and says so: the coming 332 m step lies inside 3
+  // sigma of both outputs; the barometer's own precision is in the relative altitude.
+  EXPECT_TRUE(est.referenceProvisional());
+  const auto before = est.solution();
+  EXPECT_GT(3.0 * std::sqrt(before.altitude_msl_variance_m2), 332.0);
+  EXPECT_GT(3.0 * std::sqrt(est.baroSolution().altitude_msl_variance_m2), 332.0);
   for (; t <= 8 * kUs; t += 50000) {
     est.addPressure(t, 100000.0);
     if (t % 200000 == 0) est.addGps(t, 432.0, 4.0, 1.0);
   }
   ASSERT_TRUE(est.reference().altitudeReady());
+  EXPECT_FALSE(est.referenceProvisional());
+  EXPECT_LT(est.solution().altitude_msl_variance_m2, 4.0);  // the GPS level is known now
+  EXPECT_LT(est.baroSolution().altitude_msl_variance_m2, 4.0);
   EXPECT_EQ(est.solution().source, Source::kBlend);
   EXPECT_NEAR(est.solution().altitude_msl_m, 432.0, 0.1);
   EXPECT_NEAR(est.solution().altitude_relative_m, 0.0, 0.1);

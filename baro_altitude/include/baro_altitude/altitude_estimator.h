@@ -53,6 +53,11 @@ struct AltitudeEstimatorConfig {
   Scalar imu_timeout_s = Scalar(0.2);
   Scalar gps_only_wait_s = Scalar(2.0);           // after the first fix, wait this long for a barometer
   Scalar gps_reference_timeout_s = Scalar(120.0);  // kGps: then fall back to reference_altitude_m
+  // kGps: while the reference is provisional (fixes still averaging, or the fallback to
+  // reference_altitude_m), the absolute level is a guess: its sigma is added to the
+  // reported MSL variance, so that the step to the GPS level stays inside it. The
+  // relative altitude and the vertical speed are not affected.
+  Scalar provisional_reference_stddev_m = Scalar(1000.0);
   Scalar gps_reacquire_after_s = Scalar(10.0);   // GPS gated out this long in a row: trust it again
   Scalar max_measurement_lag_s = Scalar(1.0);     // older than the state by more: rejected as stale
   Scalar time_jump_reset_s = Scalar(1.0);         // a stamp this far back: kTimeJumpedBack
@@ -325,6 +330,7 @@ class AltitudeEstimator {
     s.baro_bias_m = fused_.baroBias();
     s.baro_bias_variance_m2 = fused_.variance(KalmanAltitude<Scalar>::kB);
     s.altitude_relative_m = s.altitude_msl_m - start_altitude_m_;
+    s.altitude_msl_variance_m2 += provisionalReferenceVariance();
     return s;
   }
 
@@ -340,7 +346,14 @@ class AltitudeEstimator {
     s.vertical_speed_mps = baro_only_.verticalSpeed();
     s.vertical_speed_variance_m2ps2 = baro_only_.variance(KalmanAltitude<Scalar>::kV);
     s.altitude_relative_m = s.altitude_msl_m - start_altitude_m_;
+    s.altitude_msl_variance_m2 += provisionalReferenceVariance();
     return s;
+  }
+
+  // kGps with no averaged GPS reference yet (or given up on): the MSL level is a guess.
+  bool referenceProvisional() const {
+    return config_.reference.mode == ReferenceMode::kGps &&
+           (reference_fallback_ || !reference_.altitudeReady());
   }
 
   // Incremented at every new fused (resp. barometer-only) output.
@@ -383,6 +396,11 @@ class AltitudeEstimator {
     fused_.predict(secondsBetween(filter_us_, t_us), accel_up_mps2_, accel);
     filter_us_ = t_us;
     return InputError::kNone;
+  }
+
+  Scalar provisionalReferenceVariance() const {
+    if (!referenceProvisional()) return Scalar(0);
+    return config_.provisional_reference_stddev_m * config_.provisional_reference_stddev_m;
   }
 
   // kGps: until the reference is averaged the GPS may not enter the blend.
