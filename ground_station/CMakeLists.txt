@@ -57,7 +57,10 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(ground_station_core_test ground_station_core gtest_main)
   endif()
   find_package(rostest REQUIRED)
-  add_rostest(test/ground_station_node.test DEPENDENCIES ground_station_node)
+  # the whole stack on the virtual board (targets of the other packages; add_dependencies
+  # resolves them when the build is generated)
+  add_rostest(test/ground_station_node.test DEPENDENCIES ground_station_node virtual_board board_driver_node
+    static_frames gps_nmea_bridge_node baro_altitude_node ahrs_node navigation_node)
   # The page's browser test (ground_station/test/browser, written with the page).
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/browser/page.test)
     add_rostest(test/browser/page.test DEPENDENCIES ground_station_node)

@@ -19,6 +19,7 @@
   <depend>boost</depend>
   <exec_depend>rosbag</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>imu_fusion</test_depend>
   <test_depend>rospy</test_depend>
   <test_depend>python3-websocket</test_depend>
 </package>

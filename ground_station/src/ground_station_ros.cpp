@@ -51,7 +51,9 @@ bool GroundStationRos::start() {
   pnh_.param("max_clients", max_clients_, 8);
   pnh_.param<std::string>("driver_ns", driver_ns_, "/imu_board_driver");
   pnh_.param<std::string>("record_dir", record_dir_, "~/.ros/ground_station");
-  pnh_.param<std::string>("rosout_topic", rosout_topic_, "/rosout_agg");
+  // /rosout itself (every node publishes there), not /rosout_agg: the latter needs the
+  // rosout node, which rostest does not start
+  pnh_.param<std::string>("rosout_topic", rosout_topic_, "/rosout");
   pnh_.param("service_timeout_s", service_timeout_s_, 2.0);
   pnh_.param("console_rate_limit_hz", console_rate_limit_hz_, 50.0);
   // The raw angles' yaw needs the declination; by default the AHRS's own (config/fusion.yaml,

@@ -68,6 +68,17 @@ bool originAllowed(std::string_view origin, const std::vector<std::string>& allo
   return false;
 }
 
+bool hostAllowed(std::string_view host, const std::vector<std::string>& allowed) {
+  if (host.empty()) return true;
+  const std::string h = lower(stripSlash(host));
+  for (const std::string& a : allowed) {
+    if (a == "*") return true;
+    const std::size_t p = a.find("://");
+    if (p != std::string::npos && a.compare(p + 3, std::string::npos, h) == 0) return true;
+  }
+  return false;
+}
+
 bool percentDecode(std::string_view in, std::string* out) {
   out->clear();
   for (std::size_t i = 0; i < in.size(); ++i) {

@@ -331,6 +331,11 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     http::request<http::empty_body> req = parser_->release();
     const std::string_view target = sv(req.target());
     const std::string_view path = target.substr(0, target.find_first_of("?#"));
+    const auto host_it = req.find(http::field::host);
+    if (host_it != req.end() && !hostAllowed(sv(host_it->value()), server_->opt.allowed_origins)) {
+      ++server_->counters.http_refused;
+      return sendSimple(http::status::forbidden, "host not allowed\n", req.version(), false);
+    }
 
     if (websocket::is_upgrade(req)) {
       if (path != "/ws") return sendSimple(http::status::not_found, "not found\n", req.version(), false);

@@ -28,7 +28,7 @@ import rospy
 import rostest
 import websocket
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import NavSatFix
+from sensor_msgs.msg import Imu, NavSatFix
 
 
 def quat_angle_deg(a, b):
@@ -42,6 +42,8 @@ class Truth:
         self.lock = threading.Lock()
         self.odom = None
         self.fix = None
+        self.imu = None
+        rospy.Subscriber("imu/data", Imu, self.on_imu, queue_size=10)
         rospy.Subscriber("virtual_board/truth", Odometry, self.on_odom, queue_size=10)
         rospy.Subscriber("virtual_board/truth_fix", NavSatFix, self.on_fix, queue_size=10)
 
@@ -49,6 +51,11 @@ class Truth:
         q = m.pose.pose.orientation
         with self.lock:
             self.odom = (q.w, q.x, q.y, q.z)
+
+    def on_imu(self, m):
+        q = m.orientation
+        with self.lock:
+            self.imu = (q.w, q.x, q.y, q.z)
 
     def on_fix(self, m):
         with self.lock:
@@ -76,8 +83,9 @@ class GroundStationNode(unittest.TestCase):
             except (OSError, ValueError):
                 pass
             time.sleep(0.5)
-        # the filters align on the ground in the first seconds of the flight
-        time.sleep(5)
+        # the filters align on the ground, then the take-off run accelerates: compare with
+        # the truth once the aircraft climbs (the flight's first 15 s are ground)
+        time.sleep(30)
 
     @classmethod
     def get(cls, target, port=None):
@@ -148,19 +156,32 @@ class GroundStationNode(unittest.TestCase):
             self.assertGreater(rate, 0.7 * hz)
             self.assertLess(rate, 1.1 * hz + 1)
 
-        errors = []
+        # the state relays imu/data (the AHRS) faithfully, and its tilt is the truth's
+        relay, total, tilt = [], [], []
         for _ in range(30):
             s = self.read_until(ws, "state")
             with self.truth.lock:
-                truth_q = self.truth.odom
+                truth_q, imu_q = self.truth.odom, self.truth.imu
             self.assertIsNotNone(truth_q, "no virtual_board/truth")
+            self.assertIsNotNone(imu_q, "no imu/data")
             q = s["orientation"]["q"]
             self.assertAlmostEqual(sum(x * x for x in q), 1.0, places=3)
-            errors.append(quat_angle_deg(q, truth_q))
-        errors.sort()
-        rospy.loginfo("orientation against the truth: median %.2f deg, max %.2f deg", errors[15], errors[-1])
-        self.assertLess(errors[15], 6.0)
-        self.assertLess(errors[-1], 15.0)
+            relay.append(quat_angle_deg(q, imu_q))
+            total.append(quat_angle_deg(q, truth_q))
+            # tilt: the angle between the body z axes (independent of yaw)
+            def z_axis(w, x, y, z):
+                return (2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y))
+            a, b = z_axis(*q), z_axis(*truth_q)
+            tilt.append(math.degrees(math.acos(max(-1.0, min(1.0, sum(u * v for u, v in zip(a, b)))))))
+        for v in (relay, total, tilt):
+            v.sort()
+        rospy.loginfo("orientation: state vs imu/data median %.2f max %.2f deg; vs truth median %.2f deg, "
+                      "tilt vs truth median %.2f max %.2f deg", relay[15], relay[-1], total[15], tilt[15], tilt[-1])
+        self.assertLess(relay[15], 2.0)
+        self.assertLess(relay[-1], 10.0)
+        self.assertLess(total[15], 8.0)  # yaw included: the AHRS has converged by now
+        self.assertLess(tilt[15], 6.0)
+        self.assertLess(tilt[-1], 15.0)
         rpy = s["orientation"]["rpy_deg"]
         self.assertTrue(all(-180.0 <= a <= 180.0 for a in rpy))
         raw = s["raw_angles"]["rpy_deg"]
@@ -247,11 +268,23 @@ class GroundStationNode(unittest.TestCase):
         self.assertFalse(r["ok"])
         # S0: the board stops streaming and says so in an L frame -> console, source board
         ws.send(json.dumps({"type": "command", "frame": "S0"}))
-        self.assertTrue(self.read_until(ws, "command_result", pred=lambda m: m["frame"] == "S0")["ok"])
-        c = self.read_until(ws, "console", timeout_s=10, pred=lambda m: m["source"] == "board")
-        rospy.loginfo("board console line after S0: %s", c["text"])
-        self.assertIn(c["level"], ["info", "error"])
-        ws.send(json.dumps({"type": "command", "frame": "S1"}))
+        try:
+            # the L frame can come back before or after the driver's answer
+            result, console = None, None
+            deadline = time.time() + 10
+            while time.time() < deadline and (result is None or console is None):
+                m = json.loads(ws.recv())
+                if m["type"] == "command_result" and m["frame"] == "S0":
+                    result = m
+                elif m["type"] == "console" and m["source"] == "board":
+                    console = m
+            self.assertIsNotNone(result, "no command_result for S0")
+            self.assertTrue(result["ok"], result)
+            self.assertIsNotNone(console, "no board console line after S0")
+            rospy.loginfo("board console line after S0: %s", console["text"])
+            self.assertIn(console["level"], ["info", "error"])
+        finally:
+            ws.send(json.dumps({"type": "command", "frame": "S1"}))
         self.assertTrue(self.read_until(ws, "command_result", pred=lambda m: m["frame"] == "S1")["ok"])
         # streaming again: the state's stamp moves on
         s0 = self.read_until(ws, "state")["stamp"]

@@ -28,6 +28,16 @@ TEST(Origins, DefaultsAreThePagesOwnOrigins) {
   EXPECT_TRUE(originAllowed("http://anything", allowedOrigins("*", "127.0.0.1", 8080)));
 }
 
+TEST(Origins, HostHeader) {
+  const auto a = allowedOrigins("", "127.0.0.1", 8080);
+  EXPECT_TRUE(hostAllowed("127.0.0.1:8080", a));
+  EXPECT_TRUE(hostAllowed("LOCALHOST:8080", a));
+  EXPECT_TRUE(hostAllowed("", a));
+  EXPECT_FALSE(hostAllowed("evil.example:8080", a));  // DNS rebinding
+  EXPECT_FALSE(hostAllowed("localhost", a));           // another port (80)
+  EXPECT_TRUE(hostAllowed("anything", allowedOrigins("*", "127.0.0.1", 8080)));
+}
+
 TEST(Percent, Decode) {
   std::string out;
   EXPECT_TRUE(percentDecode("/a%20b%2F", &out));

@@ -17,12 +17,13 @@ TEST(JsonWriter, NumbersNonFiniteAndNegativeZero) {
   JsonWriter w;
   w.beginArray().fixed(NAN, 2).fixed(INFINITY, 2).fixed(-0.0001, 2).fixed(-12.345, 1).general(4.9e-5, 4).fixed(1e300, 2);
   w.endArray();
-  EXPECT_EQ(w.str().substr(0, 37), "[null,null,0,-12.3,4.9e-05,1.000000e+");
+  // 1e300 with 2 decimals does not fit the buffer: significant digits instead
+  EXPECT_EQ(w.str(), "[null,null,0,-12.3,4.9e-05,1e+300]");
 }
 
 TEST(JsonWriter, EscapesAndRepairsUtf8) {
   std::string out;
-  appendJsonString(out, std::string("a\"b\\c\n\x01\x7f", 9));
+  appendJsonString(out, std::string("a\"b\\c\n\x01\x7f", 8));
   EXPECT_EQ(out, "\"a\\\"b\\\\c\\n\\u0001\\u007f\"");
   out.clear();
   appendJsonString(out, "\xC3\xA9 ok");  // é stays

@@ -22,8 +22,8 @@ class RecorderTest : public ::testing::Test {
     // $1 = record, $2 = -O, $3 = file, then topics (written into the file)
     f << "#!/bin/sh\n"
          "out=\"$3\"; shift 3\n"
-         "echo \"$@\" > \"$out.active\"\n"
          "trap 'mv \"$out.active\" \"$out\"; exit 0' INT\n"
+         "echo \"$@\" > \"$out.active\"\n"
          "while true; do sleep 0.05; done\n";
     f.close();
     chmod(fake_.c_str(), 0755);
@@ -54,6 +54,7 @@ TEST_F(RecorderTest, StartStopClosesTheBag) {
   // same second again: a new name, the first bag is kept
   ASSERT_TRUE(r.start(dir_ + "/bags/deeper", {"/a"}, 1765760000, &f2, &error));
   EXPECT_NE(f2, file);
+  for (int i = 0; i < 100 && access((f2 + ".active").c_str(), F_OK) != 0; ++i) usleep(20000);
   EXPECT_TRUE(r.stop(&message)) << message;
 }
 

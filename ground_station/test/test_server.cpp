@@ -59,12 +59,12 @@ struct Fixture : ::testing::Test {
     port_ = server_->port();
   }
 
-  http::response<http::string_body> get(const std::string& target) {
+  http::response<http::string_body> get(const std::string& target, const std::string& host = "127.0.0.1:1234") {
     net::io_context ioc;
     beast::tcp_stream s(ioc);
     s.connect(tcp::endpoint(net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port_)));
     http::request<http::empty_body> req{http::verb::get, target, 11};
-    req.set(http::field::host, "127.0.0.1");
+    req.set(http::field::host, host);
     http::write(s, req);
     beast::flat_buffer b;
     http::response<http::string_body> res;
@@ -78,7 +78,7 @@ struct Fixture : ::testing::Test {
     ws->set_option(websocket::stream_base::decorator([origin](websocket::request_type& r) {
       if (!origin.empty()) r.set(http::field::origin, origin);
     }));
-    ws->handshake("127.0.0.1", "/ws", *ec);
+    ws->handshake("127.0.0.1:1234", "/ws", *ec);  // the Host of the allowed origin
     return ws;
   }
 
@@ -132,6 +132,8 @@ TEST_F(Fixture, StaticFilesStateAndRefusals) {
   EXPECT_EQ(r.body(), state_text_);
   EXPECT_EQ(r[http::field::content_type], "application/json; charset=utf-8");
   EXPECT_EQ(get("/ws").result(), http::status::upgrade_required);
+  // DNS rebinding: a page of another site reaching this server names its own host
+  EXPECT_EQ(get("/api/state", "evil.example:1234").result(), http::status::forbidden);
 }
 
 TEST_F(Fixture, OriginIsChecked) {

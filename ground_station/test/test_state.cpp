@@ -12,7 +12,7 @@ namespace {
 State fullState() {
   State s;
   s.stamp_s = 1765000000.123;
-  s.orientation = Quat{0.9238795, 0.0, 0.0, 0.3826834};  // yaw 45 deg
+  s.orientation = Quat{0.92387953, 0.0, 0.0, 0.38268343};  // yaw 45 deg
   s.accel_mps2 = Vec3{0.0, 0.0, 9.81};
   s.gyro_rads = Vec3{0.01, -0.02, 0.03};
   s.mag_t = Vec3{2.0e-5, 0.0, -4.5e-5};  // north along body x: ENU yaw 90 deg
@@ -47,7 +47,7 @@ State fullState() {
 std::string field(const std::string& json, const std::string& after) {
   const auto p = json.find(after);
   if (p == std::string::npos) return "<missing " + after + ">";
-  const auto e = json.find_first_of("}]", p);
+  const auto e = json.find_first_of("}]", p + after.size());
   return json.substr(p + after.size(), e - p - after.size() + 1);
 }
 }  // namespace

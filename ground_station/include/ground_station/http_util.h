@@ -20,6 +20,11 @@ std::vector<std::string> allowedOrigins(std::string_view configured, std::string
 // driving the user's browser, not against local programs.
 bool originAllowed(std::string_view origin, const std::vector<std::string>& allowed);
 
+// The Host header of a request must name one of the allowed origins' host:port (so a
+// foreign site cannot reach the server through DNS rebinding: its pages would send its
+// own name as Host). Missing Host (not a browser) is allowed; "*" allows any.
+bool hostAllowed(std::string_view host, const std::vector<std::string>& allowed_origins);
+
 // Resolves a request target ("/app.js?x=1") to a regular file under root. "/" maps to
 // index.html. Refused (false, reason in *why): percent-decoding errors, NUL, backslash,
 // any ".." or "." segment, a resolved path (symlinks followed) outside root's real path,
