@@ -7,6 +7,7 @@ The live half runs on the rostest master (record_replay.test starts the virtual 
 the stack with the driver waiting for ~set_streaming). The replay half runs on a master of
 its own (roslaunch -p PORT), so that nothing of the live run can reach it.
 """
+import bisect
 import math
 import os
 import shutil
@@ -219,6 +220,24 @@ class RecordReplay(unittest.TestCase):
                     d = difference(x, y)
                     if d > worst:
                         worst, worst_stamp = d, stamp
+            if not common and b:
+                # decimated output whose phase differs: nearest stamp within 5 ms, the
+                # first three values (the position for the odometry)
+                keys = sorted(b)
+                near = []
+                for stamp in sorted(a):
+                    i = bisect.bisect_left(keys, stamp)
+                    j = min((k for k in (i - 1, i) if 0 <= k < len(keys)),
+                            key=lambda k: abs(keys[k] - stamp))
+                    if abs(keys[j] - stamp) <= 5e6:
+                        x, y = a[stamp][0][:3], b[keys[j]][0][:3]
+                        near.append(math.sqrt(sum((u - v) ** 2 for u, v in zip(x, y))))
+                if near:
+                    near.sort()
+                    report.append("%s: %d live, %d replayed, no stamp in common; nearest stamp "
+                                  "(<= 5 ms), first three values: median |diff| %.3g, max %.3g "
+                                  "(reported only)" % (topic, len(a), len(b), near[len(near) // 2], near[-1]))
+                    continue
             report.append("%s: %d live, %d replayed, %d matched by stamp, %s%s" % (
                 topic, len(a), len(b), len(common),
                 "max |diff| %.3g%s" % (worst, "" if worst_stamp is None else
