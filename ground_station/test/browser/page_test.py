@@ -98,10 +98,13 @@ class Recorder:
             best = min(self.truth, key=lambda s: abs(s[0] - stamp), default=None)
         return best if best and abs(best[0] - stamp) < 0.1 else None
 
-    def imu_at(self, stamp):
+    def imu_matching(self, stamp, rpy):
+        """The imu/data message of the last 0.5 s before stamp closest to rpy (the state's
+        stamp is the newest of all its topics, not necessarily imu/data's)."""
         with self.lock:
-            best = min(self.imu_rpy, key=lambda s: abs(s[0] - stamp), default=None)
-        return best if best and abs(best[0] - stamp) < 0.02 else None
+            recent = [m for m in self.imu_rpy if stamp - 0.5 <= m[0] <= stamp + 0.05]
+        err = lambda m: max(abs(angle_diff_deg(rpy[i], m[1][i])) for i in range(3))
+        return min(recent, key=err, default=None)
 
 
 def wait_for(cond, timeout_s):
@@ -228,7 +231,7 @@ class PageTest(unittest.TestCase):
         with open(os.path.join(self.out_dir, "attitude_vs_truth.txt"), "w") as f:
             f.write("# stamp, shown filtered rpy, shown raw rpy, imu/data rpy, truth rpy (deg)\n")
             for s in samples:
-                imu = self.rec.imu_at(s["stamp"])
+                imu = self.rec.imu_matching(s["stamp"], s["rpy"])
                 truth = self.rec.truth_at(s["stamp"])
                 self.assertIsNotNone(imu, "no imu/data near the shown stamp %.3f" % s["stamp"])
                 self.assertIsNotNone(truth, "no truth near the shown stamp %.3f" % s["stamp"])
@@ -242,10 +245,9 @@ class PageTest(unittest.TestCase):
         median_truth = [sorted(e[i] for e in shown_vs_truth)[len(samples) // 2] for i in range(3)]
         rospy.loginfo("shown attitude: worst |shown - imu/data| %.2f %.2f %.2f deg; median |shown - truth| "
                       "%.1f %.1f %.1f deg (roll, pitch, yaw)", *(worst_imu + median_truth))
-        # The page shows what the AHRS published at that stamp (0.1 deg display, the state's
-        # stamp within a few ms of an imu/data stamp at 400 Hz).
+        # The page shows what the AHRS published just before that stamp (0.1 deg display).
         for i in range(3):
-            self.assertLess(worst_imu[i], 1.0, "shown vs imu/data: %s" % worst_imu)
+            self.assertLess(worst_imu[i], 0.3, "shown vs imu/data: %s" % worst_imu)
         # And that is the virtual board's attitude, in the same convention (the AHRS's own
         # accuracy is its tests' business; this only catches a wrong axis or sign).
         self.assertLess(median_truth[0], 8.0, "roll vs truth: %s" % median_truth)
