@@ -1,4 +1,5 @@
 """Helpers shared by the fault rostests: waiting, diagnostics, /proc figures of a node."""
+import os
 import threading
 import time
 import xmlrpc.client
@@ -108,3 +109,16 @@ class DriverDiagnostics:
     def snapshot(self):
         with self.lock:
             return dict(self.frames)
+
+
+def open_files(pid):
+    """What the process's descriptors point at now. A descriptor closed between the
+    listing and its readlink (a driver retrying a port opens and closes them all the
+    time) is skipped: it is not open any more."""
+    names = []
+    for fd in os.listdir("/proc/%d/fd" % pid):
+        try:
+            names.append(os.readlink("/proc/%d/fd/%s" % (pid, fd)))
+        except FileNotFoundError:
+            pass
+    return names

@@ -27,7 +27,7 @@ from rospy.msg import AnyMsg
 from imu_board_driver.srv import SendFrame
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from faults_common import node_pid, wait_for  # noqa: E402
+from faults_common import node_pid, open_files, wait_for  # noqa: E402
 
 PATHS = {"file": "/tmp/imu_faults_sec_file", "dir": "/tmp/imu_faults_sec_dir",
          "fifo": "/tmp/imu_faults_sec_fifo", "symlink_to_file": "/tmp/imu_faults_sec_link"}
@@ -103,7 +103,7 @@ class Security(unittest.TestCase):
                 logged = [msg for name, msg in self.logs if name == "/" + node]
             self.assertTrue(any("not a character device" in msg and path in msg for msg in logged), logged)
             pid = node_pid("/" + node)
-            fds = [os.readlink("/proc/%d/fd/%s" % (pid, fd)) for fd in os.listdir("/proc/%d/fd" % pid)]
+            fds = open_files(pid)
             self.assertFalse([f for f in fds if f.startswith("/tmp/imu_faults_sec")], fds)
             with self.lock:
                 self.assertEqual(self.imu[ns], 0)
@@ -115,7 +115,7 @@ class Security(unittest.TestCase):
         self.assertTrue(wait_for(lambda: self.imu[""] > 400, 30.0), "no data from the driver on the virtual board")
         pid = node_pid("/imu_board_driver")
         target = os.path.realpath("/tmp/imu_faults_sec_board")
-        fds = [os.readlink("/proc/%d/fd/%s" % (pid, fd)) for fd in os.listdir("/proc/%d/fd" % pid)]
+        fds = open_files(pid)
         terminals = [f for f in fds if f.startswith("/dev/")]
         print("driver descriptors on /dev: %s (configured path -> %s)" % (terminals, target), flush=True)
         self.assertEqual([f for f in terminals if f != "/dev/null"], [target])
