@@ -59,30 +59,35 @@ class Load10x(unittest.TestCase):
         self.assertTrue(wait_for(lambda: counts["imu/data_raw"] > 4000, 30.0), "no data from the driver")
 
         def settled():
+            # The board's D frames, the driver's own counts and the IMU topics stand still
+            # once streaming stopped (the GPS goes on: its sentences do not take part).
             last = None
             for _ in range(60):
                 time.sleep(0.5)
                 with lock:
-                    now = (sent[0], dict(counts), diag.counter("samples lost"))
+                    now = (sent[0], {t: counts[t] for t in ("imu/data_raw", "imu/data")},
+                           diag.counter("samples lost"), diag.counter("imu messages"))
                 if last is not None and now == last and now[0] is not None:
-                    return now
+                    with lock:
+                        return now[0], dict(counts), now[2], now[3]
                 last = now
             self.fail("counts never settled: %s" % (last,))
 
         self.assertTrue(stream(False).success)
-        sent0, c0, lost0 = settled()
+        sent0, c0, lost0, pub0 = settled()
         meter.start()
         self.assertTrue(stream(True).success)
         time.sleep(stream_s)
         self.assertTrue(stream(False).success)
         figures = meter.stop()
-        sent1, c1, lost1 = settled()
+        sent1, c1, lost1, pub1 = settled()
         self.assertTrue(stream(True).success)
 
         d = {t: c1[t] - c0[t] for t in TOPICS}
-        frames, lost = sent1 - sent0, lost1 - lost0
-        print("%.0f s at 4 kHz: %d D frames sent, %d imu/data_raw, %d counted lost, %d unaccounted" %
-              (stream_s, frames, d["imu/data_raw"], lost, frames - d["imu/data_raw"] - lost), flush=True)
+        frames, lost, published = sent1 - sent0, lost1 - lost0, pub1 - pub0
+        print("%.0f s at 4 kHz: %d D frames sent, %d imu/data_raw published by the driver, %d counted "
+              "lost, %d unaccounted; %d received by this (Python) test" %
+              (stream_s, frames, published, lost, frames - published - lost, d["imu/data_raw"]), flush=True)
         print("messages: %s" % d, flush=True)
         ratio = d["imu/data"] / max(1, d["imu/data_raw"])
         print("AHRS: imu/data / imu/data_raw = %.4f (%s)" % (ratio, "keeps up" if ratio > 0.99 else "DOES NOT keep up"),
@@ -90,7 +95,11 @@ class Load10x(unittest.TestCase):
         report(figures)
 
         self.assertGreater(frames, stream_s * 4000 * 0.9, "the board did not stream at 4 kHz")
-        self.assertEqual(frames, d["imu/data_raw"] + lost, "frames silently lost")
+        # The stack's own accounting: every D frame published or counted as lost. A slow
+        # subscriber (this Python test at 8000 messages/s) may still miss messages in
+        # roscpp's per-subscriber publisher queue; that is printed above, not asserted.
+        self.assertEqual(frames, published + lost, "frames silently lost in the driver")
+        self.assertGreater(d["imu/data_raw"], 0.95 * published)
         self.assertGreater(d["imu/mag"], stream_s * 70 * 0.9)
         self.assertGreater(d["altitude"], 0)
         self.assertGreater(ratio, 0.99, "the AHRS did not keep up with 4 kHz")
