@@ -143,8 +143,12 @@ class Stamps(unittest.TestCase):
                   (p_, m.header.stamp.to_sec(), still_board.quat_angle_deg(ref, m.orientation),
                    math.degrees(math.sqrt(max(m.orientation_covariance[8], 0)))), flush=True)
         settled = [m.altitude_msl_m for p_, m in a if p_ == "normal"][-20:]
-        alt_ref = sorted(settled)[len(settled) // 2] if settled else 0.0
-        print("altitude settled at %.2f m MSL (truth %.0f m)" % (alt_ref, still_board.ALT_MSL_M), flush=True)
+        print("altitude settled at %.2f m MSL before the faults (truth %.0f m)" %
+              (sorted(settled)[len(settled) // 2] if settled else float("nan"), still_board.ALT_MSL_M), flush=True)
+        # config/altitude.yaml: reference from the GPS (ellipsoidal, geoid separation 0),
+        # so the level it must reach is the fixes' height; until the reference is averaged
+        # the output is provisional, and its variance says so (provisional_reference_stddev_m).
+        alt_ref = still_board.ALT_MSL_M + still_board.GEOID_M
         for p_, m in a:
             if p_ != "normal" and abs(m.altitude_msl_m - alt_ref) > \
                     3.0 * math.sqrt(max(m.altitude_msl_variance_m2, 0)) + 0.5:
