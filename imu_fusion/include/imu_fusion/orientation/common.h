@@ -310,8 +310,10 @@ class RestDetector {
     own_.k = k;
     return update(own_, gyr, acc, dt);
   }
-  // The same with coefficients the filter designed for (about) this dt.
-  bool update(const RestCoefficients<S>& c, const Vec3<S>& gyr, const Vec3<S>& acc, S dt) {
+  // The same with coefficients the filter designed for (about) this dt; `acc_norm2`, if
+  // given, receives |acc|^2 (which the filters need too).
+  IMU_FUSION_HOT_BLOCK bool update(const RestCoefficients<S>& c, const Vec3<S>& gyr, const Vec3<S>& acc, S dt,
+                                    S* acc_norm2 = nullptr) {
     if (!initialised_) {
       gyr_lp_ = gyr;
       acc_lp_ = acc;
@@ -320,8 +322,12 @@ class RestDetector {
     gyr_lp_ += (gyr - gyr_lp_) * c.k;
     acc_lp_ += (acc - acc_lp_) * c.k;
     const S a2 = acc.squaredNorm();
-    const bool still = (gyr - gyr_lp_).squaredNorm() < c.gyr2 && gyr_lp_.squaredNorm() < c.gyr2 &&
-                       (acc - acc_lp_).squaredNorm() < c.acc2 && a2 > c.norm_lo2 && a2 < c.norm_hi2;
+    if (acc_norm2 != nullptr) *acc_norm2 = a2;
+    // All five conditions evaluated and combined without branches (while moving, which
+    // of them fails first changes from sample to sample: a branch per condition would
+    // be mispredicted).
+    const bool still = ((gyr - gyr_lp_).squaredNorm() < c.gyr2) & (gyr_lp_.squaredNorm() < c.gyr2) &
+                       ((acc - acc_lp_).squaredNorm() < c.acc2) & (a2 > c.norm_lo2) & (a2 < c.norm_hi2);
     rest_time_s_ = still ? rest_time_s_ + dt : S(0);
     return rest_time_s_ >= c.min_time_s;
   }
@@ -393,33 +399,58 @@ class MagFieldMonitor {
   // norm: |m|; sin_dip: m_earth.z / |m|; dt: time since the previous reading; moving:
   // the sensor is turning. Returns the factor (0 = reject, else 0 < f <= 1) by which the
   // filter scales its magnetometer gain.
-  S update(const MagRejectParams<S>& p, S norm_raw, S sin_dip_raw, S dt, bool moving) {
+  // The undisturbed reading (nearly every one) is handled inline; the rest (first
+  // reading, a disturbance, the new-field test) out of line.
+  IMU_FUSION_HOT_BLOCK S update(const MagRejectParams<S>& p, S norm_raw, S sin_dip_raw, S dt, bool moving) {
     age_s_ += dt;
-    if (!have_ref_) {
-      norm_lp_ = norm_raw;
-      sin_dip_lp_ = sin_dip_raw;
-    } else {
-      if (!c_.matches(p, dt)) c_.design(p, dt);
-      norm_lp_ += (norm_raw - norm_lp_) * c_.k_current;
-      sin_dip_lp_ += (sin_dip_raw - sin_dip_lp_) * c_.k_current;
-    }
+    if (!have_ref_) return firstReading(norm_raw, sin_dip_raw);
+    if (!c_.matches(p, dt)) c_.design(p, dt);
+    norm_lp_ += (norm_raw - norm_lp_) * c_.k_current;
+    sin_dip_lp_ += (sin_dip_raw - sin_dip_lp_) * c_.k_current;
     const S norm = norm_lp_, sin_dip = sin_dip_lp_;
-    if (!have_ref_) {
-      setRef(norm, sin_dip);
-      return S(1);
-    }
     if (!(p.mag_norm_threshold > S(0))) { disturbed_ = false; return S(1); }
     disturbed_ = departs(p, norm, sin_dip, ref_norm_, ref_sin_dip_, ref_cos2_dip_);
-    if (!disturbed_) {
-      const S k = c_.k_ref;
-      ref_norm_ += (norm - ref_norm_) * k;
-      setRef(ref_norm_, ref_sin_dip_ + (sin_dip - ref_sin_dip_) * k);
-      rejection_time_s_ = rejection_time_s_ - dt * p.mag_rejection_factor;
-      if (rejection_time_s_ < S(0)) rejection_time_s_ = S(0);
-      have_candidate_ = false;
-      return S(1);
+    if (disturbed_) return disturbedReading(p, norm, sin_dip, dt, moving);
+    const S k = c_.k_ref;
+    ref_norm_ += (norm - ref_norm_) * k;
+    setRef(ref_norm_, ref_sin_dip_ + (sin_dip - ref_sin_dip_) * k);
+    rejection_time_s_ = rejection_time_s_ - dt * p.mag_rejection_factor;
+    if (rejection_time_s_ < S(0)) rejection_time_s_ = S(0);
+    have_candidate_ = false;
+    return S(1);
+  }
+  bool disturbed() const { return disturbed_; }
+  S referenceNorm() const { return ref_norm_; }
+
+ private:
+  // The three low-pass gains for the reading interval, recomputed only when the
+  // interval moves by more than 1 % or a time constant changes (one test per reading).
+  struct Coefficients {
+    S dt = S(-1), tau_current = S(-1), tau_ref = S(-1);
+    S k_current = S(0), k_ref = S(0), k_cand = S(0);
+    bool matches(const MagRejectParams<S>& p, S dt_s) const {
+      return sameStep(dt_s, dt) && tau_current == p.mag_current_tau_s && tau_ref == p.mag_ref_tau_s;
     }
-    // Disturbed: is it a consistent new field?
+    void design(const MagRejectParams<S>& p, S dt_s) {
+      dt = dt_s;
+      tau_current = p.mag_current_tau_s;
+      tau_ref = p.mag_ref_tau_s;
+      k_current = lowPassGain(p.mag_current_tau_s, dt_s);
+      k_ref = lowPassGain(p.mag_ref_tau_s, dt_s);
+      k_cand = lowPassGain(S(1), dt_s);  // the candidate field's averaging, 1 s
+    }
+  };
+  S firstReading(S norm_raw, S sin_dip_raw) {
+    norm_lp_ = norm_raw;
+    sin_dip_lp_ = sin_dip_raw;
+    setRef(norm_lp_, sin_dip_lp_);
+    return S(1);
+  }
+  // Disturbed: is it a consistent new field?
+#if defined(__GNUC__)
+  __attribute__((noinline))
+#endif
+  S disturbedReading(const MagRejectParams<S>& p, S norm, S sin_dip, S dt, bool moving) {
     if (!have_candidate_ ||
         departs(p, norm, sin_dip, cand_norm_, cand_sin_dip_, S(1))) {
       cand_norm_ = norm;
@@ -444,27 +475,6 @@ class MagFieldMonitor {
     if (rejection_time_s_ < p.mag_max_rejection_time_s) return S(0);
     return p.mag_rejection_factor > S(1) ? S(1) / p.mag_rejection_factor : S(1);
   }
-  bool disturbed() const { return disturbed_; }
-  S referenceNorm() const { return ref_norm_; }
-
- private:
-  // The three low-pass gains for the reading interval, recomputed only when the
-  // interval moves by more than 1 % or a time constant changes (one test per reading).
-  struct Coefficients {
-    S dt = S(-1), tau_current = S(-1), tau_ref = S(-1);
-    S k_current = S(0), k_ref = S(0), k_cand = S(0);
-    bool matches(const MagRejectParams<S>& p, S dt_s) const {
-      return sameStep(dt_s, dt) && tau_current == p.mag_current_tau_s && tau_ref == p.mag_ref_tau_s;
-    }
-    void design(const MagRejectParams<S>& p, S dt_s) {
-      dt = dt_s;
-      tau_current = p.mag_current_tau_s;
-      tau_ref = p.mag_ref_tau_s;
-      k_current = lowPassGain(p.mag_current_tau_s, dt_s);
-      k_ref = lowPassGain(p.mag_ref_tau_s, dt_s);
-      k_cand = lowPassGain(S(1), dt_s);  // the candidate field's averaging, 1 s
-    }
-  };
   void setRef(S norm, S sin_dip) {
     ref_norm_ = norm;
     ref_sin_dip_ = clampValue(sin_dip, S(-1), S(1));

@@ -127,6 +127,9 @@ class Mahony {
     S full_band = S(0), zero_band = S(0), inv_band_width = S(0);
     bool band_ok = false;  // zero band above the full band
     S integral_rate2 = S(0), integral_acc_band = S(0);
+    // |omega|^2 above which the PI gains grow (infinite when disabled) and above which
+    // the sensor counts as moving for the magnetometer's new-field test.
+    S fast_rate2 = S(0), moving_rate2 = S(0);
   };
 
   explicit Mahony(const Params& p = Params()) : p_(p) { reset(); }
@@ -151,12 +154,15 @@ class Mahony {
   void updateMag(const S* mag) {
     if (!s_.initialised || !validMag(mag)) return;
     const Vec3<S> m = Vec3<S>::fromArray(mag);
-    if (!alignHeadingIfNeeded(m)) return;
+    if (!s_.heading_aligned && !alignHeading(m)) return;
     S dt = s_.time_since_mag_s;
     s_.time_since_mag_s = S(0);
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     Vec3<S> e;
-    if (!magError(m, dt, s_.q_nwu.rotateInverseUnitZ(), &e) || !(dt > S(0))) return;
+    const S rate = p_.mag.mag_new_field_min_rate_rad_s;
+    if (!magError(m, dt, s_.q_nwu.rotateInverseUnitZ(), s_.last_gyr.squaredNorm() > rate * rate, &e) ||
+        !(dt > S(0)))
+      return;
     const S gain = gainFactor();
     applyCorrection(e * (p_.kp * gain * p_.mag_gain_factor), e * (p_.ki * gain * p_.mag_gain_factor), dt);
   }
@@ -171,28 +177,24 @@ class Mahony {
   const State& state() const { return s_; }
 
  private:
+  // The per-sample path. Everything that is rare (the first sample, a new time step or
+  // parameter set, the heading alignment) is out of line so that the common path stays
+  // one straight block; the thresholds it compares against are squared once per
+  // parameter set (Coefficients); |omega|^2 is computed once and shared by the gyro
+  // check, the integral's rate condition, the fast-rotation gain and the magnetometer
+  // monitor's motion test.
   void step(const S* gyr_in, const S* acc_in, const S* mag_in, S dt) {
-    if (!(dt > S(0)) || !sm::isFinite(dt) || !validGyro(p_.common, gyr_in)) return;
-    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
+    if (!(dt > S(0)) || !sm::isFinite(dt)) return;
     const Vec3<S> g = Vec3<S>::fromArray(gyr_in);
+    const S g2 = g.squaredNorm();
+    // validGyro: NaN fails the comparison, Inf fails the finiteness test.
+    if (!(g2 <= p_.common.max_gyro_rad_s * p_.common.max_gyro_rad_s && sm::isFinite(g2))) return;
+    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     const bool acc_ok = validAcc(p_.common, acc_in);
     const bool mag_ok = validMag(mag_in);
     if (!s_.initialised) {
-      if (!acc_ok) return;  // start with the first valid accelerometer sample
-      const Vec3<S> a = Vec3<S>::fromArray(acc_in);
-      const Vec3<S> m = mag_ok ? Vec3<S>::fromArray(mag_in) : Vec3<S>();
-      Quat<S> q_enu;
-      quatFromAccMag(a, mag_ok ? &m : nullptr, &q_enu);
-      s_.q_nwu = nwuFromEnu(q_enu);
-      s_.initialised = true;
-      s_.heading_aligned = mag_ok;
-      if (mag_ok) {
-        const Vec3<S> h = s_.q_nwu.rotate(m.normalized());
-        mag_mon_.update(p_.mag, m.norm(), h.z, S(0), false);
-        unc_.magAccepted();
-      }
-      s_.last_gyr = g;
-      return;
+      if (acc_ok) initialise(g, acc_in, mag_ok ? mag_in : nullptr);
+      return;  // start with the first valid accelerometer sample
     }
     if (!sameStep(dt, c_.dt)) updateCoefficients(dt);  // jitter < 1 %: keep
     s_.last_gyr = g;
@@ -200,21 +202,44 @@ class Mahony {
     const Quat<S>& q = s_.q_nwu;
     // Estimated direction of gravity (up) in the sensor frame, eq. 3.14.
     const Vec3<S> v = q.rotateInverseUnitZ();
+    // The magnetometer first: its error lies on the loop-carried chain q -> h_y -> sqrt
+    // -> q' (the longest of the update), so it should start before the accelerometer's
+    // work, which can then overlap it. The gyro-time bookkeeping of the uncertainty
+    // model comes first so that an accepted reading still leaves the heading age at 0.
+    unc_.advance(dt);
+    // Heading-only magnetometer error e_m = v * (hb * fm) (see magError), kept apart
+    // from e: its quaternion-rate term needs no vector (below). Full 3-axis mode: em_full.
+    S hb = S(0), fm = S(0);
+    Vec3<S> em_full;
+    if (mag_ok) {
+      const Vec3<S> m = Vec3<S>::fromArray(mag_in);
+      if (s_.heading_aligned || alignHeading(m)) {
+        const S dt_m = s_.time_since_mag_s;
+        s_.time_since_mag_s = S(0);
+        Vec3<S> em;
+        S f = S(0);
+        if (magError(m, dt_m, v, g2 > c_.moving_rate2, &em, &hb, &f)) {
+          if (p_.mag_heading_only > S(0.5)) fm = f * p_.mag_gain_factor;
+          else em_full = em * p_.mag_gain_factor;
+        }
+      }
+    }
     Vec3<S> e;
     S w_a = S(0);
     bool gentle = false;
     if (acc_ok) {
       S trust = S(1);
       const Vec3<S> a = pre_.apply(p_.common, c_.pre, g, Vec3<S>::fromArray(acc_in), v, dt, &trust);
-      const bool resting = rest_.update(c_.rest, g, a, dt);
-      const S n = a.norm();
+      S a2;
+      const bool resting = rest_.update(c_.rest, g, a, dt, &a2);
+      const S n = sm::sqrt(a2);
       if (n > S(1e-3)) {
         // accelNormWeight with the bands in m/s^2.
         const S dev = sm::fabs(n - p_.common.gravity_mps2);
         S weight = S(1);
         if (dev > c_.full_band) weight = (dev >= c_.zero_band || !c_.band_ok) ? S(0) : (c_.zero_band - dev) * c_.inv_band_width;
         w_a = weight * trust;
-        gentle = g.squaredNorm() < c_.integral_rate2 && dev < c_.integral_acc_band;
+        gentle = g2 < c_.integral_rate2 && dev < c_.integral_acc_band;
         const Vec3<S> an = a * (S(1) / n);
         e = an.cross(v) * w_a;  // eq. 3.15, accelerometer part
       }
@@ -232,55 +257,87 @@ class Mahony {
       s_.rejected_time_s = S(0);
     }
     s_.acc_weight = w_a;
-    unc_.step(dt, w_a);
+    unc_.accWeight(dt, w_a);
+    if (p_.mag_heading_only <= S(0.5)) e += em_full;
 
-    if (mag_ok) {
-      const Vec3<S> m = Vec3<S>::fromArray(mag_in);
-      if (alignHeadingIfNeeded(m)) {
-        const S dt_m = s_.time_since_mag_s;
-        s_.time_since_mag_s = S(0);
-        Vec3<S> em;
-        if (magError(m, dt_m, v, &em)) e += em * p_.mag_gain_factor;
-      }
-    }
-
-    const S gain = gainFactor();
+    const S gain = g2 > c_.fast_rate2 ? p_.fast_rotation_factor : S(1);
     S kp = p_.kp * gain, ki = p_.ki * gain;
     if (s_.boost_remaining_s > S(0)) {
       kp *= S(1) + (p_.recovery_factor - S(1)) * (s_.boost_remaining_s / p_.recovery_time_s);
       s_.boost_remaining_s -= dt;
     }
-    // Eq. 3.17 (integral with anti-windup) and 3.16.
+    // Eq. 3.17 (integral with anti-windup) and 3.16: omega' = g + kp e + I_new. The
+    // integral's increment ki dt e folds into the error's gain while the bound is not
+    // hit (I_new = I + ki dt e exactly): omega' = (g + I) + (kp + ki dt) e, so the sum
+    // g + I does not wait for the error. When the bound clips, omega' = (g + I_new) + kp e.
+    Vec3<S> i_step = s_.integral;
+    S k_e = kp;
     if (gentle) {
-      s_.integral += e * (ki * dt);
+      const Vec3<S> free = s_.integral + (e + v * (hb * fm)) * (ki * dt);
+      s_.integral = free;
       clampIntegral();
+      if (s_.integral.x == free.x && s_.integral.y == free.y && s_.integral.z == free.z) k_e = kp + ki * dt;
+      else i_step = s_.integral;
     }
-    const Vec3<S> gf = g + e * kp + s_.integral;
-    // Eq. 3.18 and the normalisation that follows.
+    // Eq. 3.18, q' = q + dt/2 q (0, omega'), split along omega' = b + k_e (e + v hb fm)
+    // with b = g + I: q (0, b) and q (0, e) need nothing from the magnetometer, and since
+    // q (0, v) = (0, z) q = (-q_z, -q_y, q_x, q_w) for the unit q (v = R^T z), the
+    // heading-only magnetometer term is that quaternion times one scalar. This is the
+    // same q', rounded differently, with the loop-carried chain q -> h_y -> sqrt -> q'
+    // shortened by the vector steps that no longer follow the square root.
+    const Vec3<S> b = g + i_step;
     const S h = S(0.5) * dt;
-    Quat<S> qn(q.w + (-q.x * gf.x - q.y * gf.y - q.z * gf.z) * h,
-               q.x + (q.w * gf.x + q.y * gf.z - q.z * gf.y) * h,
-               q.y + (q.w * gf.y - q.x * gf.z + q.z * gf.x) * h,
-               q.z + (q.w * gf.z + q.x * gf.y - q.y * gf.x) * h);
-    qn = qn.renormalized();
-    if (qn.isFinite()) s_.q_nwu = qn;
+    const S ce = k_e * h;
+    const S t = hb * (fm * ce);
+    const Quat<S> qn(((q.w + (-q.x * b.x - q.y * b.y - q.z * b.z) * h) + (-q.x * e.x - q.y * e.y - q.z * e.z) * ce) - t * q.z,
+                     ((q.x + (q.w * b.x + q.y * b.z - q.z * b.y) * h) + (q.w * e.x + q.y * e.z - q.z * e.y) * ce) - t * q.y,
+                     ((q.y + (q.w * b.y - q.x * b.z + q.z * b.x) * h) + (q.w * e.y - q.x * e.z + q.z * e.x) * ce) + t * q.x,
+                     ((q.z + (q.w * b.z + q.x * b.y - q.y * b.x) * h) + (q.w * e.z + q.x * e.y - q.y * e.x) * ce) + t * q.w);
+    // renormalized() never returns a non-finite quaternion (a NaN or Inf step falls back
+    // to normalized(), which gives the identity), so no further test is needed.
+    s_.q_nwu = qn.renormalized();
+  }
+
+#if defined(__GNUC__)
+  __attribute__((noinline))
+#endif
+  void initialise(const Vec3<S>& g, const S* acc_in, const S* mag_in) {
+    const Vec3<S> a = Vec3<S>::fromArray(acc_in);
+    const bool mag_ok = mag_in != nullptr;
+    const Vec3<S> m = mag_ok ? Vec3<S>::fromArray(mag_in) : Vec3<S>();
+    Quat<S> q_enu;
+    quatFromAccMag(a, mag_ok ? &m : nullptr, &q_enu);
+    s_.q_nwu = nwuFromEnu(q_enu);
+    s_.initialised = true;
+    s_.heading_aligned = mag_ok;
+    if (mag_ok) {
+      const Vec3<S> h = s_.q_nwu.rotate(m.normalized());
+      mag_mon_.update(p_.mag, m.norm(), h.z, S(0), false);
+      unc_.magAccepted();
+    }
+    s_.last_gyr = g;
   }
 
   // Magnetometer error (eqs. 3.12, 3.13, 3.15), heading-only when configured, zero when
   // the reading is rejected. Returns false for an unusable reading. `up`: the earth's z
   // axis in the sensor frame (eq. 3.14's v for the current q).
-  bool magError(const Vec3<S>& m_raw, S dt, const Vec3<S>& up, Vec3<S>* e_out) {
+  // In heading-only mode the error is up * (hb * f) with hb = -h_y b_xy and f the
+  // monitor's factor; step() takes hb and f (when given) to apply it in quaternion form.
+  IMU_FUSION_HOT_BLOCK bool magError(const Vec3<S>& m_raw, S dt, const Vec3<S>& up, bool moving, Vec3<S>* e_out,
+                                      S* hb_out = nullptr, S* f_out = nullptr) {
     const S n = m_raw.norm();
     if (!(n > S(0))) return false;
-    const Vec3<S> m = m_raw * (S(1) / n);
+    const S inv_n = S(1) / n;
+    const Vec3<S> m = m_raw * inv_n;
+    // 2 m: the factor 2 of eq. 3.12 applied to the reading (off the q-dependent chain).
+    const Vec3<S> m2 = m_raw * (S(2) * inv_n);
     const Quat<S>& q = s_.q_nwu;
     const S q0 = q.w, q1 = q.x, q2 = q.y, q3 = q.z;
     // Eq. 3.12: the field in the earth frame and its reference (north, up) components.
-    const S hx = S(2) * (m.x * (S(0.5) - q2 * q2 - q3 * q3) + m.y * (q1 * q2 - q0 * q3) + m.z * (q1 * q3 + q0 * q2));
-    const S hy = S(2) * (m.x * (q1 * q2 + q0 * q3) + m.y * (S(0.5) - q1 * q1 - q3 * q3) + m.z * (q2 * q3 - q0 * q1));
-    const S hz = S(2) * (m.x * (q1 * q3 - q0 * q2) + m.y * (q2 * q3 + q0 * q1) + m.z * (S(0.5) - q1 * q1 - q2 * q2));
-    const S moving_rate = p_.mag.mag_new_field_min_rate_rad_s;
-    const S f = mag_mon_.update(p_.mag, n, hz, dt, s_.last_gyr.squaredNorm() > moving_rate * moving_rate);
+    const S hx = m2.x * (S(0.5) - (q2 * q2 + q3 * q3)) + (m2.y * (q1 * q2 - q0 * q3) + m2.z * (q1 * q3 + q0 * q2));
+    const S hy = m2.x * (q1 * q2 + q0 * q3) + (m2.y * (S(0.5) - (q1 * q1 + q3 * q3)) + m2.z * (q2 * q3 - q0 * q1));
+    const S hz = m2.x * (q1 * q3 - q0 * q2) + (m2.y * (q2 * q3 + q0 * q1) + m2.z * (S(0.5) - (q1 * q1 + q2 * q2)));
+    const S f = mag_mon_.update(p_.mag, n, hz, dt, moving);
     if (!(f > S(0))) { *e_out = Vec3<S>(); return true; }
     unc_.magAccepted();
     const S bxy = sm::sqrt(hx * hx + hy * hy);
@@ -289,7 +346,9 @@ class Mahony {
       // e = m x w (eq. 3.15) with m = R^T h and w = R^T b (eq. 3.13, b = (bxy, 0, bz)) is
       // R^T (h x b); its component along up = R^T z is (h x b).z = -hy * bxy, so the
       // heading-only error up * (e . up) needs neither w nor the cross product.
-      *e_out = up * (-hy * bxy * f);
+      const S hb = -hy * bxy;
+      if (hb_out != nullptr) { *hb_out = hb; *f_out = f; }
+      *e_out = up * (hb * f);
       return true;
     }
     // Eq. 3.13: the reference field seen from the sensor.
@@ -303,9 +362,12 @@ class Mahony {
 
   // A filter started without a magnetometer turns to the magnetic heading at the first
   // usable reading instead of converging for seconds. Returns true when the reading may
-  // be used as a correction (false right after the alignment).
-  bool alignHeadingIfNeeded(const Vec3<S>& m) {
-    if (s_.heading_aligned) return true;
+  // be used as a correction (false right after the alignment). Called only while the
+  // heading is not aligned yet.
+#if defined(__GNUC__)
+  __attribute__((noinline))
+#endif
+  bool alignHeading(const Vec3<S>& m) {
     Quat<S> q_enu = quaternion();
     const Vec3<S> me = q_enu.rotate(m);
     if (!(me.x * me.x + me.y * me.y > S(0))) return false;
@@ -332,6 +394,9 @@ class Mahony {
     if (qn.isFinite()) s_.q_nwu = qn;
   }
 
+#if defined(__GNUC__)
+  __attribute__((noinline))
+#endif
   void updateCoefficients(S dt) {
     c_.dt = dt;
     c_.k_rest = lowPassGain(p_.rest_bias_tau_s, dt);
@@ -344,6 +409,9 @@ class Mahony {
     c_.inv_band_width = c_.band_ok ? S(1) / (c_.zero_band - c_.full_band) : S(0);
     c_.integral_rate2 = p_.integral_max_rate_rad_s * p_.integral_max_rate_rad_s;
     c_.integral_acc_band = p_.integral_acc_band * g;
+    const S t = p_.fast_rotation_threshold_rad_s;
+    c_.fast_rate2 = t > S(0) ? t * t : S(HUGE_VAL);
+    c_.moving_rate2 = p_.mag.mag_new_field_min_rate_rad_s * p_.mag.mag_new_field_min_rate_rad_s;
   }
 
   void clampIntegral() {

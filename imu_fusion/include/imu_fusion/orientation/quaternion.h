@@ -95,9 +95,10 @@ struct Quat {
   // length changes, never the direction, which the next step corrects anyway): no
   // square root, no division. Anything else (and NaN) goes through normalized().
   IMU_FUSION_HOT_INLINE Quat renormalized() const {
-    const S e = w * w + x * x + y * y + z * z - S(1);
+    // Sums and the series written as trees (shorter dependency chain than left to right).
+    const S e = ((w * w + x * x) + (y * y + z * z)) - S(1);
     if (!(sm::fabs(e) < S(1e-4))) return normalized();
-    const S inv = S(1) - e * (S(0.5) - S(0.375) * e);
+    const S inv = (S(1) - S(0.5) * e) + S(0.375) * (e * e);
     return Quat(w * inv, x * inv, y * inv, z * inv);
   }
   // v' = q v conj(q), written out (cheaper than two quaternion products).

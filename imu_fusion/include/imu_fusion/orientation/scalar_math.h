@@ -6,6 +6,9 @@
 #pragma once
 
 #include <math.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 // The small vector/quaternion operations of the per-sample path are always inlined: left
 // to its heuristics the compiler keeps some of them out of line (a call per quaternion
@@ -15,13 +18,29 @@
 #else
 #define IMU_FUSION_HOT_INLINE inline
 #endif
+// Larger blocks of the per-sample path (the rest detector, the magnetometer monitor's
+// common case, Mahony's magnetometer error) are forced inline only when optimising for
+// speed: on the MCU (-Os) a copy per filter would cost flash, so there the compiler decides.
+#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
+#define IMU_FUSION_HOT_BLOCK inline __attribute__((always_inline))
+#else
+#define IMU_FUSION_HOT_BLOCK inline
+#endif
 
 namespace imu_fusion {
 namespace orientation {
 namespace sm {
 
+#if defined(__SSE2__)
+// The SSE square-root instruction itself (IEEE-exact, NaN for a negative argument like
+// the library): the C library's sqrt must also set errno for a negative argument, so
+// without -fno-math-errno every inlined sqrt carries a compare, a branch and a cold call.
+inline float sqrt(float x) { return _mm_cvtss_f32(_mm_sqrt_ss(_mm_set_ss(x))); }
+inline double sqrt(double x) { const __m128d v = _mm_set_sd(x); return _mm_cvtsd_f64(_mm_sqrt_sd(v, v)); }
+#else
 inline float sqrt(float x) { return sqrtf(x); }
 inline double sqrt(double x) { return ::sqrt(x); }
+#endif
 inline float sin(float x) { return sinf(x); }
 inline double sin(double x) { return ::sin(x); }
 inline float cos(float x) { return cosf(x); }

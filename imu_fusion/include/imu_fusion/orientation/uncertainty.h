@@ -34,8 +34,17 @@ class UncertaintyTracker {
   void reset() { acc_age_s_ = S(0); mag_age_s_ = S(-1); }
   // Call once per gyro step with the accelerometer weight that was used (0..1).
   void step(S dt, S acc_weight) {
-    if (acc_weight > S(0.5)) acc_age_s_ = S(0); else acc_age_s_ += dt;
+    advance(dt);
+    accWeight(dt, acc_weight);
+  }
+  // step() in two halves, for a filter that handles the magnetometer before it knows
+  // the accelerometer weight: advance() ages the heading (call it before magAccepted()
+  // of the same step), accWeight() the tilt.
+  void advance(S dt) {
     if (mag_age_s_ >= S(0)) mag_age_s_ += dt;
+  }
+  void accWeight(S dt, S acc_weight) {
+    if (acc_weight > S(0.5)) acc_age_s_ = S(0); else acc_age_s_ += dt;
   }
   void magAccepted() { mag_age_s_ = S(0); }
   S tiltStd(const UncertaintyParams<S>& p) const {
