@@ -174,7 +174,15 @@ template <typename S>
 struct AccelPreprocessorCoefficients {
   S dt = S(-1), inv_dt = S(0), k_omega_dot = S(0), k_turn = S(0);
   S omega_dot_tau = S(-1), turn_tau = S(-1);
+  // The lever arm and whether it is non-zero (no test of |r| per sample).
+  Vec3<S> r;
+  bool lever_active = false;
+  void setLever(const CommonParams<S>& p) {
+    r = Vec3<S>(p.lever_arm_x_m, p.lever_arm_y_m, p.lever_arm_z_m);
+    lever_active = r.squaredNorm() > S(0);
+  }
   void design(const CommonParams<S>& p, S dt_s) {
+    setLever(p);
     dt = dt_s;
     inv_dt = S(1) / dt_s;
     omega_dot_tau = p.angular_accel_tau_s;
@@ -183,7 +191,8 @@ struct AccelPreprocessorCoefficients {
     k_turn = lowPassGain(p.turn_rate_tau_s, dt_s);
   }
   bool matches(const CommonParams<S>& p, S dt_s) const {
-    return sameStep(dt_s, dt) && omega_dot_tau == p.angular_accel_tau_s && turn_tau == p.turn_rate_tau_s;
+    return sameStep(dt_s, dt) && omega_dot_tau == p.angular_accel_tau_s && turn_tau == p.turn_rate_tau_s &&
+           r.x == p.lever_arm_x_m && r.y == p.lever_arm_y_m && r.z == p.lever_arm_z_m;
   }
 };
 
@@ -210,6 +219,7 @@ class AccelPreprocessor {
   Vec3<S> apply(const CommonParams<S>& p, const Vec3<S>& gyr, const Vec3<S>& acc,
                 const Vec3<S>& up_body, S dt, S* trust) {
     if (dt > S(0) && !own_.matches(p, dt)) own_.design(p, dt);
+    else own_.setLever(p);  // (cheap) a dt <= 0 still removes the lever-arm terms
     return apply(p, own_, gyr, acc, up_body, dt, trust);
   }
   // The same with coefficients the filter designed for (about) this dt.
@@ -217,8 +227,9 @@ class AccelPreprocessor {
                 const Vec3<S>& acc, const Vec3<S>& up_body, S dt, S* trust) {
     Vec3<S> a = acc;
     // Lever arm: a_meas = a_ref + omegadot x r + omega x (omega x r).
-    const Vec3<S> r(p.lever_arm_x_m, p.lever_arm_y_m, p.lever_arm_z_m);
-    if (r.squaredNorm() > S(0)) {
+    // The filters design c whenever their parameters change, so c.r is p's lever arm.
+    const Vec3<S>& r = c.r;
+    if (c.lever_active) {
       if (have_prev_ && dt > S(0)) {
         // The exact step for the derivative (the cached 1/dt only when dt is that step).
         const S inv_dt = dt == c.dt ? c.inv_dt : S(1) / dt;

@@ -34,7 +34,9 @@ struct Vec3 {
   }
   S squaredNorm() const { return x * x + y * y + z * z; }
   S norm() const { return sm::sqrt(squaredNorm()); }
-  bool isFinite() const { return sm::isFinite(x) && sm::isFinite(y) && sm::isFinite(z); }
+  // x - x is 0 for a finite x and NaN for +-Inf or NaN, so one comparison of the sum
+  // tests all three components (one branch instead of three; exact, no overflow).
+  bool isFinite() const { return ((x - x) + (y - y)) + (z - z) == S(0); }
   // Unit vector; the zero vector stays zero (callers check the norm first).
   Vec3 normalized() const {
     const S n = norm();
@@ -80,9 +82,7 @@ struct Quat {
   }
   Quat conjugate() const { return Quat(w, -x, -y, -z); }
   S norm() const { return sm::sqrt(w * w + x * x + y * y + z * z); }
-  bool isFinite() const {
-    return sm::isFinite(w) && sm::isFinite(x) && sm::isFinite(y) && sm::isFinite(z);
-  }
+  bool isFinite() const { return ((w - w) + (x - x)) + ((y - y) + (z - z)) == S(0); }  // as Vec3's
   Quat normalized() const {
     const S n = norm();
     if (!(n > S(0)) || !sm::isFinite(n)) return Quat();
