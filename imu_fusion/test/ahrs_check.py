@@ -10,10 +10,14 @@ next to the repository); the files are given relative to it.
       the build tree), plays it, scores the node's orientation like the dataset does and
       requires it to match scripts/broad_eval on the same slice within 0.05 deg.
   ahrs_check.py upside_down DATA_DIR BAG   roll reaches 180 deg within 1 s and stays: within
-      1.5 deg of 180 (this sensor's accelerometer itself reads roll 179.4 on average and its
-      2 s means wander between 178.9 and 180.0, so "within 0.5 deg of 180" is not what the
-      data says) and within 1.0 deg of the accelerometer's own roll (a centred 3 s mean;
-      measured 0.70: the filter's low-pass is not a boxcar).
+      1.1 deg of 180 (measured 0.96; this sensor's accelerometer itself reads roll 179.5 on
+      average and its 2 s means wander between 178.9 and 180.0, so "within 0.5 deg of 180"
+      is not what the data says), within 0.7 deg of the accelerometer's own roll (a centred
+      3 s mean; measured 0.54: the filter's low-pass is not a boxcar), and its vertical
+      within 0.5 deg RMS (asserted 0.45) and 1.0 deg worst of the accelerometer's mean
+      direction, both the centred 3 s mean (measured 0.39 / 0.84) and the whole recording's
+      (0.37 / 0.89); without the default filter's tilt hold and damping 0.45 / 1.06 and
+      0.56 / 1.48.
   ahrs_check.py shaken DATA_DIR BAG        never NaN, never a flip (a jump the gyro cannot
       explain; the one-time heading alignment at the first valid magnetometer reading of a
       filter whose heading was still unknown, variance pi^2, is not a flip).
@@ -168,10 +172,26 @@ class AhrsCheck(unittest.TestCase):
         off180 = np.max(np.abs(np.abs(roll[out[:, 0] >= t0]) - 180.0))
         wrap = lambda d: (d + 180.0) % 360.0 - 180.0
         vs_acc = np.max(np.abs(wrap(roll[sel] - acc_roll[j[sel]])))
+        # The whole direction: the estimated vertical in the sensor frame against the
+        # accelerometer's centred 3 s mean and its mean over the recording (after 1 s).
+        w, x, y, z = out[:, 1:5].T
+        up = np.column_stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])
+        ang = lambda u, v: np.degrees(np.arccos(np.clip(np.sum(u * v, axis=1), -1.0, 1.0)))
+        unit = lambda v: v / np.linalg.norm(v, axis=-1, keepdims=True)
+        d3 = ang(up[sel], unit(mean_acc[j[sel]]))
+        late = out[:, 0] >= t0
+        dall = ang(up[late], np.tile(unit(acc[:, 1:4].mean(axis=0)), (int(late.sum()), 1)))
+        rms = lambda d: math.sqrt(np.mean(d ** 2))
         print('upside down: %d samples; after 1 s: worst |roll - 180| %.3f deg, worst vs the accelerometer\'s '
-              '3 s mean %.3f deg' % (len(out), off180, vs_acc))
-        self.assertLess(off180, 1.5)
-        self.assertLess(vs_acc, 1.0)
+              '3 s mean %.3f deg; vertical vs the accelerometer\'s 3 s mean direction: RMS %.3f worst %.3f deg, '
+              'vs its mean over the recording: RMS %.3f worst %.3f deg'
+              % (len(out), off180, vs_acc, rms(d3), d3.max(), rms(dall), dall.max()))
+        self.assertLess(off180, 1.1)
+        self.assertLess(vs_acc, 0.7)
+        self.assertLess(rms(d3), 0.45)
+        self.assertLess(d3.max(), 1.0)
+        self.assertLess(rms(dall), 0.45)
+        self.assertLess(dall.max(), 1.0)
 
     def check_shaken(self, bag):
         if not os.path.exists(bag):

@@ -6,12 +6,15 @@
 // (C++ has no HDF5 reader here); without the data or python3-h5py the test skips.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "imu_fusion/orientation/broad_trial.h"
+#include "imu_fusion/orientation/decoupled.h"
 
 using namespace imu_fusion::orientation;
 
@@ -73,18 +76,18 @@ class BroadAccuracy : public ::testing::Test {
 std::vector<BroadTrial>* BroadAccuracy::trials_ = nullptr;
 std::string BroadAccuracy::skip_reason_;
 
-// Measured 2.32 / 0.785 deg (targets 3.3 / 0.75: the inclination target is missed by
-// 0.035 deg; VQF: 3.43 / 0.78 on the same trials).
+// Measured 2.34 / 0.756 deg (targets 3.3 / 0.75: the inclination target is missed by
+// 0.006 deg; VQF: 3.43 / 0.78 on the same trials; Butterworth damping: 2.32 / 0.785).
 TEST_F(BroadAccuracy, DefaultFilter9D) {
   const BroadScore m = mean("decoupled", true);
   EXPECT_LT(m.total_rmse_deg, 2.45);
-  EXPECT_LT(m.inclination_rmse_deg, 0.80);
+  EXPECT_LT(m.inclination_rmse_deg, 0.775);
 }
 
-// Measured inclination 0.785 deg (target 0.75).
+// Measured inclination 0.757 deg (target 0.75).
 TEST_F(BroadAccuracy, DefaultFilter6D) {
   const BroadScore m = mean("decoupled", false);
-  EXPECT_LT(m.inclination_rmse_deg, 0.80);
+  EXPECT_LT(m.inclination_rmse_deg, 0.775);
 }
 
 // Measured 4.12 deg (target 5.0).
@@ -97,6 +100,69 @@ TEST_F(BroadAccuracy, Mahony9D) {
 TEST_F(BroadAccuracy, Madgwick9D) {
   const BroadScore m = mean("madgwick", true);
   EXPECT_LT(m.total_rmse_deg, 6.4);
+}
+
+// Tilt hold (decoupled.h), synthetic and without data (measured: 0.10 deg with the hold,
+// 0.78 without; 0.01 deg right after the tilt): a board lying upside down and
+// slightly tilted (roll 179.5, pitch 1 deg, as phidgets_imu_upside_down.bag) is turned
+// back and forth about the vertical at 0.45 rad/s by a gyro with 2 % cross-axis error
+// (x and y see 2 and -1.5 % of the z rate). Integrated, that error cones gravity in the
+// inertial frame; the hold recognises that the board does not tilt and keeps it out.
+// Then a real tilt (11.5 deg at 0.2 rad/s) must pass at once.
+namespace tilt_hold {
+
+struct Run {
+  double max_err_turning_deg = 0;  // estimated vs true vertical, turning phase after 3 s
+  double err_after_tilt_deg = 0;   // right after the real tilt
+};
+
+Run run(bool hold) {
+  Decoupled<double>::Params p;
+  if (!hold) p.tilt_hold_rate_rad_s = 0;
+  Decoupled<double> f(p);
+  const double dt = 1.0 / 250;
+  constexpr double kPi = 3.14159265358979;
+  Quat<double> q = Quat<double>::fromAxisAngle(Vec3<double>(1, 0, 0), 179.5 * kPi / 180) *
+                   Quat<double>::fromAxisAngle(Vec3<double>(0, 1, 0), 1.0 * kPi / 180);
+  unsigned lcg = 12345;
+  auto noise = [&lcg]() { lcg = lcg * 1664525u + 1013904223u; return ((lcg >> 8) / 16777216.0 - 0.5) * 0.2; };
+  auto err = [&f, &q, kPi]() {
+    const Vec3<double> up_est = f.quaternion().rotateInverse(Vec3<double>(0, 0, 1));
+    const Vec3<double> up_true = q.rotateInverse(Vec3<double>(0, 0, 1));
+    return std::acos(std::min(1.0, up_est.dot(up_true))) * 180 / kPi;
+  };
+  Run r;
+  const int n_turn = 60 * 250, n_tilt = 250, n_after = 25;
+  for (int i = 0; i < n_turn + n_tilt + n_after; ++i) {
+    Vec3<double> w_earth;  // rotation rate in the earth frame
+    if (i < n_turn) {
+      const int period = i / 1000, phase = i % 1000;  // 4 s: 1 s turning, 3 s still
+      if (phase < 250) w_earth = Vec3<double>(0, 0, period % 3 == 2 ? -0.45 : 0.45);
+    } else if (i < n_turn + n_tilt) {
+      w_earth = Vec3<double>(0.2, 0, 0);
+    }
+    const Vec3<double> w = q.rotateInverse(w_earth);
+    q = (Quat<double>::fromRotationVector(w_earth * dt) * q).normalized();
+    const double gyr[3] = {w.x + 0.02 * w.z, w.y - 0.015 * w.z, w.z};
+    const Vec3<double> a = q.rotateInverse(Vec3<double>(0, 0, 9.81));
+    const double acc[3] = {a.x + noise(), a.y + noise(), a.z + noise()};
+    f.update(gyr, acc, dt);
+    if (i > 3 * 250 && i < n_turn) r.max_err_turning_deg = std::max(r.max_err_turning_deg, err());
+    if (i == n_turn + n_tilt) r.err_after_tilt_deg = err();
+  }
+  std::printf("  tilt hold %s: turning max error %.3f deg, right after an 11.5 deg tilt %.3f deg\n",
+              hold ? "on " : "off", r.max_err_turning_deg, r.err_after_tilt_deg);
+  return r;
+}
+
+}  // namespace tilt_hold
+
+TEST(TiltHold, TurningAboutTheVerticalDoesNotConeTheTilt) {
+  const tilt_hold::Run on = tilt_hold::run(true), off = tilt_hold::run(false);
+  EXPECT_GT(off.max_err_turning_deg, 0.5);  // the effect is real without the hold
+  EXPECT_LT(on.max_err_turning_deg, 0.25);
+  EXPECT_LT(on.err_after_tilt_deg, 0.1);    // a real tilt is not held back
+  EXPECT_LT(on.err_after_tilt_deg, off.err_after_tilt_deg + 0.05);
 }
 
 }  // namespace

@@ -17,6 +17,21 @@
 // (slow, motion makes the signal noisy). At rest the gyro reads its bias directly, so
 // the bias follows the low-passed resting gyro with rest_bias_tau_s.
 //
+// Tilt hold: while the sensor only turns about the vertical (a board turned on a table, a
+// vehicle yawing on level ground) its tilt does not change, so the gyro's rate
+// perpendicular to the vertical is then gyro error: misalignment and cross-axis
+// sensitivity (1-3 % of the rate about the vertical for MEMS gyros) plus residual bias.
+// Integrated, that error cones gravity in I and the 3 s low-pass follows it only slowly
+// (measured: 1-1.5 deg on phidgets_imu_upside_down.bag, 1 % of its turns). While
+// TiltRestDetector (below) says the sensor is not tilting, each sample's perpendicular
+// rate is shrunk by at most that error bound (a soft dead band): a slow real tilt inside
+// the bound is left to the accelerometer, a fast one passes (less the bound) at once.
+//
+// Low-pass damping: the second-order low-pass follows a drifting gravity direction (a
+// ramp: gyro errors during rotation) with a lag of 2 zeta / wc while attenuating what
+// lies above wc by (wc/w)^2 whatever zeta; tau_acc_damping 0.5 instead of Butterworth's
+// 0.707 cuts that lag by 30 % for a resonance of +1.2 dB near wc.
+//
 // Coordinated turns and the lever arm are handled by the shared AccelPreprocessor; the
 // accelerometer's trust factor slows the low-pass (trusting it less).
 //
@@ -49,6 +64,19 @@ struct DecoupledParams {
   S rest_bias_tau_s = S(3.0);
   // Largest bias the filter will learn on each axis, rad/s (2 deg/s).
   S bias_limit_rad_s = S(0.035);
+  // Damping ratio zeta of the accelerometer's second-order low-pass (0.707 = Butterworth).
+  S tau_acc_damping = S(0.5);
+  // Tilt hold: the sensor counts as not tilting while its low-passed gyro rate
+  // perpendicular to the estimated vertical stays below the bound
+  // sqrt(tilt_hold_rate_rad_s^2 + (tilt_hold_cross_axis * rate about the vertical)^2)
+  // and the accelerometer's low-pass (tau_acc_s) stays within rest_acc_threshold_mps2
+  // of g, for rest_min_time_s (the rates low-passed with rest_filter_tau_s). This floor:
+  // above a learned bias's residual, below any deliberate tilt (0.6 deg/s), rad/s;
+  // 0 disables the hold.
+  S tilt_hold_rate_rad_s = S(0.01);
+  // The gyro's relative error perpendicular to a rotation (misalignment + cross-axis
+  // sensitivity; MEMS data sheets: 1-3 %).
+  S tilt_hold_cross_axis = S(0.05);
 
   CommonParams<S> common;
   RestParams<S> rest;
@@ -62,11 +90,53 @@ struct DecoupledParams {
     v("bias_tau_s", bias_tau_s, "bias learning time constant in motion, s");
     v("rest_bias_tau_s", rest_bias_tau_s, "bias learning time constant at rest, s");
     v("bias_limit_rad_s", bias_limit_rad_s, "largest learnable gyro bias per axis, rad/s");
+    v("tau_acc_damping", tau_acc_damping, "damping ratio of the accelerometer low-pass (0.707 Butterworth)");
+    v("tilt_hold_rate_rad_s", tilt_hold_rate_rad_s,
+      "tilt hold: perpendicular gyro rate below which the sensor counts as not tilting, rad/s (0 off)");
+    v("tilt_hold_cross_axis", tilt_hold_cross_axis,
+      "tilt hold: gyro cross-axis error, fraction of the rate about the vertical");
     common.visit(v);
     rest.visit(v);
     mag.visit(v);
     uncertainty.visit(v);
   }
+};
+
+// "Not tilting": the sensor may turn about the vertical but its tilt stays. Inputs: the
+// bias-corrected gyro's rate about the estimated vertical (par) and its part
+// perpendicular to it (perp), and |a|^2 of the low-passed specific force. Unlike
+// RestDetector the conditions are on low-passed quantities (the mean perpendicular
+// rate against its error bound; the accelerometer's mean near g: no sustained
+// acceleration), so the vibration of a hand turning a board does not reset the timer at
+// every sample. Squared comparisons only (no square root).
+template <typename S>
+class TiltRestDetector {
+ public:
+  void reset() { initialised_ = false; time_s_ = S(0); }
+  // rate2 = tilt_hold_rate_rad_s^2, cross2 = tilt_hold_cross_axis^2; c: the rest
+  // detector's coefficients (low-pass gain, |a| band, minimum time).
+  bool update(const RestCoefficients<S>& c, S rate2, S cross2, S gyr_par, const Vec3<S>& gyr_perp, S acc_lp2,
+              S dt) {
+    if (!initialised_) {
+      perp_lp_ = gyr_perp;
+      par_lp_ = gyr_par;
+      initialised_ = true;
+    }
+    perp_lp_ += (gyr_perp - perp_lp_) * c.k;
+    par_lp_ += (gyr_par - par_lp_) * c.k;
+    // The noise floor and the cross-axis error added in quadrature.
+    const bool still = perp_lp_.squaredNorm() < rate2 + cross2 * par_lp_ * par_lp_ && acc_lp2 > c.norm_lo2 &&
+                       acc_lp2 < c.norm_hi2;
+    // Counts up to the minimum time only (bounded however long the hold); NaN: not still.
+    if (!still) time_s_ = S(0);
+    else if (time_s_ < c.min_time_s) time_s_ += dt;
+    return still && time_s_ >= c.min_time_s;
+  }
+
+ private:
+  bool initialised_ = false;
+  Vec3<S> perp_lp_;
+  S par_lp_ = S(0), time_s_ = S(0);
 };
 
 template <typename S>
@@ -83,6 +153,10 @@ class Decoupled {
     LowPass2Vec3<S> acc_lp_i;  // low-passed specific force in I, m/s^2
     Vec3<S> bias;           // gyro bias estimate, rad/s
     Vec3<S> last_gyr;
+    // The estimated vertical in the sensor frame at the last accelerometer step, and
+    // whether the sensor counted as not tilting then (tilt hold).
+    Vec3<S> up_body = Vec3<S>(0, 0, 1);
+    bool tilt_hold = false;
     S time_since_mag_s = S(0);
     // Start-up: during the first tau_acc_s the accelerometer is averaged (a running mean
     // instead of the low-pass), so that the tilt is accurate within a fraction of a
@@ -97,6 +171,7 @@ class Decoupled {
     S dt = S(-1);
     LowPass2Coefficients<S> acc_lp;
     S k_rest = S(0);
+    S hold_rate2 = S(0), hold_cross2 = S(0);  // tilt hold bounds squared; rate2 0 = off
     S inv_bias_tau = S(0);  // 1 / bias_tau_s, 0 when bias learning in motion is off
     AccelPreprocessorCoefficients<S> pre;
     RestCoefficients<S> rest;
@@ -115,6 +190,7 @@ class Decoupled {
     cm_ = MagCoefficients();
     pre_.reset();
     rest_.reset();
+    tilt_rest_.reset();
     mag_mon_.reset();
     unc_.reset();
   }
@@ -132,6 +208,7 @@ class Decoupled {
       quatFromAccMag(a, static_cast<const Vec3<S>*>(nullptr), &q);
       s_.q_gyr = Quat<S>();
       s_.q_tilt = q;
+      s_.up_body = q.rotateInverseUnitZ();
       updateCoefficients(dt);
       s_.acc_lp_i.init(a);
       s_.last_gyr = g;
@@ -143,17 +220,41 @@ class Decoupled {
     s_.time_since_mag_s += dt;
 
     // Strapdown integration of the bias-corrected gyro into I.
-    const Vec3<S> gc = g - s_.bias;
+    Vec3<S> gc = g - s_.bias;
+    // Tilt hold: the rate about the vertical (estimated at the last accelerometer step)
+    // and the rest; not tilting, the rest is shrunk by its error bound (to zero within it).
+    S g_par = S(0);
+    Vec3<S> g_perp;
+    if (c_.hold_rate2 > S(0)) {
+      g_par = gc.dot(s_.up_body);
+      g_perp = gc - s_.up_body * g_par;
+      if (s_.tilt_hold) {
+        const S n2 = g_perp.squaredNorm(), b2 = c_.hold_rate2 + c_.hold_cross2 * g_par * g_par;
+        gc -= n2 <= b2 ? g_perp : g_perp * sm::sqrt(b2 / n2);
+      }
+    }
     const Quat<S> qg = (s_.q_gyr * Quat<S>::fromRotationVectorFast(gc * dt)).renormalized();
     if (qg.isFinite()) s_.q_gyr = qg;
 
     S w_a = S(0);
+    if (!acc_ok) {
+      // No accelerometer (clipped, invalid): nothing confirms the hold any more.
+      s_.tilt_hold = false;
+      tilt_rest_.reset();
+    }
     if (acc_ok) {
       const Quat<S> q_tg = s_.q_tilt * s_.q_gyr;
       const Vec3<S> up_body = q_tg.rotateInverseUnitZ();
       S trust = S(1);
       const Vec3<S> a = pre_.apply(p_.common, c_.pre, g, Vec3<S>::fromArray(acc), up_body, dt, &trust);
       const bool resting = rest_.update(c_.rest, g, a, dt);
+      if (c_.hold_rate2 > S(0)) {
+        s_.tilt_hold = tilt_rest_.update(c_.rest, c_.hold_rate2, c_.hold_cross2, g_par, g_perp,
+                                         s_.acc_lp_i.y.squaredNorm(), dt);
+        s_.up_body = up_body;
+      } else {
+        s_.tilt_hold = false;
+      }
       // No gating by |a|: dropping the samples where |a| is far from g would bias the
       // average (accelerations along gravity are the ones dropped). Trust < 1 (turning
       // without a known speed) pulls the input towards the current output instead.
@@ -282,6 +383,8 @@ class Decoupled {
   S headingStd() const { return unc_.headingStd(p_.uncertainty); }
   bool initialised() const { return s_.initialised; }
   bool atRest() const { return rest_.atRest(p_.rest); }
+  // True while the sensor counts as not tilting (tilt hold active).
+  bool tiltHold() const { return s_.tilt_hold; }
   bool magDisturbed() const { return mag_mon_.disturbed(); }
   const State& state() const { return s_; }
 
@@ -289,6 +392,11 @@ class Decoupled {
   void updateCoefficients(S dt) {
     c_.dt = dt;
     c_.acc_lp.design(p_.tau_acc_s, dt);
+    // common.h designs Butterworth damping (sqrt(2) wc dt = 2 zeta wc dt): rescale it.
+    if (!c_.acc_lp.pass_through && p_.tau_acc_damping > S(0))
+      c_.acc_lp.damp_dt *= p_.tau_acc_damping * S(1.41421356237);
+    c_.hold_rate2 = p_.tilt_hold_rate_rad_s > S(0) ? p_.tilt_hold_rate_rad_s * p_.tilt_hold_rate_rad_s : S(0);
+    c_.hold_cross2 = p_.tilt_hold_cross_axis * p_.tilt_hold_cross_axis;
     c_.k_rest = lowPassGain(p_.rest_bias_tau_s, dt);
     c_.inv_bias_tau = p_.bias_tau_s > S(0) ? S(1) / p_.bias_tau_s : S(0);
     c_.pre.design(p_.common, dt);
@@ -312,6 +420,7 @@ class Decoupled {
   Coefficients c_;
   AccelPreprocessor<S> pre_;
   RestDetector<S> rest_;
+  TiltRestDetector<S> tilt_rest_;
   MagFieldMonitor<S> mag_mon_;
   UncertaintyTracker<S> unc_;
   MagCoefficients cm_;
