@@ -298,15 +298,27 @@ struct RestParams {
 template <typename S>
 struct RestCoefficients {
   S k = S(0), gyr2 = S(0), acc2 = S(0), norm_lo2 = S(0), norm_hi2 = S(0), min_time_s = S(0);
+  // The deviation from the updated low-pass is (x - y_old)(1 - k), so its test
+  // |x - y_new|^2 < thr^2 is |x - y_old|^2 < thr^2 / (1 - k)^2 (no second difference).
+  S gyr2_pre = S(0), acc2_pre = S(0);
   void design(const RestParams<S>& p, S gravity, S dt_s) {
     k = lowPassGain(p.rest_filter_tau_s, dt_s);
     const S tg = p.rest_gyro_threshold_rad_s, ta = p.rest_acc_threshold_mps2;
     gyr2 = tg * tg;
     acc2 = ta * ta;
+    setGain(k);
     const S lo = gravity - ta, hi = gravity + ta;
     norm_lo2 = lo > S(0) ? lo * lo : S(-1);
     norm_hi2 = hi > S(0) ? hi * hi : S(-1);
     min_time_s = p.rest_min_time_s;
+  }
+  // The low-pass gain and the thresholds that depend on it.
+  void setGain(S k_new) {
+    k = k_new;
+    const S keep2 = (S(1) - k) * (S(1) - k);
+    // k = 1 (no filtering): the deviation is 0 and passes any positive threshold.
+    gyr2_pre = keep2 > S(0) ? gyr2 / keep2 : (gyr2 > S(0) ? S(HUGE_VAL) : S(0));
+    acc2_pre = keep2 > S(0) ? acc2 / keep2 : (acc2 > S(0) ? S(HUGE_VAL) : S(0));
   }
 };
 
@@ -318,7 +330,7 @@ class RestDetector {
   bool update(const RestParams<S>& p, const Vec3<S>& gyr, const Vec3<S>& acc, S gravity, S dt) {
     const S k = gain_.get(p.rest_filter_tau_s, dt);
     own_.design(p, gravity, S(0));
-    own_.k = k;
+    own_.setGain(k);
     return update(own_, gyr, acc, dt);
   }
   // The same with coefficients the filter designed for (about) this dt; `acc_norm2`, if
@@ -330,15 +342,16 @@ class RestDetector {
       acc_lp_ = acc;
       initialised_ = true;
     }
-    gyr_lp_ += (gyr - gyr_lp_) * c.k;
-    acc_lp_ += (acc - acc_lp_) * c.k;
+    const Vec3<S> dg = gyr - gyr_lp_, da = acc - acc_lp_;
+    gyr_lp_ += dg * c.k;
+    acc_lp_ += da * c.k;
     const S a2 = acc.squaredNorm();
     if (acc_norm2 != nullptr) *acc_norm2 = a2;
     // All five conditions evaluated and combined without branches (while moving, which
     // of them fails first changes from sample to sample: a branch per condition would
     // be mispredicted).
-    const bool still = ((gyr - gyr_lp_).squaredNorm() < c.gyr2) & (gyr_lp_.squaredNorm() < c.gyr2) &
-                       ((acc - acc_lp_).squaredNorm() < c.acc2) & (a2 > c.norm_lo2) & (a2 < c.norm_hi2);
+    const bool still = (dg.squaredNorm() < c.gyr2_pre) & (gyr_lp_.squaredNorm() < c.gyr2) &
+                       (da.squaredNorm() < c.acc2_pre) & (a2 > c.norm_lo2) & (a2 < c.norm_hi2);
     rest_time_s_ = still ? rest_time_s_ + dt : S(0);
     return rest_time_s_ >= c.min_time_s;
   }

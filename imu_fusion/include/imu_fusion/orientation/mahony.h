@@ -280,19 +280,19 @@ class Mahony {
       else i_step = s_.integral;
     }
     // Eq. 3.18, q' = q + dt/2 q (0, omega'), split along omega' = b + k_e (e + v hb fm)
-    // with b = g + I: q (0, b) and q (0, e) need nothing from the magnetometer, and since
-    // q (0, v) = (0, z) q = (-q_z, -q_y, q_x, q_w) for the unit q (v = R^T z), the
-    // heading-only magnetometer term is that quaternion times one scalar. This is the
-    // same q', rounded differently, with the loop-carried chain q -> h_y -> sqrt -> q'
-    // shortened by the vector steps that no longer follow the square root.
-    const Vec3<S> b = g + i_step;
+    // with b = g + I: the vector part w = (b + k_e e) dt/2 needs nothing from the
+    // magnetometer, and since q (0, v) = (0, z) q = (-q_z, -q_y, q_x, q_w) for the unit q
+    // (v = R^T z), the heading-only magnetometer term is that quaternion times one
+    // scalar. This is the same q', rounded differently, with the loop-carried chain
+    // q -> h_z -> sqrt -> q' shortened by the vector steps that no longer follow the
+    // square root.
     const S h = S(0.5) * dt;
-    const S ce = k_e * h;
-    const S t = hb * (fm * ce);
-    const Quat<S> qn(((q.w + (-q.x * b.x - q.y * b.y - q.z * b.z) * h) + (-q.x * e.x - q.y * e.y - q.z * e.z) * ce) - t * q.z,
-                     ((q.x + (q.w * b.x + q.y * b.z - q.z * b.y) * h) + (q.w * e.x + q.y * e.z - q.z * e.y) * ce) - t * q.y,
-                     ((q.y + (q.w * b.y - q.x * b.z + q.z * b.x) * h) + (q.w * e.y - q.x * e.z + q.z * e.x) * ce) + t * q.x,
-                     ((q.z + (q.w * b.z + q.x * b.y - q.y * b.x) * h) + (q.w * e.z + q.x * e.y - q.y * e.x) * ce) + t * q.w);
+    const Vec3<S> w = (g + i_step) * h + e * (k_e * h);
+    const S t = hb * (fm * (k_e * h));
+    const Quat<S> qn((q.w + (-q.x * w.x - q.y * w.y - q.z * w.z)) - t * q.z,
+                     (q.x + (q.w * w.x + q.y * w.z - q.z * w.y)) - t * q.y,
+                     (q.y + (q.w * w.y - q.x * w.z + q.z * w.x)) + t * q.x,
+                     (q.z + (q.w * w.z + q.x * w.y - q.y * w.x)) + t * q.w);
     // renormalized() never returns a non-finite quaternion (a NaN or Inf step falls back
     // to normalized(), which gives the identity), so no further test is needed.
     s_.q_nwu = qn.renormalized();
@@ -333,14 +333,17 @@ class Mahony {
     const Vec3<S> m2 = m_raw * (S(2) * inv_n);
     const Quat<S>& q = s_.q_nwu;
     const S q0 = q.w, q1 = q.x, q2 = q.y, q3 = q.z;
-    // Eq. 3.12: the field in the earth frame and its reference (north, up) components.
-    const S hx = m2.x * (S(0.5) - (q2 * q2 + q3 * q3)) + (m2.y * (q1 * q2 - q0 * q3) + m2.z * (q1 * q3 + q0 * q2));
+    // Eq. 3.12: the field in the earth frame h = R m and its reference (north, up)
+    // components. h_z is the third row of R (= up, eq. 3.14) times m; for the unit m
+    // and orthonormal R, h_x^2 + h_y^2 = 1 - h_z^2, so h_x is not needed (clamped at 0
+    // against rounding when the field is vertical).
     const S hy = m2.x * (q1 * q2 + q0 * q3) + (m2.y * (S(0.5) - (q1 * q1 + q3 * q3)) + m2.z * (q2 * q3 - q0 * q1));
-    const S hz = m2.x * (q1 * q3 - q0 * q2) + (m2.y * (q2 * q3 + q0 * q1) + m2.z * (S(0.5) - (q1 * q1 + q2 * q2)));
+    const S hz = m.dot(up);
     const S f = mag_mon_.update(p_.mag, n, hz, dt, moving);
     if (!(f > S(0))) { *e_out = Vec3<S>(); return true; }
     unc_.magAccepted();
-    const S bxy = sm::sqrt(hx * hx + hy * hy);
+    const S bxy2 = S(1) - hz * hz;
+    const S bxy = sm::sqrt(bxy2 > S(0) ? bxy2 : S(0));
     const S bz = hz;
     if (p_.mag_heading_only > S(0.5)) {
       // e = m x w (eq. 3.15) with m = R^T h and w = R^T b (eq. 3.13, b = (bxy, 0, bz)) is
