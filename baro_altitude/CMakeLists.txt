@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs sensor_msgs diagnostic_updater message_generation)
+  roscpp std_msgs sensor_msgs diagnostic_updater nodelet pluginlib message_generation)
 
 include(cmake/messages.cmake OPTIONAL)   # add_message_files + generate_messages
 
@@ -19,3 +19,4 @@ set(IMU_STACK_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "real sen
 include_directories(include ${catkin_INCLUDE_DIRS})
 
 include(cmake/targets.cmake OPTIONAL)
+include(cmake/nodelets.cmake OPTIONAL)   # the node as a nodelet

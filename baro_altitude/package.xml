@@ -11,7 +11,12 @@
   <depend>sensor_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>message_generation</depend>
+  <depend>nodelet</depend>    <!-- the node also as a nodelet (nodelet_plugins.xml) -->
+  <depend>pluginlib</depend>
   <depend>message_runtime</depend>
   <test_depend>rostest</test_depend>
   <test_depend>rosbag</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs sensor_msgs geometry_msgs diagnostic_updater imu_board_driver)
+  roscpp std_msgs sensor_msgs geometry_msgs diagnostic_updater imu_board_driver nodelet pluginlib)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -17,3 +17,4 @@ set(IMU_STACK_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "real sen
 include_directories(include ${catkin_INCLUDE_DIRS})
 
 include(cmake/targets.cmake OPTIONAL)
+include(cmake/nodelets.cmake OPTIONAL)   # the node as a nodelet

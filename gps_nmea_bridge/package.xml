@@ -13,7 +13,12 @@
   <depend>diagnostic_updater</depend>
   <depend>imu_board_driver</depend>
   <depend>geographiclib</depend>
+  <depend>nodelet</depend>    <!-- the node also as a nodelet (nodelet_plugins.xml) -->
+  <depend>pluginlib</depend>
   <exec_depend>rospy</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rosbag</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs std_srvs sensor_msgs geometry_msgs diagnostic_updater tf2 tf2_ros message_generation)
+  roscpp std_msgs std_srvs sensor_msgs geometry_msgs diagnostic_updater tf2 tf2_ros nodelet pluginlib message_generation)
 find_package(Boost REQUIRED COMPONENTS system)
 
 add_message_files(FILES NmeaSentence.msg RawSample.msg)
@@ -29,3 +29,4 @@ include(cmake/codec.cmake OPTIONAL)          # ROS-free frame decoder/encoder, f
 include(cmake/core.cmake OPTIONAL)           # ROS-free calibration, stamping, serial port
 include(cmake/virtual_board.cmake OPTIONAL)  # simulated flight and the virtual board
 include(cmake/driver_node.cmake OPTIONAL)    # the driver node and its rostests
+include(cmake/nodelets.cmake OPTIONAL)       # the driver and static_frames as nodelets

@@ -18,6 +18,11 @@
   <depend>rosbag</depend>     <!-- virtual_board: replay of a bag -->
   <depend>rosgraph_msgs</depend>  <!-- virtual_board: ~publish_clock -->
   <depend>message_generation</depend>
+  <depend>nodelet</depend>    <!-- the node also as a nodelet (nodelet_plugins.xml) -->
+  <depend>pluginlib</depend>
   <depend>message_runtime</depend>
   <test_depend>rostest</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

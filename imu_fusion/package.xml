@@ -19,6 +19,12 @@
   <depend>dynamic_reconfigure</depend>
   <depend>imu_board_driver</depend>
   <depend>baro_altitude</depend>
+  <depend>nodelet</depend>    <!-- the node also as a nodelet (nodelet_plugins.xml) -->
+  <depend>pluginlib</depend>
+  <depend>tf2_msgs</depend>
   <test_depend>rostest</test_depend>
   <test_depend>rosbag</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

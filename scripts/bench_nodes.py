@@ -1,17 +1,25 @@
 #!/usr/bin/python3
 """Node-level figures of the stack (issue 11); prints measured figures, is not a test.
 
-1. The whole stack on the virtual board (a simulated flight written to a pty at 400 Hz):
-   latency of imu/data and of tf (arrival in a subscriber of this script minus the
-   message's header stamp, which the driver maps from the board clock onto the host
-   clock, so it is the time the sample was written, up to the stamp filter's residual;
-   the figure includes this subscriber's own rospy delivery, so it is an upper bound),
-   median and p99; CPU time of each node from /proc/<pid>/stat (utime + stime) over the
-   run as % of one core; VmRSS of each node.
+1. The whole stack on a board of this script's own (D frames written to a pty at 400 Hz,
+   each write's wall time logged), run twice: (a) one process per node, (b) the nodelet
+   stack (launch nodelets:=true: the driver and the estimators in one nodelet manager).
+   Latency from the C++ probe imu_fusion/latency_probe (bench/latency_probe.cpp), which
+   writes receive time and header stamp of every imu/data and tf (odom -> base_link)
+   message to a file: as a process of its own (an external subscriber, TCP, tcpNoDelay)
+   in both runs and, in (b), also loaded into the manager (what the stack's own nodelets
+   see). Figures: frame written -> imu/data received (matched to our write log through
+   the stamp, which the driver maps from the board clock onto the host clock), received
+   minus stamp for imu/data and tf; median, p99, max. CPU time of every process of the
+   stack from /proc/<pid>/stat (utime + stime) over the run as % of one core (in (b) the
+   manager plus the `nodelet load` clients); VmRSS. The probes are not counted; the
+   external one makes the stack serialise imu/data and /tf for one TCP subscriber, as
+   rviz or a recorder would.
 2. Offline throughput: broad_eval_core (AHRS core, default filter, 9D) over every BROAD
    trial, CPU time of the child; the Navigator over a simulated flight from
    bench_output/bench_navigation.json when present.
-usage: bench_nodes.py [--build-dir build/ws] [--duration 60] [--out bench_output/nodes.json]
+usage: bench_nodes.py [--build-dir build/ws] [--duration 60] [--mode both|separate|nodelets]
+                      [--source pty|virtual] [--no-offline] [--out bench_output/nodes.json]
 """
 import argparse
 import json
@@ -27,8 +35,10 @@ CLK = os.sysconf("SC_CLK_TCK")
 
 def pick_build_dir(requested):
     # The nodes may not be built in the Release bench tree; fall back to the main tree.
+    needed = ["devel/lib/imu_fusion/ahrs_node", "devel/lib/imu_fusion/latency_probe",
+              "devel/lib/libimu_fusion_nodelets.so", "devel/lib/libimu_board_driver_nodelets.so"]
     for d in [requested, "build/ws"]:
-        if d and os.path.exists(os.path.join(ROOT, d, "devel/lib/imu_fusion/ahrs_node")):
+        if d and all(os.path.exists(os.path.join(ROOT, d, f)) for f in needed):
             return os.path.join(ROOT, d)
     return None
 
@@ -37,6 +47,20 @@ def cpu_s(pid):
     with open("/proc/%d/stat" % pid) as f:
         fields = f.read().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / CLK  # utime, stime
+
+
+def ctx_switches(pid):
+    """Voluntary + involuntary context switches of all threads of a process so far."""
+    n = 0
+    for tid in os.listdir("/proc/%d/task" % pid):
+        try:
+            with open("/proc/%d/task/%s/status" % (pid, tid)) as f:
+                for line in f:
+                    if line.startswith(("voluntary_ctxt_switches", "nonvoluntary_ctxt_switches")):
+                        n += int(line.split()[1])
+        except OSError:
+            pass  # a thread that ended
+    return n
 
 
 def rss_kb(pid):
@@ -67,8 +91,8 @@ class PtyBoard:
     13th, a GGA + RMC once a second (a board at rest)."""
 
     def __init__(self, link):
-        # A separate process, so that this script's subscriber (rospy threads, the GIL)
-        # does not delay the writes.
+        # A separate process, so that this script's own work (the launch, reading the
+        # probes' files) does not delay the writes.
         import multiprocessing
         self.master, self.slave = os.openpty()
         self.link = link
@@ -130,27 +154,71 @@ class PtyBoard:
         os.remove(self.link)
 
 
+def probe_records(path, t0, t1):
+    """(kind, receive_s, stamp_s) lines of a latency probe inside [t0, t1] (receive time)."""
+    imu, tf = [], []
+    if not os.path.exists(path):
+        return imu, tf
+    with open(path) as fh:
+        for line in fh:
+            parts = line.split()
+            if len(parts) != 3:
+                continue  # a line being written when the file was read
+            recv, stamp = float(parts[1]), float(parts[2])
+            if t0 <= recv <= t1:
+                (imu if parts[0] == "i" else tf).append((recv, stamp))
+    return imu, tf
+
+
+def latency_summary(pairs):
+    lat = [r - s for r, s in pairs]
+    return {"n": len(lat), "median": 1e3 * pct(lat, 50), "p99": 1e3 * pct(lat, 99), "max": 1e3 * max(lat) if lat else float("nan")}
+
+
+def latency_from_write(pairs, writes):
+    """Receive time minus our own logged write time of the frame nearest the stamp."""
+    import bisect
+    lat = []
+    for recv, st in pairs:
+        i = bisect.bisect_left(writes, st)
+        cands = [j for j in (i - 1, i) if 0 <= j < len(writes)]
+        if cands:
+            j = min(cands, key=lambda j: abs(writes[j] - st))
+            if abs(writes[j] - st) < 0.00125:
+                lat.append(recv - writes[j])
+    return {"n": len(lat), "median": 1e3 * pct(lat, 50), "p99": 1e3 * pct(lat, 99), "max": 1e3 * max(lat) if lat else float("nan")}
+
+
+def find_node(pkg, name):
+    # rosrun's lookup (Debian's ROS has no rosrun script).
+    import roslib.packages
+    found = roslib.packages.find_node(pkg, name)
+    if not found:
+        raise RuntimeError("bench_nodes: no executable %s in package %s" % (name, pkg))
+    return found[0]
+
+
 def inner(args):
-    """Runs inside the workspace's ROS environment."""
+    """Runs inside the workspace's ROS environment: one stack (separate nodes or nodelets)."""
     import rosgraph
-    import rospy
     import xmlrpc.client
-    from sensor_msgs.msg import Imu
-    from tf2_msgs.msg import TFMessage
 
     port = 11300 + os.getpid() % 500
-    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port)
+    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port,
+               IMU_STACK_NODELETS="true" if args.mode == "nodelets" else "false")
     os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
-    pty = "/tmp/imu_board_bench_%d" % os.getpid()
+    tag = "/tmp/imu_board_bench_%d" % os.getpid()
+    pty = tag
     board = None
     if args.source == "pty":
         board = PtyBoard(pty)
-        cmd = ["roslaunch", "-p", str(port), os.path.join(ROOT, "launch/board.launch"), "port:=" + pty]
+        cmd = ["roslaunch", "-p", str(port), os.path.join(ROOT, "launch/board.launch"), "port:=" + pty,
+               "manager_threads:=%d" % args.manager_threads]
     else:
         cmd = ["roslaunch", "-p", str(port), os.path.join(ROOT, "launch/virtual_board.launch"),
-         "port:=" + pty, "duration_s:=%d" % max(150, args.duration + args.warmup + 60), "loop:=true", "required:=false"]
-    launch = subprocess.Popen(cmd,
-        env=env, stdout=open(args.log, "w"), stderr=subprocess.STDOUT)
+         "port:=" + pty, "duration_s:=%d" % max(150, 2 * args.duration + args.warmup + 60), "loop:=true", "required:=false"]
+    launch = subprocess.Popen(cmd, env=env, stdout=open(args.log, "w"), stderr=subprocess.STDOUT)
+    probes = []  # (name, process, output file)
     try:
         master = rosgraph.Master("/bench_nodes")
         for _ in range(60):
@@ -159,84 +227,90 @@ def inner(args):
                 break
             except Exception:
                 time.sleep(0.5)
-        rospy.init_node("bench_nodes", disable_signals=True)
-        lat_imu, lat_tf, arrivals = [], [], []
-        recording = [False]
-
-        def on_imu(m):
-            if recording[0]:
-                now = rospy.get_rostime()
-                lat_imu.append((now - m.header.stamp).to_sec())
-                arrivals.append((now.to_sec(), m.header.stamp.to_sec()))
-
-        def on_tf(m):
-            if recording[0]:
-                now = rospy.get_rostime()
-                for t in m.transforms:
-                    if t.child_frame_id.endswith("base_link"):
-                        lat_tf.append((now - t.header.stamp).to_sec())
-
-        rospy.Subscriber("imu/data", Imu, on_imu, queue_size=1000, tcp_nodelay=True)
-        rospy.Subscriber("/tf", TFMessage, on_tf, queue_size=1000, tcp_nodelay=True)
         time.sleep(args.warmup)  # start-up: stamp acquisition, filter alignment
-        pids = {}
-        state = master.getSystemState()
-        names = sorted({n for group in state for _, ns in group for n in ns})
-        for n in names:
-            if n in ("/bench_nodes", "/rosout"):
-                continue
-            try:
-                pid = xmlrpc.client.ServerProxy(master.lookupNode(n)).getPid("/bench_nodes")[2]
-                pids[n] = pid
-            except Exception:
-                pass
-        c0 = {n: cpu_s(p) for n, p in pids.items()}
-        t0 = time.monotonic()
-        recording[0] = True
-        time.sleep(args.duration)
-        recording[0] = False
-        wall = time.monotonic() - t0
-        nodes = {}
-        for n, p in pids.items():
-            try:
-                nodes[n] = {"pid": p, "cpu_s": cpu_s(p) - c0[n], "rss_kb": rss_kb(p)}
-                nodes[n]["cpu_pct_one_core"] = 100.0 * nodes[n]["cpu_s"] / wall
-            except OSError:
-                pass
-        result = {
-            "duration_s": wall,
-            "imu_data_latency_ms": {"n": len(lat_imu), "median": 1e3 * pct(lat_imu, 50), "p99": 1e3 * pct(lat_imu, 99)},
-            "tf_latency_ms": {"n": len(lat_tf), "median": 1e3 * pct(lat_tf, 50), "p99": 1e3 * pct(lat_tf, 99)},
-            "imu_data_rate_hz": len(lat_imu) / wall,
-            "nodes": nodes,
-        }
+
+        def node_pids():
+            pids = {}
+            state = master.getSystemState()
+            for n in sorted({n for group in state for _, ns in group for n in ns}):
+                if n in ("/bench_nodes", "/rosout"):
+                    continue
+                try:
+                    pids[n] = xmlrpc.client.ServerProxy(master.lookupNode(n)).getPid("/bench_nodes")[2]
+                except Exception:
+                    pass
+            return pids
+
+        def window():
+            """CPU and RSS of every node over args.duration; (nodes, wall start, wall end, s)."""
+            pids = node_pids()
+            c0 = {n: cpu_s(p) for n, p in pids.items()}
+            x0 = {n: ctx_switches(p) for n, p in pids.items()}
+            t0, w0 = time.monotonic(), time.time()
+            time.sleep(args.duration)
+            w1, wall = time.time(), time.monotonic() - t0
+            nodes = {}
+            for n, p in pids.items():
+                try:
+                    nodes[n] = {"pid": p, "cpu_s": cpu_s(p) - c0[n], "rss_kb": rss_kb(p)}
+                    nodes[n]["cpu_pct_one_core"] = 100.0 * nodes[n]["cpu_s"] / wall
+                    nodes[n]["ctx_switches_per_s"] = (ctx_switches(p) - x0[n]) / wall
+                except OSError:
+                    pass
+            return nodes, w0, w1, wall
+
+        # Window 1: the stack alone (nobody outside subscribes imu/data or /tf).
+        nodes_alone, _, _, wall = window()
+        # Window 2: with the C++ latency probe (imu_fusion/bench/latency_probe.cpp) as a
+        # process of its own (the view of an external subscriber: rviz, a recorder) and,
+        # for the nodelet stack, the same probe loaded into the manager (the view of the
+        # stack's own nodelets).
+        probe_files = {"external": tag + ".probe_external"}
+        probes.append(("/latency_probe_external", subprocess.Popen(
+            [find_node("imu_fusion", "latency_probe"), "__name:=latency_probe_external",
+             "_output:=" + probe_files["external"]], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)))
+        if args.mode == "nodelets":
+            probe_files["in_manager"] = tag + ".probe_in_manager"
+            probes.append(("/latency_probe_in_manager", subprocess.Popen(
+                [find_node("nodelet", "nodelet"), "load", "imu_fusion/LatencyProbe", "imu_stack_manager",
+                 "__name:=latency_probe_in_manager", "_output:=" + probe_files["in_manager"]],
+                env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)))
+        time.sleep(3.0)  # the probes connect
+        nodes_probed, w0, w1, wall2 = window()
+        time.sleep(1.5)  # the probes flush every 0.5 s
+        result = {"duration_s": wall, "mode": args.mode, "source": args.source, "nodes": nodes_alone,
+                  "nodes_with_probes": nodes_probed, "latency_ms": {}}
+        writes = None
         if board is not None:
-            # Arrival minus our own logged write time of the frame nearest the stamp.
-            import bisect
             board.close()
-            w = board.writes
-            lat_w = []
-            for arr, st in arrivals:
-                i = bisect.bisect_left(w, st)
-                cands = [j for j in (i - 1, i) if 0 <= j < len(w)]
-                if cands:
-                    j = min(cands, key=lambda j: abs(w[j] - st))
-                    if abs(w[j] - st) < 0.00125:
-                        lat_w.append(arr - w[j])
-            result["imu_data_latency_from_write_ms"] = {"n": len(lat_w), "median": 1e3 * pct(lat_w, 50),
-                                                        "p99": 1e3 * pct(lat_w, 99)}
-            result["frames_written"] = len(w)
-        result["source"] = args.source
-        rospy.signal_shutdown("done")
+            writes = board.writes
+            result["frames_written"] = len(writes)
+        for view, path in probe_files.items():
+            imu, tf = probe_records(path, w0, w1)
+            lat = {"imu_data": latency_summary(imu), "tf": latency_summary(tf),
+                   "imu_data_rate_hz": len(imu) / wall2}
+            if writes is not None:
+                lat["imu_data_from_write"] = latency_from_write(imu, writes)
+            result["latency_ms"][view] = lat
         return result
     finally:
         if board is not None:
             board.close()
+        for _, proc in probes:
+            proc.terminate()
         launch.terminate()
         try:
             launch.wait(20)
         except subprocess.TimeoutExpired:
             launch.kill()
+        for _, proc in probes:
+            try:
+                proc.wait(5)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+        for suffix in (".probe_external", ".probe_in_manager"):
+            if os.path.exists(tag + suffix):
+                os.remove(tag + suffix)
 
 
 def offline(build_dir, data_dir):
@@ -282,6 +356,55 @@ def offline(build_dir, data_dir):
     return out
 
 
+def counted(name):
+    """A process of the stack (not the board simulator, not the probes)."""
+    return not (name.endswith("virtual_board") or name.startswith("/latency_probe"))
+
+
+def print_live(live):
+    print("%s (%s source, 400 Hz, 2 x %.0f s):" % (
+        "(a) separate node processes" if live["mode"] == "separate" else "(b) nodelet stack, one manager",
+        live["source"], live["duration_s"]))
+    for view, lat in sorted(live["latency_ms"].items()):
+        label = {"external": "external probe (own process, TCP)",
+                 "in_manager": "probe in the manager (intra-process)"}[view]
+        print("  latency, %s:" % label)
+        for k, goal in (("imu_data_from_write", "frame written -> imu/data received (goal p99 <= 1 ms)"),
+                        ("imu_data", "imu/data received - header stamp"), ("tf", "tf odom->base_link received - stamp")):
+            v = lat.get(k)
+            if v is None:
+                continue
+            print("    %-20s median %.3f ms  p99 %.3f ms  max %.3f ms  (n=%d)  %s" % (
+                k, v["median"], v["p99"], v["max"], v["n"], goal))
+    print("  %-28s %12s %13s %9s %10s" % ("CPU % of one core:", "stack alone", "with probes", "RSS kB", "ctxsw/s"))
+    alone, probed = live["nodes"], live["nodes_with_probes"]
+    for n in sorted(set(alone) | set(probed)):
+        note = ""
+        if n.endswith("virtual_board"):
+            note = "  (simulator, not counted)"
+        elif n.startswith("/latency_probe"):
+            note = "  (measurement, not counted)"
+        elif n == "/imu_stack_manager":
+            note = "  (all nodelets)"
+        elif live["mode"] == "nodelets":
+            note = "  (nodelet load client)"
+        a = "%6.2f" % alone[n]["cpu_pct_one_core"] if n in alone else "-"
+        p = "%6.2f" % probed[n]["cpu_pct_one_core"] if n in probed else "-"
+        rss = (probed.get(n) or alone.get(n))["rss_kb"]
+        sw = (alone.get(n) or probed.get(n))["ctx_switches_per_s"]
+        print("  %-28s %12s %13s %9d %10.0f%s" % (n, a, p, rss, sw, note))
+    total = sum(v["cpu_pct_one_core"] for n, v in alone.items() if counted(n))
+    total_p = sum(v["cpu_pct_one_core"] for n, v in probed.items() if counted(n))
+    rss = sum(v["rss_kb"] for n, v in alone.items() if counted(n))
+    sw = sum(v["ctx_switches_per_s"] for n, v in alone.items() if counted(n))
+    print("  %-28s %12.2f %13.2f %9d %10.0f  (goal < 3 %% of one core: %s)" % (
+        "whole stack", total, total_p, rss, sw, "met" if total < 3 else "MISSED"))
+    live["total_cpu_pct_one_core"] = total
+    live["total_cpu_pct_one_core_with_probes"] = total_p
+    live["total_rss_kb"] = rss
+    live["total_ctx_switches_per_s"] = sw
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build-dir", default="build/ws")
@@ -290,6 +413,12 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_output/nodes.json"))
     ap.add_argument("--source", choices=["pty", "virtual"], default="pty",
                     help="pty: this script writes the frames (timestamps its own); virtual: the virtual board's flight")
+    ap.add_argument("--mode", choices=["both", "separate", "nodelets"], default="both",
+                    help="separate: one process per node; nodelets: the stack in one nodelet manager "
+                         "(launch nodelets:=true); both: one after the other")
+    ap.add_argument("--manager-threads", type=int, default=4,
+                    help="worker threads of the nodelet manager (board.launch manager_threads, pty source)")
+    ap.add_argument("--no-offline", action="store_true", help="skip the offline throughput figures")
     ap.add_argument("--inner", action="store_true")
     ap.add_argument("--log", default=os.path.join(ROOT, "bench_output/nodes_launch.log"))
     args = ap.parse_args()
@@ -299,35 +428,29 @@ def main():
         return
     build = pick_build_dir(args.build_dir)
     if build is None:
-        sys.exit("bench_nodes: no built nodes in %s or build/ws (make build first)" % args.build_dir)
+        sys.exit("bench_nodes: no built nodes, nodelets and latency_probe in %s or build/ws (make build first)"
+                 % args.build_dir)
     data_dir = os.environ.get("IMU_STACK_DATA_DIR", os.path.join(os.path.dirname(ROOT), "shared/data"))
-    cmd = "source %s/devel/setup.bash && exec /usr/bin/python3 %s --inner --source %s --duration %g --warmup %g --out %s --log %s" % (
-        build, os.path.realpath(__file__), args.source, args.duration, args.warmup, args.out, args.log)
     env = dict(os.environ, ROS_HOME=os.path.join(ROOT, "build/ros_home_bench"))
-    subprocess.check_call(["bash", "-c", cmd], env=env)
-    with open(args.out + ".live") as fh:
-        live = json.load(fh)
-    os.remove(args.out + ".live")
-    res = {"build_dir": build, "live": live, "offline": offline(build, data_dir)}
-    json.dump(res, open(args.out, "w"), indent=1)
+    modes = ["separate", "nodelets"] if args.mode == "both" else [args.mode]
+    res = {"build_dir": build, "load_average_at_start": os.getloadavg(), "live": {}}
+    for mode in modes:
+        log = args.log if len(modes) == 1 else args.log.replace(".log", "_%s.log" % mode)
+        cmd = ("source %s/devel/setup.bash && exec /usr/bin/python3 %s --inner --mode %s --source %s "
+               "--duration %g --warmup %g --manager-threads %d --out %s --log %s") % (
+            build, os.path.realpath(__file__), mode, args.source, args.duration, args.warmup, args.manager_threads,
+            args.out, log)
+        subprocess.check_call(["bash", "-c", cmd], env=env)
+        with open(args.out + ".live") as fh:
+            res["live"][mode] = json.load(fh)
+        os.remove(args.out + ".live")
+    res["load_average_at_end"] = os.getloadavg()
+    res["offline"] = {} if args.no_offline else offline(build, data_dir)
 
-    print("node level (400 Hz, %.0f s; machine shared and loaded: pessimistic)" % live["duration_s"])
-    print("  source: %s" % live["source"])
-    for k, goal in (("imu_data_latency_from_write_ms", "p99 <= 1 ms"), ("imu_data_latency_ms", ""), ("tf_latency_ms", "")):
-        v = live.get(k)
-        if v is None:
-            continue
-        print("  %-22s median %.3f ms  p99 %.3f ms  (n=%d)  %s" % (k, v["median"], v["p99"], v["n"], goal))
-    total_cpu = 0.0
-    for n, v in sorted(live["nodes"].items()):
-        simulator = n.endswith("virtual_board")  # the board's stand-in, not part of the stack
-        if not simulator:
-            total_cpu += v["cpu_pct_one_core"]
-        print("  %-28s CPU %6.2f %% of one core  RSS %7d kB%s" % (n, v["cpu_pct_one_core"], v["rss_kb"],
-                                                                 "  (simulator, not counted)" if simulator else ""))
-    print("  %-28s CPU %6.2f %% of one core  (goal < 3 %%: %s)" % ("whole stack", total_cpu,
-                                                                 "met" if total_cpu < 3 else "MISSED"))
-    res["live"]["total_cpu_pct_one_core"] = total_cpu
+    print("node level: %s; load average %.2f at start, %.2f at end (a loaded machine is pessimistic)" % (
+        build, res["load_average_at_start"][0], res["load_average_at_end"][0]))
+    for mode in modes:
+        print_live(res["live"][mode])
     for k, v in res["offline"].items():
         print("  offline %-20s %10.0f samples/s CPU  %8.0f x real time  (goal >= 1000x: %s)" % (
             k, v["samples_per_s"], v["x_real_time"], "met" if v["x_real_time"] >= 1000 else "MISSED"))

@@ -10,6 +10,8 @@ PACKAGES=(
   ros-sensor-msgs ros-nav-msgs ros-geometry-msgs ros-std-srvs ros-message-generation
   ros-diagnostic-msgs libdiagnostic-updater-dev
   libdynamic-reconfigure-config-init-mutex-dev
+  # nodelets: the stack in one process (launch/stack.launch nodelets:=true)
+  libnodeletlib-dev libnodeletlib-tools pluginlib-dev
   python3-rostest python3-roslaunch python3-rosbag python3-rospy python3-rosnode python3-rostopic
   python3-catkin-pkg python3-rospkg catkin rosout
   python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs python3-nav-msgs

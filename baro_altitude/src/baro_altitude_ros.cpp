@@ -3,6 +3,8 @@
 
 #include "baro_altitude/vertical_acceleration.h"
 
+#include <boost/make_shared.hpp>
+
 #include <cmath>
 
 namespace baro_altitude {
@@ -103,7 +105,8 @@ bool loadParams(const ros::NodeHandle& pnh, NodeParams& p, std::string& error) {
 }
 
 BaroAltitudeRos::BaroAltitudeRos(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeParams& params)
-    : params_(params), estimator_(params.core), updater_(nh, pnh) {
+    : params_(params), estimator_(params.core), updater_(nh, pnh, pnh.getNamespace()) {
+
   altitude_pub_ = nh.advertise<Altitude>("altitude", 20);
   baro_pub_ = nh.advertise<Altitude>("altitude/baro", 20);
   pressure_sub_ = nh.subscribe("pressure", 50, &BaroAltitudeRos::onPressure, this, ros::TransportHints().tcpNoDelay());
@@ -230,8 +233,9 @@ void BaroAltitudeRos::publishIfNew(const std_msgs::Header& trigger) {
     published_baro_seq_ = estimator_.baroOutputSequence();
     const auto b = estimator_.baroSolution();
     if (b.valid) {
-      Altitude msg;
-      fill(b, trigger, msg);
+      // Shared pointers: no serialisation for a subscriber in the same nodelet manager.
+      const Altitude::Ptr msg = boost::make_shared<Altitude>();
+      fill(b, trigger, *msg);
       baro_pub_.publish(msg);
     }
   }
@@ -244,8 +248,8 @@ void BaroAltitudeRos::publishIfNew(const std_msgs::Header& trigger) {
     last_source_ = s.source;
     announced_source_ = true;
   }
-  Altitude msg;
-  fill(s, trigger, msg);
+  const Altitude::Ptr msg = boost::make_shared<Altitude>();
+  fill(s, trigger, *msg);
   altitude_pub_.publish(msg);
   last_output_time_ = ros::Time::now();
 }

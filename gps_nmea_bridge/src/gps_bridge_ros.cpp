@@ -26,7 +26,7 @@ const char* kind_name(uint32_t kind, char* buf) {
 
 }  // namespace
 
-GpsBridgeRos::GpsBridgeRos(ros::NodeHandle& nh, ros::NodeHandle& pnh) : updater_(nh, pnh) {
+GpsBridgeRos::GpsBridgeRos(ros::NodeHandle& nh, ros::NodeHandle& pnh) : updater_(nh, pnh, pnh.getNamespace()) {
   pnh.param<std::string>("frame_id", frame_id_, "gps");
   pnh.param<std::string>("port", port_, "");
   pnh.param("baud", baud_, 9600);

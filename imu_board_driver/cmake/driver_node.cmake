@@ -19,6 +19,6 @@ if(TARGET imu_board_codec AND TARGET imu_board_core)
 endif()
 
 # Fixed mounting transforms from config/frames.yaml.
-add_executable(static_frames src/static_frames_node.cpp)
+add_executable(static_frames src/static_frames_node.cpp src/static_frames.cpp)
 target_link_libraries(static_frames ${catkin_LIBRARIES})
 install(TARGETS static_frames RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

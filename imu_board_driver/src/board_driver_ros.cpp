@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <boost/make_shared.hpp>
 #include <sensor_msgs/FluidPressure.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/MagneticField.h>
@@ -40,8 +41,11 @@ double wallNow() { return ros::WallTime::now().toSec(); }
 
 }  // namespace
 
+// Diagnostics statuses are named "<node>: <task>" after the private namespace, i.e. the
+// node name also in a nodelet manager (diagnostic_updater would take the process's node
+// name, the manager's). The same in the other nodes of the stack.
 BoardDriverRos::BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), diagnostics_(nh, pnh) {
+    : nh_(nh), pnh_(pnh), diagnostics_(nh, pnh, pnh.getNamespace()) {
   loadParameters();
 
   // Publisher queues hold about a second of each stream: a subscriber that stalls for a
@@ -287,7 +291,11 @@ void BoardDriverRos::handleFrame(const Frame& frame, double host_time_s) {
       if (decoder_.parseData(frame, fields_)) handleData(fields_, host_time_s);
       break;
     case 'G': {
-      NmeaSentence msg;
+      // Published as a shared pointer (here and below): a subscriber in the same nodelet
+      // manager gets the message itself, no serialisation (publish(const M&) always
+      // serialises). Nothing is changed after publish().
+      const NmeaSentence::Ptr msg_ptr = boost::make_shared<NmeaSentence>();
+      NmeaSentence& msg = *msg_ptr;
       // G frames carry no ts: stamp them on the board clock of the D frame just before
       // them in the stream (at most a sample period earlier), so GPS and IMU stamps share
       // one clock. Without recent D frames (GPS only, polling) the reception time.
@@ -295,7 +303,7 @@ void BoardDriverRos::handleFrame(const Frame& frame, double host_time_s) {
       msg.header.stamp = recent ? last_data_stamp_ : ros::Time(host_time_s);
       msg.header.frame_id = params_.gps_frame_id;
       msg.sentence.assign(frame.payload, frame.payload_len);
-      nmea_pub_.publish(msg);
+      nmea_pub_.publish(msg_ptr);
       std::lock_guard<std::mutex> lock(stats_mutex_);
       ++gps_count_;
       break;
@@ -343,7 +351,8 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
   const bool has_temperature = f.has(FieldId::t);
 
   if (has_accel || has_gyro) {
-    sensor_msgs::Imu imu;
+    const sensor_msgs::Imu::Ptr imu_ptr = boost::make_shared<sensor_msgs::Imu>();
+    sensor_msgs::Imu& imu = *imu_ptr;
     imu.header.stamp = stamp;
     imu.header.frame_id = params_.frame_id;
     markNotProvided(imu.orientation_covariance);
@@ -375,7 +384,7 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
     if (clipped) {
       ROS_WARN_THROTTLE(5.0, "accelerometer or gyroscope at full scale: readings are clipped");
     }
-    imu_pub_.publish(imu);
+    imu_pub_.publish(imu_ptr);
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++imu_count_;
     if (clipped) ++saturated_;
@@ -383,7 +392,8 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
   }
 
   if (has_mag) {
-    sensor_msgs::MagneticField mag;
+    const sensor_msgs::MagneticField::Ptr mag_ptr = boost::make_shared<sensor_msgs::MagneticField>();
+    sensor_msgs::MagneticField& mag = *mag_ptr;
     mag.header.stamp = stamp;
     mag.header.frame_id = params_.frame_id;
     double si[3];
@@ -392,33 +402,35 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
     mag.magnetic_field.y = si[1];
     mag.magnetic_field.z = si[2];
     setDiagonal(mag.magnetic_field_covariance, params_.magnetic_field_stddev);
-    mag_pub_.publish(mag);
+    mag_pub_.publish(mag_ptr);
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++mag_count_;
   }
 
   if (has_temperature) {
     last_temperature_degc_ = f.get(FieldId::t) * kBaroTemperatureDegcPerCount;
-    sensor_msgs::Temperature t;
+    const sensor_msgs::Temperature::Ptr t_ptr = boost::make_shared<sensor_msgs::Temperature>();
+    sensor_msgs::Temperature& t = *t_ptr;
     t.header.stamp = stamp;
     t.header.frame_id = params_.frame_id;
     t.temperature = last_temperature_degc_;
     t.variance = params_.temperature_stddev_degc * params_.temperature_stddev_degc;
-    temperature_pub_.publish(t);
+    temperature_pub_.publish(t_ptr);
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++temperature_count_;
   }
   if (has_pressure) {
     const double p_pa = f.get(FieldId::p);
     if (p_pa > 0.0) {
-      sensor_msgs::FluidPressure p;
+      const sensor_msgs::FluidPressure::Ptr p_ptr = boost::make_shared<sensor_msgs::FluidPressure>();
+      sensor_msgs::FluidPressure& p = *p_ptr;
       p.header.stamp = stamp;
       p.header.frame_id = params_.frame_id;
       p.fluid_pressure = std::isfinite(last_temperature_degc_)
                              ? calibration_.compensatePressurePa(p_pa, last_temperature_degc_)
                              : p_pa;
       p.variance = params_.pressure_stddev_pa * params_.pressure_stddev_pa;
-      pressure_pub_.publish(p);
+      pressure_pub_.publish(p_ptr);
       std::lock_guard<std::mutex> lock(stats_mutex_);
       ++pressure_count_;
     } else {
@@ -427,7 +439,8 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
   }
 
   if (f.has(FieldId::q1) && f.has(FieldId::q2) && f.has(FieldId::q3) && f.has(FieldId::q4)) {
-    sensor_msgs::Imu q;
+    const sensor_msgs::Imu::Ptr q_ptr = boost::make_shared<sensor_msgs::Imu>();
+    sensor_msgs::Imu& q = *q_ptr;
     q.header.stamp = stamp;
     q.header.frame_id = params_.frame_id;
     q.orientation.w = f.get(FieldId::q1);
@@ -436,7 +449,7 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
     q.orientation.z = f.get(FieldId::q4);
     markNotProvided(q.angular_velocity_covariance);
     markNotProvided(q.linear_acceleration_covariance);
-    board_imu_pub_.publish(q);
+    board_imu_pub_.publish(q_ptr);
   }
 
   const bool want_raw = raw_pub_.getNumSubscribers() > 0;
@@ -446,7 +459,8 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
     gathering = gathering_;
   }
   if (want_raw || gathering) {
-    RawSample raw;
+    const RawSample::Ptr raw_ptr = boost::make_shared<RawSample>();
+    RawSample& raw = *raw_ptr;
     raw.header.stamp = stamp;
     raw.header.frame_id = params_.frame_id;
     raw.ts_us = f.has(FieldId::ts) ? static_cast<uint32_t>(f.get(FieldId::ts)) : 0;
@@ -463,14 +477,14 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
     raw.pressure_pa = has_pressure ? f.get(FieldId::p) : 0.0;
     raw.has_temperature = has_temperature;
     raw.temperature_degc = has_temperature ? f.get(FieldId::t) * kBaroTemperatureDegcPerCount : 0.0;
-    if (want_raw) raw_pub_.publish(raw);
     if (gathering && (has_accel || has_gyro || has_mag)) {
       std::lock_guard<std::mutex> lock(gather_mutex_);
       if (gathering_ && gathered_.size() < gather_target_) {
-        gathered_.push_back(raw);
+        gathered_.push_back(raw);  // a copy, taken before the message is published
         if (gathered_.size() >= gather_target_) gather_cv_.notify_all();
       }
     }
+    if (want_raw) raw_pub_.publish(raw_ptr);
   }
 }
 

@@ -1,69 +1,25 @@
 // static_frames: publishes the board's fixed mounting transforms (base_link -> imu_link,
 // base_link -> gps, ...) once, latched, from the ~transforms parameter (config/frames.yaml).
 // Debian's ROS lacks tf2_ros's static_transform_publisher executable; this node does that
-// job from a YAML list so that mounting lives in config/ beside the rest.
+// job from a YAML list so that mounting lives in config/ beside the rest. The work is in
+// static_frames.cpp, shared with the nodelet (board_driver_nodelet.cpp).
 //
 // ~transforms: list of {parent, child, xyz: [x, y, z] (m), rpy: [roll, pitch, yaw] (rad)}
-#include <cmath>
 #include <string>
-#include <vector>
 
-#include <geometry_msgs/TransformStamped.h>
 #include <ros/ros.h>
-#include <tf2/LinearMath/Quaternion.h>
-#include <tf2_ros/static_transform_broadcaster.h>
 
-namespace {
-
-bool readTriple(XmlRpc::XmlRpcValue& v, double out[3]) {
-  if (v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 3) return false;
-  for (int i = 0; i < 3; ++i) {
-    if (v[i].getType() == XmlRpc::XmlRpcValue::TypeDouble) out[i] = static_cast<double>(v[i]);
-    else if (v[i].getType() == XmlRpc::XmlRpcValue::TypeInt) out[i] = static_cast<int>(v[i]);
-    else return false;
-    if (!std::isfinite(out[i])) return false;
-  }
-  return true;
-}
-
-}  // namespace
+#include "static_frames.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "static_frames");
-  ros::NodeHandle pnh("~");
-  XmlRpc::XmlRpcValue list;
-  if (!pnh.getParam("transforms", list) || list.getType() != XmlRpc::XmlRpcValue::TypeArray) {
-    ROS_FATAL("~transforms must be a list of {parent, child, xyz, rpy}");
+  imu_board::StaticFrames frames;
+  std::string error;
+  if (!frames.start(ros::NodeHandle("~"), error)) {
+    ROS_FATAL("%s", error.c_str());
     return 1;
   }
-  std::vector<geometry_msgs::TransformStamped> transforms;
-  for (int i = 0; i < list.size(); ++i) {
-    XmlRpc::XmlRpcValue& t = list[i];
-    double xyz[3] = {0, 0, 0}, rpy[3] = {0, 0, 0};
-    if (t.getType() != XmlRpc::XmlRpcValue::TypeStruct || !t.hasMember("parent") ||
-        !t.hasMember("child") || (t.hasMember("xyz") && !readTriple(t["xyz"], xyz)) ||
-        (t.hasMember("rpy") && !readTriple(t["rpy"], rpy))) {
-      ROS_FATAL("~transforms[%d]: needs parent, child (strings), xyz and rpy (3 finite numbers)", i);
-      return 1;
-    }
-    geometry_msgs::TransformStamped msg;
-    msg.header.stamp = ros::Time::now();
-    msg.header.frame_id = static_cast<std::string>(t["parent"]);
-    msg.child_frame_id = static_cast<std::string>(t["child"]);
-    msg.transform.translation.x = xyz[0];
-    msg.transform.translation.y = xyz[1];
-    msg.transform.translation.z = xyz[2];
-    tf2::Quaternion q;
-    q.setRPY(rpy[0], rpy[1], rpy[2]);
-    msg.transform.rotation.x = q.x();
-    msg.transform.rotation.y = q.y();
-    msg.transform.rotation.z = q.z();
-    msg.transform.rotation.w = q.w();
-    transforms.push_back(msg);
-  }
-  tf2_ros::StaticTransformBroadcaster broadcaster;
-  broadcaster.sendTransform(transforms);
-  ROS_INFO("static_frames: %zu transforms published", transforms.size());
+  ROS_INFO("static_frames: %zu transforms published", frames.count());
   ros::spin();
   return 0;
 }

@@ -43,7 +43,7 @@ const Quat<double> kEnuToNed(0, 0.70710678118654752, 0.70710678118654752, 0);
 }  // namespace
 
 AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_), diagnostics_(nh, pnh) {
+    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_), diagnostics_(nh, pnh, pnh.getNamespace()) {
   pnh_.param<std::string>("fixed_frame", fixed_frame_, "odom");
   pnh_.param<std::string>("base_frame", base_frame_, "base_link");
   pnh_.param("publish_tf", publish_tf_, true);
@@ -89,6 +89,9 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
 
   imu_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data", 1000);
   rpy_pub_ = nh_.advertise<geometry_msgs::Vector3Stamped>("imu/rpy", 100);
+  // /tf as tf2_ros::TransformBroadcaster advertises it (absolute name, queue 100), but
+  // published as a shared pointer (the broadcaster publishes by value).
+  if (publish_tf_) tf_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 100);
   // Large queues: a bag replayed faster than real time must not lose samples.
   imu_sub_ = nh_.subscribe("imu/data_raw", 2000, &AhrsRos::imuCallback, this, ros::TransportHints().tcpNoDelay());
   if (use_mag_) mag_sub_ = nh_.subscribe("imu/mag", 2000, &AhrsRos::magCallback, this, ros::TransportHints().tcpNoDelay());
@@ -401,7 +404,11 @@ Quat<double> AhrsRos::outputOrientation() const {
 }
 
 void AhrsRos::publish(const sensor_msgs::Imu& in, const Vec3<double>& gyr) {
-  sensor_msgs::Imu out = in;
+  // Shared pointers (imu/data, imu/rpy, tf): in a nodelet manager the subscribers in the
+  // same process get the message itself, no serialisation; publish(const M&) would
+  // always serialise. A message is never changed after publish().
+  const sensor_msgs::Imu::Ptr out_ptr = boost::make_shared<sensor_msgs::Imu>(in);
+  sensor_msgs::Imu& out = *out_ptr;
   Vec3<double> w = gyr;
   Vec3<double> a(in.linear_acceleration.x, in.linear_acceleration.y, in.linear_acceleration.z);
   if (world_ == World::kNed) {
@@ -431,19 +438,22 @@ void AhrsRos::publish(const sensor_msgs::Imu& in, const Vec3<double>& gyr) {
   out.linear_acceleration.x = a.x;
   out.linear_acceleration.y = a.y;
   out.linear_acceleration.z = a.z;
-  imu_pub_.publish(out);
+  imu_pub_.publish(out_ptr);
   ++count_.published;
 
-  geometry_msgs::Vector3Stamped rpy;
+  const geometry_msgs::Vector3Stamped::Ptr rpy_ptr = boost::make_shared<geometry_msgs::Vector3Stamped>();
+  geometry_msgs::Vector3Stamped& rpy = *rpy_ptr;
   rpy.header = out.header;
   const Euler<double> e = orientation::eulerFromQuat(q);
   rpy.vector.x = e.roll_rad;
   rpy.vector.y = e.pitch_rad;
   rpy.vector.z = e.yaw_rad;
-  rpy_pub_.publish(rpy);
+  rpy_pub_.publish(rpy_ptr);
 
   if (!publish_tf_) return;
-  geometry_msgs::TransformStamped t;
+  const tf2_msgs::TFMessage::Ptr tf_msg = boost::make_shared<tf2_msgs::TFMessage>();
+  tf_msg->transforms.resize(1);
+  geometry_msgs::TransformStamped& t = tf_msg->transforms[0];
   t.header.stamp = out.header.stamp;
   t.header.frame_id = fixed_frame_;
   tf2::Transform world_sensor(tf2::Quaternion(q.x, q.y, q.z, q.w));
@@ -466,7 +476,7 @@ void AhrsRos::publish(const sensor_msgs::Imu& in, const Vec3<double>& gyr) {
   }
   t.child_frame_id = child;
   t.transform = tf2::toMsg(world_sensor);
-  tf_broadcaster_.sendTransform(t);
+  tf_pub_.publish(tf_msg);
 }
 
 void AhrsRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {

@@ -12,6 +12,7 @@
 
 #include <deque>
 #include <memory>
+#include <boost/make_shared.hpp>
 #include <boost/thread/recursive_mutex.hpp>
 #include <string>
 
@@ -22,7 +23,7 @@
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/MagneticField.h>
 #include <tf2_ros/buffer.h>
-#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/transform_listener.h>
 
 #include "imu_fusion/OrientationConfig.h"
@@ -64,7 +65,7 @@ class AhrsRos {
   ros::Publisher imu_pub_, rpy_pub_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
-  tf2_ros::TransformBroadcaster tf_broadcaster_;
+  ros::Publisher tf_pub_;  // /tf (tf2_msgs/TFMessage), when ~publish_tf
   std::unique_ptr<dynamic_reconfigure::Server<OrientationConfig>> reconfigure_server_;
 
   boost::recursive_mutex mutex_;  // callbacks vs dynamic_reconfigure

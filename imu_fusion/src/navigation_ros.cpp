@@ -1,5 +1,6 @@
 #include "navigation_ros.h"
 
+#include <boost/make_shared.hpp>
 #include <geometry_msgs/TransformStamped.h>
 
 #include <cmath>
@@ -65,7 +66,7 @@ void naiveCovariance(double t_s, boost::array<double, 36>& pose, boost::array<do
 }  // namespace
 
 NavigationRos::NavigationRos(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_), diagnostics_(nh, pnh) {
+    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_), diagnostics_(nh, pnh, pnh.getNamespace()) {
   loadParameters();
   nav_.reset(new nav::Navigator(cfg_));
 
@@ -77,6 +78,9 @@ NavigationRos::NavigationRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry/filtered", 50);
   naive_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry/naive", 50);
   fix_pub_ = nh_.advertise<sensor_msgs::NavSatFix>("gps/filtered", 10);
+  // /tf as tf2_ros::TransformBroadcaster advertises it (absolute name, queue 100), but
+  // published as a shared pointer (the broadcaster publishes by value).
+  tf_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 100);
   reset_srv_ = pnh_.advertiseService("reset", &NavigationRos::onReset, this);
   diagnostics_.setHardwareID("navigation");
   diagnostics_.add("navigation filter", this, &NavigationRos::diagnose);
@@ -327,7 +331,10 @@ void NavigationRos::publish(const ros::Time& stamp) {
   const double gyro_var = cfg_.process_noise.gyro_noise_density_rps_rthz * cfg_.process_noise.gyro_noise_density_rps_rthz * 400.0;
   const nav::Mat3 rate_cov = o.covariance.block<3, 3>(9, 9) + nav::Mat3::Identity() * gyro_var;
 
-  nav_msgs::Odometry odom;
+  // Shared pointers: in a nodelet manager the subscribers in the same process get the
+  // message itself (publish(const M&) always serialises). Nothing changes after publish().
+  const nav_msgs::Odometry::Ptr odom_msg = boost::make_shared<nav_msgs::Odometry>();
+  nav_msgs::Odometry& odom = *odom_msg;
   odom.header.stamp = stamp;
   odom.header.frame_id = publish_map_odom_ ? map_frame_ : odom_frame_;
   odom.child_frame_id = base_frame_;
@@ -345,7 +352,8 @@ void NavigationRos::publish(const ros::Time& stamp) {
     }
   }
 
-  nav_msgs::Odometry naive = odom;
+  const nav_msgs::Odometry::Ptr naive_msg = boost::make_shared<nav_msgs::Odometry>(odom);
+  nav_msgs::Odometry& naive = *naive_msg;
   naive.header.frame_id = map_frame_;
   fillPose(o.naive_position_m, o.naive_orientation, naive.pose.pose);
   const nav::Vec3 nv_body = R.transpose() * o.naive_velocity_mps;
@@ -369,19 +377,21 @@ void NavigationRos::publish(const ros::Time& stamp) {
     for (int r = 0; r < 6; ++r)
       for (int c = 0; c < 6; ++c) odom.pose.covariance[6 * r + c] = pose_cov(r, c);
   }
-  odom_pub_.publish(odom);
-  naive_pub_.publish(naive);
+  odom_pub_.publish(odom_msg);
+  naive_pub_.publish(naive_msg);
 
   if (publish_tf_) {
-    std::vector<geometry_msgs::TransformStamped> tfs;
+    const tf2_msgs::TFMessage::Ptr tf_msg = boost::make_shared<tf2_msgs::TFMessage>();
+    std::vector<geometry_msgs::TransformStamped>& tfs = tf_msg->transforms;
     if (publish_map_odom_) {
       tfs.push_back(toTransform(o.map_from_odom_translation, o.map_from_odom_rotation, stamp, map_frame_, odom_frame_));
     }
     tfs.push_back(toTransform(o.odom_position_m, o.odom_orientation, stamp, odom_frame_, base_frame_));
-    tf_broadcaster_.sendTransform(tfs);
+    tf_pub_.publish(tf_msg);
   }
 
-  sensor_msgs::NavSatFix fix;
+  const sensor_msgs::NavSatFix::Ptr fix_msg = boost::make_shared<sensor_msgs::NavSatFix>();
+  sensor_msgs::NavSatFix& fix = *fix_msg;
   fix.header.stamp = stamp;
   fix.header.frame_id = base_frame_;
   fix.status.status = sensor_msgs::NavSatStatus::STATUS_FIX;
@@ -390,7 +400,7 @@ void NavigationRos::publish(const ros::Time& stamp) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) fix.position_covariance[3 * r + c] = o.covariance(r, c);
   fix.position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_KNOWN;
-  fix_pub_.publish(fix);
+  fix_pub_.publish(fix_msg);
   diagnostics_.update();
 }
 

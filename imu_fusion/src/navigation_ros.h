@@ -14,7 +14,7 @@
 #include <sensor_msgs/NavSatFix.h>
 #include <std_srvs/Empty.h>
 #include <tf2_ros/buffer.h>
-#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <memory>
@@ -56,11 +56,10 @@ class NavigationRos {
   double naive_start_t_s_ = -1.0;
 
   ros::Subscriber imu_sub_, mag_sub_, fix_sub_, vel_sub_, alt_sub_;
-  ros::Publisher odom_pub_, naive_pub_, fix_pub_;
+  ros::Publisher odom_pub_, naive_pub_, fix_pub_, tf_pub_;
   ros::ServiceServer reset_srv_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
-  tf2_ros::TransformBroadcaster tf_broadcaster_;
   diagnostic_updater::Updater diagnostics_;
 };
 
