@@ -147,6 +147,9 @@ class Decoupled {
   struct State {
     Quat<S> q_gyr;          // sensor -> almost-inertial frame I
     Quat<S> q_tilt;         // I -> tilt-corrected frame E'
+    // q_tilt * q_gyr (sensor -> E') as of the end of the last update: the magnetometer
+    // step and quaternion() use it instead of forming the product again.
+    Quat<S> q_tg;
     // Heading correction E' -> ENU: the rotation by delta about z, kept as the unit
     // quaternion (cos(delta/2), 0, 0, sin(delta/2)) with w >= 0 (delta in [-pi, pi]).
     S heading_w = S(1), heading_z = S(0);
@@ -202,17 +205,7 @@ class Decoupled {
     const Vec3<S> g = Vec3<S>::fromArray(gyr);
     const bool acc_ok = validAcc(p_.common, acc);
     if (!s_.initialised) {
-      if (!acc_ok) return;
-      const Vec3<S> a = Vec3<S>::fromArray(acc);
-      Quat<S> q;
-      quatFromAccMag(a, static_cast<const Vec3<S>*>(nullptr), &q);
-      s_.q_gyr = Quat<S>();
-      s_.q_tilt = q;
-      s_.up_body = q.rotateInverseUnitZ();
-      updateCoefficients(dt);
-      s_.acc_lp_i.init(a);
-      s_.last_gyr = g;
-      s_.initialised = true;
+      if (acc_ok) initialise(g, acc, dt);
       return;
     }
     if (!sameStep(dt, c_.dt)) updateCoefficients(dt);  // jitter < 1 %: keep
@@ -236,13 +229,11 @@ class Decoupled {
     const Quat<S> qg = (s_.q_gyr * Quat<S>::fromRotationVectorFast(gc * dt)).renormalized();
     if (qg.isFinite()) s_.q_gyr = qg;
 
-    S w_a = S(0);
     if (!acc_ok) {
-      // No accelerometer (clipped, invalid): nothing confirms the hold any more.
-      s_.tilt_hold = false;
-      tilt_rest_.reset();
+      gyroOnly(dt);
+      return;
     }
-    if (acc_ok) {
+    {
       const Quat<S> q_tg = s_.q_tilt * s_.q_gyr;
       const Vec3<S> up_body = q_tg.rotateInverseUnitZ();
       S trust = S(1);
@@ -258,14 +249,12 @@ class Decoupled {
       // No gating by |a|: dropping the samples where |a| is far from g would bias the
       // average (accelerations along gravity are the ones dropped). Trust < 1 (turning
       // without a known speed) pulls the input towards the current output instead.
-      w_a = trust;
+      const S w_a = trust;
       // Low-pass of the specific force in the almost-inertial frame.
       Vec3<S> a_i = s_.q_gyr.rotate(a);
       if (trust < S(1)) a_i = s_.acc_lp_i.y + (a_i - s_.acc_lp_i.y) * trust;
       if (s_.startup_time_s < p_.tau_acc_s) {
-        s_.startup_time_s += dt;
-        s_.startup_count += S(1);
-        s_.acc_lp_i.init(s_.acc_lp_i.y + (a_i - s_.acc_lp_i.y) * (S(1) / (s_.startup_count + S(1))));
+        startupAverage(a_i, dt);
       } else {
         s_.acc_lp_i.step(c_.acc_lp, a_i);
       }
@@ -276,6 +265,7 @@ class Decoupled {
       // is sqrt(2 |v| (|v| + v.z)): one square root for |v|, one for the normalisation.
       const Vec3<S> v = s_.q_tilt.rotate(s_.acc_lp_i.y);
       const S n2 = v.squaredNorm();
+      s_.q_tg = q_tg;  // replaced below by corr * q_tg when the correction is applied
       if (n2 > S(0) && sm::isFinite(n2)) {
         const S n = sm::sqrt(n2);
         const S sum = n + v.z;
@@ -294,18 +284,29 @@ class Decoupled {
         qt = qt.renormalized();
         if (qt.isFinite()) {
           s_.q_tilt = qt;
+          // The new q_tilt * q_gyr = corr * (old q_tilt * q_gyr), corr.z = 0 written out
+          // (unit to rounding: both factors are).
+          const Quat<S>& u = q_tg;
+          s_.q_tg = Quat<S>(corr.w * u.w - corr.x * u.x - corr.y * u.y, corr.w * u.x + corr.x * u.w + corr.y * u.z,
+                            corr.w * u.y - corr.x * u.z + corr.y * u.w, corr.w * u.z + corr.x * u.y - corr.y * u.x);
           // Persistent correction = drift: feed the bias (the correction's rotation
           // vector, small angle, seen from the sensor frame).
           if (c_.inv_bias_tau > S(0) && !resting) {
-            const Vec3<S> theta_e(corr.x * S(2), corr.y * S(2), S(0));
-            s_.bias -= q_tg.rotateInverse(theta_e) * c_.inv_bias_tau;
+            // theta_e = 2 (corr.x, corr.y, 0) taken back to the sensor frame: R(q_tg)^T theta_e
+            // = ex * (first row of R) + ey * (second row), with the 1/bias_tau_s folded in.
+            const S ex = corr.x * (S(2) * c_.inv_bias_tau), ey = corr.y * (S(2) * c_.inv_bias_tau);
+            const S ww = u.w, xx = u.x, yy = u.y, zz = u.z;
+            const S xy = xx * yy, wz = ww * zz, xz = xx * zz, wy = ww * yy, yz = yy * zz, wx = ww * xx;
+            s_.bias -= Vec3<S>(ex * (S(1) - S(2) * (yy * yy + zz * zz)) + ey * (S(2) * (xy + wz)),
+                               ex * (S(2) * (xy - wz)) + ey * (S(1) - S(2) * (xx * xx + zz * zz)),
+                               ex * (S(2) * (xz + wy)) + ey * (S(2) * (yz - wx)));
           }
         }
       }
       if (resting) s_.bias += (rest_.gyrLowPass() - s_.bias) * c_.k_rest;
       clampBias();
+      unc_.step(dt, w_a);
     }
-    unc_.step(dt, w_a);
   }
 
   void updateMag(const S* mag) {
@@ -313,8 +314,7 @@ class Decoupled {
     const Vec3<S> m = Vec3<S>::fromArray(mag);
     const S n = m.norm();
     if (!(n > S(0))) return;
-    const Quat<S> q_tg = s_.q_tilt * s_.q_gyr;
-    const Vec3<S> me = q_tg.rotate(m);
+    const Vec3<S> me = s_.q_tg.rotate(m);
     const S horiz2 = me.x * me.x + me.y * me.y;
     if (!(horiz2 > S(1e-6) * n * n)) return;
     S dt = s_.time_since_mag_s;
@@ -370,11 +370,11 @@ class Decoupled {
   }
 
   Quat<S> quaternion() const {
-    // (heading about z) * q_tilt written out: the heading quaternion has only w and z.
-    const Quat<S>& t = s_.q_tilt;
+    // (heading about z) * (q_tilt * q_gyr) written out: the heading quaternion has only w and z.
+    const Quat<S>& t = s_.q_tg;
     const S hw = s_.heading_w, hz = s_.heading_z;
-    const Quat<S> ht(hw * t.w - hz * t.z, hw * t.x - hz * t.y, hw * t.y + hz * t.x, hw * t.z + hz * t.w);
-    return (ht * s_.q_gyr).renormalized();
+    return Quat<S>(hw * t.w - hz * t.z, hw * t.x - hz * t.y, hw * t.y + hz * t.x, hw * t.z + hz * t.w)
+        .renormalized();
   }
   // The heading correction delta (E' -> ENU about z), rad.
   S headingCorrectionRad() const { return S(2) * sm::atan2(s_.heading_z, s_.heading_w); }
@@ -389,6 +389,46 @@ class Decoupled {
   const State& state() const { return s_; }
 
  private:
+  // Cold paths out of line (the first sample, the start-up average, a sample without a
+  // usable accelerometer, a time step change): the per-sample path stays compact.
+#if defined(__GNUC__)
+  __attribute__((noinline))
+#endif
+  void initialise(const Vec3<S>& g, const S* acc, S dt) {
+    const Vec3<S> a = Vec3<S>::fromArray(acc);
+    Quat<S> q;
+    quatFromAccMag(a, static_cast<const Vec3<S>*>(nullptr), &q);
+    s_.q_gyr = Quat<S>();
+    s_.q_tilt = q;
+    s_.q_tg = q;
+    s_.up_body = q.rotateInverseUnitZ();
+    updateCoefficients(dt);
+    s_.acc_lp_i.init(a);
+    s_.last_gyr = g;
+    s_.initialised = true;
+  }
+  // During the first tau_acc_s: the running mean of the accelerometer in I.
+#if defined(__GNUC__)
+  __attribute__((noinline))
+#endif
+  void startupAverage(const Vec3<S>& a_i, S dt) {
+    s_.startup_time_s += dt;
+    s_.startup_count += S(1);
+    s_.acc_lp_i.init(s_.acc_lp_i.y + (a_i - s_.acc_lp_i.y) * (S(1) / (s_.startup_count + S(1))));
+  }
+  // No accelerometer (clipped, invalid): the gyro step only; nothing confirms the hold any more.
+#if defined(__GNUC__)
+  __attribute__((noinline))
+#endif
+  void gyroOnly(S dt) {
+    s_.tilt_hold = false;
+    tilt_rest_.reset();
+    s_.q_tg = s_.q_tilt * s_.q_gyr;
+    unc_.step(dt, S(0));
+  }
+#if defined(__GNUC__)
+  __attribute__((noinline))
+#endif
   void updateCoefficients(S dt) {
     c_.dt = dt;
     c_.acc_lp.design(p_.tau_acc_s, dt);
