@@ -8,11 +8,14 @@
   <arg name="allow_commands" default="false"/>
   <!-- empty: only the page's own origins (http://localhost:<port>, http://127.0.0.1:<port>, http://<bind>:<port>) -->
   <arg name="allowed_origins" default=""/>
+  <!-- the node name on the driver's /rosout lines; empty: what the driver says in <driver_ns>/log_node_name -->
+  <arg name="driver_log_name" default=""/>
 
   <node pkg="ground_station" type="ground_station_node" name="ground_station" output="screen" required="false">
     <param name="port" value="$(arg port)"/>
     <param name="bind_address" value="$(arg bind)"/>
     <param name="allow_commands" value="$(arg allow_commands)"/>
     <param name="allowed_origins" value="$(arg allowed_origins)"/>
+    <param name="driver_log_name" value="$(arg driver_log_name)"/>
   </node>
 </launch>

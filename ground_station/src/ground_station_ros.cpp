@@ -50,6 +50,12 @@ bool GroundStationRos::start() {
   pnh_.param<std::string>("allowed_origins", allowed_origins_, "");
   pnh_.param("max_clients", max_clients_, 8);
   pnh_.param<std::string>("driver_ns", driver_ns_, "/imu_board_driver");
+  // The node name the driver's log lines carry on /rosout: its own, or the nodelet
+  // manager's when the driver runs as a nodelet (roscpp names every line of a process
+  // after the process's node). Empty: the driver's <driver_ns>/log_node_name, which it
+  // sets at start-up (looked up once a second until found), else driver_ns.
+  pnh_.param<std::string>("driver_log_name", driver_log_name_, "");
+  driver_log_name_fixed_ = !driver_log_name_.empty();
   pnh_.param<std::string>("record_dir", record_dir_, "~/.ros/ground_station");
   // /rosout itself (every node publishes there), not /rosout_agg: the latter needs the
   // rosout node, which rostest does not start
@@ -77,6 +83,7 @@ bool GroundStationRos::start() {
   for (std::string& t : record_topics_) t = nh_.resolveName(t);
   driver_ns_ = nh_.resolveName(driver_ns_);
   driver_name_ = driver_ns_;
+  driver_log_name_ = driver_log_name_.empty() ? driver_name_ : nh_.resolveName(driver_log_name_);
   console_tokens_ = console_rate_limit_hz_;
   console_last_ = ros::WallTime::now();
 
@@ -112,6 +119,8 @@ bool GroundStationRos::start() {
   subs_.push_back(nh_.subscribe("diagnostics", 10, &GroundStationRos::onDiagnostics, this));
   subs_.push_back(nh_.subscribe(rosout_topic_, 100, &GroundStationRos::onRosout, this));
   recorder_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), &GroundStationRos::onCheckRecorder, this);
+  if (!driver_log_name_fixed_)
+    driver_name_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), &GroundStationRos::onLookUpDriverLogName, this);
 
   ROS_INFO("ground station on http://%s:%d/ (www_root %s, commands %s, max %d clients)", bind_address_.c_str(),
            server_->port(), www_root_.c_str(), allow_commands_ ? "allowed" : "refused", max_clients_);
@@ -121,6 +130,7 @@ bool GroundStationRos::start() {
 void GroundStationRos::stop() {
   subs_.clear();
   recorder_timer_.stop();
+  driver_name_timer_.stop();
   if (server_) server_->stop();
   {
     std::lock_guard<std::mutex> lock(work_mutex_);
@@ -279,7 +289,7 @@ void GroundStationRos::onDiagnostics(const diagnostic_msgs::DiagnosticArray::Con
 
 void GroundStationRos::onRosout(const rosgraph_msgs::Log::ConstPtr& m) {
   static const std::string kBoard = "board: ";
-  const bool from_driver = m->name == driver_name_;
+  const bool from_driver = m->name == driver_name_ || m->name == driver_log_name_;
   const bool board = from_driver && m->msg.compare(0, kBoard.size(), kBoard) == 0;
   if (!board && m->level < rosgraph_msgs::Log::WARN) return;
   {
@@ -384,6 +394,15 @@ void GroundStationRos::setRecording(bool on, const std::string& file) {
   std::lock_guard<std::mutex> lock(mutex_);
   state_.recording = on;
   state_.recording_file = truncateUtf8(file, kMaxTextLength);
+}
+
+void GroundStationRos::onLookUpDriverLogName(const ros::WallTimerEvent&) {
+  // Same (spinner) thread as onRosout: no lock needed for driver_log_name_.
+  std::string log_name;
+  if (ros::param::get(driver_ns_ + "/log_node_name", log_name) && !log_name.empty()) {
+    driver_log_name_ = log_name;
+    driver_name_timer_.stop();
+  }
 }
 
 void GroundStationRos::onCheckRecorder(const ros::WallTimerEvent&) {

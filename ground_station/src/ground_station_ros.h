@@ -51,6 +51,7 @@ class GroundStationRos {
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m);
   void onRosout(const rosgraph_msgs::Log::ConstPtr& m);
   void onCheckRecorder(const ros::WallTimerEvent&);
+  void onLookUpDriverLogName(const ros::WallTimerEvent&);
   void touch(const ros::Time& stamp);  // under mutex_
   void setRecording(bool on, const std::string& file);
 
@@ -62,7 +63,8 @@ class GroundStationRos {
 
   ros::NodeHandle nh_, pnh_;
   // parameters (README)
-  std::string bind_address_, www_root_, allowed_origins_, driver_ns_, driver_name_, record_dir_, rosout_topic_;
+  std::string bind_address_, www_root_, allowed_origins_, driver_ns_, driver_name_, driver_log_name_, record_dir_, rosout_topic_;
+  bool driver_log_name_fixed_ = false;  // ~driver_log_name given
   int port_ = 8080, max_clients_ = 8;
   bool allow_commands_ = false, allow_record_ = true;
   double declination_rad_ = 0.0, service_timeout_s_ = 2.0, console_rate_limit_hz_ = 50.0;
@@ -78,7 +80,7 @@ class GroundStationRos {
   uint64_t console_suppressed_ = 0;
 
   std::vector<ros::Subscriber> subs_;
-  ros::WallTimer recorder_timer_;
+  ros::WallTimer recorder_timer_, driver_name_timer_;
   std::unique_ptr<Server> server_;
 
   // worker: commands and recorder start/stop

@@ -63,6 +63,10 @@ BoardDriverRos::BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   gather_srv_ = pnh_.advertiseService("gather", &BoardDriverRos::onGather, this);
   streaming_srv_ = pnh_.advertiseService("set_streaming", &BoardDriverRos::onSetStreaming, this);
 
+  // The node name this process's /rosout lines carry (the nodelet manager's when the
+  // driver is a nodelet), so that a log reader (the ground station) can pick ours.
+  pnh_.setParam("log_node_name", ros::this_node::getName());
+
   diagnostics_.setHardwareID("imu_board@" + params_.port);
   diagnostics_.add("connection", this, &BoardDriverRos::diagnoseConnection);
   diagnostics_.add("frames", this, &BoardDriverRos::diagnoseCounters);
