@@ -223,10 +223,18 @@ class Decoupled {
       g_perp = gc - s_.up_body * g_par;
       if (s_.tilt_hold) {
         const S n2 = g_perp.squaredNorm(), b2 = c_.hold_rate2 + c_.hold_cross2 * g_par * g_par;
-        gc -= n2 <= b2 ? g_perp : g_perp * sm::sqrt(b2 / n2);
+        // Within the bound gc - g_perp is gc's part along the vertical (one product
+        // from g_par instead of a difference after g_perp: shorter dependency chain).
+        if (n2 <= b2) gc = s_.up_body * g_par;
+        else gc -= g_perp * sm::sqrt(b2 / n2);
       }
     }
-    const Quat<S> qg = (s_.q_gyr * Quat<S>::fromRotationVectorFast(gc * dt)).renormalized();
+    // p: the product before renormalisation, unit to rounding (the series of
+    // fromRotationVectorFast is unit to < 1e-9 even at its 0.5 rad limit). The
+    // accelerometer is rotated into I by p itself, so that the renormalisation is not on
+    // the loop-carried chain q_gyr -> a_i -> acc_lp -> tilt correction -> bias -> q_gyr.
+    const Quat<S> p = s_.q_gyr * Quat<S>::fromRotationVectorFast(gc * dt);
+    const Quat<S> qg = p.renormalized();
     if (qg.isFinite()) s_.q_gyr = qg;
 
     if (!acc_ok) {
@@ -251,7 +259,7 @@ class Decoupled {
       // without a known speed) pulls the input towards the current output instead.
       const S w_a = trust;
       // Low-pass of the specific force in the almost-inertial frame.
-      Vec3<S> a_i = s_.q_gyr.rotate(a);
+      Vec3<S> a_i = p.rotate(a);
       if (trust < S(1)) a_i = s_.acc_lp_i.y + (a_i - s_.acc_lp_i.y) * trust;
       if (s_.startup_time_s < p_.tau_acc_s) {
         startupAverage(a_i, dt);
@@ -449,6 +457,9 @@ class Decoupled {
   }
   void clampBias() {
     const S l = p_.bias_limit_rad_s;
+    // |bias| <= limit: every component is inside the limit and finite (NaN fails the
+    // test), so there is nothing to clamp (one test instead of three clamps and a check).
+    if (s_.bias.squaredNorm() <= l * l && l >= S(0)) return;
     s_.bias.x = clampValue(s_.bias.x, -l, l);
     s_.bias.y = clampValue(s_.bias.y, -l, l);
     s_.bias.z = clampValue(s_.bias.z, -l, l);
