@@ -273,7 +273,7 @@ class Decoupled {
       // is sqrt(2 |v| (|v| + v.z)): one square root for |v|, one for the normalisation.
       const Vec3<S> v = s_.q_tilt.rotate(s_.acc_lp_i.y);
       const S n2 = v.squaredNorm();
-      s_.q_tg = q_tg;  // replaced below by corr * q_tg when the correction is applied
+      Quat<S> tg_new = q_tg;  // corr * q_tg when the correction is applied
       if (n2 > S(0) && sm::isFinite(n2)) {
         const S n = sm::sqrt(n2);
         const S sum = n + v.z;
@@ -295,8 +295,8 @@ class Decoupled {
           // The new q_tilt * q_gyr = corr * (old q_tilt * q_gyr), corr.z = 0 written out
           // (unit to rounding: both factors are).
           const Quat<S>& u = q_tg;
-          s_.q_tg = Quat<S>(corr.w * u.w - corr.x * u.x - corr.y * u.y, corr.w * u.x + corr.x * u.w + corr.y * u.z,
-                            corr.w * u.y - corr.x * u.z + corr.y * u.w, corr.w * u.z + corr.x * u.y - corr.y * u.x);
+          tg_new = Quat<S>(corr.w * u.w - corr.x * u.x - corr.y * u.y, corr.w * u.x + corr.x * u.w + corr.y * u.z,
+                           corr.w * u.y - corr.x * u.z + corr.y * u.w, corr.w * u.z + corr.x * u.y - corr.y * u.x);
           // Persistent correction = drift: feed the bias (the correction's rotation
           // vector, small angle, seen from the sensor frame).
           if (c_.inv_bias_tau > S(0) && !resting) {
@@ -311,6 +311,7 @@ class Decoupled {
           }
         }
       }
+      s_.q_tg = tg_new;
       if (resting) s_.bias += (rest_.gyrLowPass() - s_.bias) * c_.k_rest;
       clampBias();
       unc_.step(dt, w_a);
@@ -379,10 +380,12 @@ class Decoupled {
 
   Quat<S> quaternion() const {
     // (heading about z) * (q_tilt * q_gyr) written out: the heading quaternion has only w and z.
+    // Both factors are unit to rounding (q_tg is formed afresh each update from the
+    // renormalised q_tilt and q_gyr, the heading is renormalised where it changes), so the
+    // product is too: no renormalisation per output.
     const Quat<S>& t = s_.q_tg;
     const S hw = s_.heading_w, hz = s_.heading_z;
-    return Quat<S>(hw * t.w - hz * t.z, hw * t.x - hz * t.y, hw * t.y + hz * t.x, hw * t.z + hz * t.w)
-        .renormalized();
+    return Quat<S>(hw * t.w - hz * t.z, hw * t.x - hz * t.y, hw * t.y + hz * t.x, hw * t.z + hz * t.w);
   }
   // The heading correction delta (E' -> ENU about z), rad.
   S headingCorrectionRad() const { return S(2) * sm::atan2(s_.heading_z, s_.heading_w); }
