@@ -115,8 +115,9 @@ class TiltRestDetector {
   void reset() { initialised_ = false; time_s_ = S(0); }
   // rate2 = tilt_hold_rate_rad_s^2, cross2 = tilt_hold_cross_axis^2; c: the rest
   // detector's coefficients (low-pass gain, |a| band, minimum time).
-  bool update(const RestCoefficients<S>& c, S rate2, S cross2, S gyr_par, const Vec3<S>& gyr_perp, S acc_lp2,
-              S dt) {
+  // acc_lp: the low-passed specific force (its |a|^2 is formed only when the rate test passes).
+  bool update(const RestCoefficients<S>& c, S rate2, S cross2, S gyr_par, const Vec3<S>& gyr_perp,
+              const Vec3<S>& acc_lp, S dt) {
     if (!initialised_) {
       perp_lp_ = gyr_perp;
       par_lp_ = gyr_par;
@@ -125,8 +126,11 @@ class TiltRestDetector {
     perp_lp_ += (gyr_perp - perp_lp_) * c.k;
     par_lp_ += (gyr_par - par_lp_) * c.k;
     // The noise floor and the cross-axis error added in quadrature.
-    const bool still = perp_lp_.squaredNorm() < rate2 + cross2 * par_lp_ * par_lp_ && acc_lp2 > c.norm_lo2 &&
-                       acc_lp2 < c.norm_hi2;
+    bool still = perp_lp_.squaredNorm() < rate2 + cross2 * par_lp_ * par_lp_;
+    if (still) {
+      const S acc_lp2 = acc_lp.squaredNorm();
+      still = acc_lp2 > c.norm_lo2 && acc_lp2 < c.norm_hi2;
+    }
     // Counts up to the minimum time only (bounded however long the hold); NaN: not still.
     if (!still) time_s_ = S(0);
     else if (time_s_ < c.min_time_s) time_s_ += dt;
@@ -234,8 +238,9 @@ class Decoupled {
     // accelerometer is rotated into I by p itself, so that the renormalisation is not on
     // the loop-carried chain q_gyr -> a_i -> acc_lp -> tilt correction -> bias -> q_gyr.
     const Quat<S> p = s_.q_gyr * Quat<S>::fromRotationVectorFast(gc * dt);
-    const Quat<S> qg = p.renormalized();
-    if (qg.isFinite()) s_.q_gyr = qg;
+    // renormalized() always returns a finite quaternion (normalized() gives the identity
+    // for a non-finite one), so neither q_gyr nor q_tilt below needs a finiteness test.
+    s_.q_gyr = p.renormalized();
 
     if (!acc_ok) {
       gyroOnly(dt);
@@ -249,7 +254,7 @@ class Decoupled {
       const bool resting = rest_.update(c_.rest, g, a, dt);
       if (c_.hold_rate2 > S(0)) {
         s_.tilt_hold = tilt_rest_.update(c_.rest, c_.hold_rate2, c_.hold_cross2, g_par, g_perp,
-                                         s_.acc_lp_i.y.squaredNorm(), dt);
+                                         s_.acc_lp_i.y, dt);
         s_.up_body = up_body;
       } else {
         s_.tilt_hold = false;
@@ -290,7 +295,7 @@ class Decoupled {
           qt = corr * t;
         }
         qt = qt.renormalized();
-        if (qt.isFinite()) {
+        {
           s_.q_tilt = qt;
           // The new q_tilt * q_gyr = corr * (old q_tilt * q_gyr), corr.z = 0 written out
           // (unit to rounding: both factors are).
