@@ -40,7 +40,8 @@
 // stands for (no sin/cos per output) and its error is found from the measured and the
 // current heading directions (atan2 only for errors above 7 deg); the tilt correction's
 // shortest-arc quaternion is formed unnormalised and normalised once; products of unit
-// quaternions are renormalised by a series instead of sqrt and division.
+// quaternions are renormalised by a series instead of sqrt and division; q_tilt * q_gyr
+// is formed once per update and kept (the magnetometer step and quaternion() reuse it).
 #pragma once
 
 #include "imu_fusion/orientation/scalar_math.h"
