@@ -44,7 +44,7 @@ tau_mag_s: 15.0              # heading correction, s
 bias_tau_s: 300.0            # gyro bias from persistent tilt corrections, s
 rest_bias_tau_s: 3.0         # gyro bias at rest, s
 bias_limit_rad_s: 0.035
-tau_acc_damping: 0.5         # damping ratio of that low-pass (0.707 = Butterworth)
+tau_acc_damping: 0.70710678  # damping ratio of that low-pass (0.707 = Butterworth)
 tilt_hold_rate_rad_s: 0.01   # tilt hold: not tilting while the perpendicular rate stays below this ...
 tilt_hold_cross_axis: 0.05   # ... plus this fraction of the rate about the vertical (0 rate = off)
 

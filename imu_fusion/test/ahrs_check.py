@@ -10,14 +10,13 @@ next to the repository); the files are given relative to it.
       the build tree), plays it, scores the node's orientation like the dataset does and
       requires it to match scripts/broad_eval on the same slice within 0.05 deg.
   ahrs_check.py upside_down DATA_DIR BAG   roll reaches 180 deg within 1 s and stays: within
-      1.1 deg of 180 (measured 0.96; this sensor's accelerometer itself reads roll 179.5 on
+      1.1 deg of 180 (measured 0.85; this sensor's accelerometer itself reads roll 179.5 on
       average and its 2 s means wander between 178.9 and 180.0, so "within 0.5 deg of 180"
       is not what the data says), within 0.7 deg of the accelerometer's own roll (a centred
-      3 s mean; measured 0.54: the filter's low-pass is not a boxcar), and its vertical
+      3 s mean; measured 0.51: the filter's low-pass is not a boxcar), and its vertical
       within 0.5 deg RMS (asserted 0.45) and 1.0 deg worst of the accelerometer's mean
-      direction, both the centred 3 s mean (measured 0.39 / 0.84) and the whole recording's
-      (0.37 / 0.89); without the default filter's tilt hold and damping 0.45 / 1.06 and
-      0.56 / 1.48.
+      direction, both the centred 3 s mean (measured 0.37 / 0.77) and the whole recording's
+      (0.34 / 0.85); without the default filter's tilt hold 0.45 / 1.06 and 0.56 / 1.48.
   ahrs_check.py shaken DATA_DIR BAG        never NaN, never a flip (a jump the gyro cannot
       explain; the one-time heading alignment at the first valid magnetometer reading of a
       filter whose heading was still unknown, variance pi^2, is not a flip).

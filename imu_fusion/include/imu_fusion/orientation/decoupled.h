@@ -29,8 +29,10 @@
 //
 // Low-pass damping: the second-order low-pass follows a drifting gravity direction (a
 // ramp: gyro errors during rotation) with a lag of 2 zeta / wc while attenuating what
-// lies above wc by (wc/w)^2 whatever zeta; tau_acc_damping 0.5 instead of Butterworth's
-// 0.707 cuts that lag by 30 % for a resonance of +1.2 dB near wc.
+// lies above wc by (wc/w)^2 whatever zeta. The default stays Butterworth's 0.707: 0.5
+// cuts that lag by 30 % (BROAD inclination 0.785 -> 0.756 deg) but lets a sustained
+// linear acceleration (an aircraft's take-off run, a climb) tilt the estimate sooner
+// (virtual flight: pitch RMSE 4.29 -> 4.92 deg, worst 13.8 -> 16.4 deg).
 //
 // Coordinated turns and the lever arm are handled by the shared AccelPreprocessor; the
 // accelerometer's trust factor slows the low-pass (trusting it less).
@@ -66,7 +68,7 @@ struct DecoupledParams {
   // Largest bias the filter will learn on each axis, rad/s (2 deg/s).
   S bias_limit_rad_s = S(0.035);
   // Damping ratio zeta of the accelerometer's second-order low-pass (0.707 = Butterworth).
-  S tau_acc_damping = S(0.5);
+  S tau_acc_damping = S(0.70710678);
   // Tilt hold: the sensor counts as not tilting while its low-passed gyro rate
   // perpendicular to the estimated vertical stays below the bound
   // sqrt(tilt_hold_rate_rad_s^2 + (tilt_hold_cross_axis * rate about the vertical)^2)
