@@ -35,6 +35,7 @@ lever_arm_z_m: 0.0
 # yaw rates that are not turns); on the aircraft it is on.
 airspeed_mps: 0.0            # configured forward speed when gps/vel is missing, 0 = unknown
 speed_timeout_s: 2.0
+forward_accel_compensation: 1  # 1: also remove the forward acceleration dv/dt of the gps/vel speed (take-off run, climb); 0 off. Default 1
 turn_rate_threshold_rad_s: 0.1
 turn_rate_tau_s: 2.0
 

@@ -25,6 +25,8 @@ if(CATKIN_ENABLE_TESTING)
     ORIENTATION_CFG="${CMAKE_CURRENT_SOURCE_DIR}/cfg/Orientation.cfg")
   catkin_add_gtest(test_orientation_filters test/test_orientation_filters.cpp)
   target_link_libraries(test_orientation_filters imu_fusion_orientation gtest_main)
+  catkin_add_gtest(test_orientation_forward_accel test/test_orientation_forward_accel.cpp)
+  target_link_libraries(test_orientation_forward_accel imu_fusion_orientation gtest_main)
 endif()
 
 if(CATKIN_ENABLE_TESTING)

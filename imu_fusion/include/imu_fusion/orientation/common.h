@@ -1,9 +1,10 @@
 // Building blocks shared by every orientation filter of the portable core:
 //   - AccelPreprocessor: removes the rigid-body acceleration of the accelerometer's
 //     offset from the gyroscope (lever arm, omega x (omega x r) + omegadot x r) and the
-//     centripetal acceleration of a coordinated turn (omega x v, v along body x) when a
-//     forward speed is known; without one it lowers the accelerometer's trust while the
-//     vehicle keeps turning about the vertical.
+//     centripetal acceleration of a coordinated turn (omega x v, v along body x) and the
+//     forward acceleration dv/dt (from successive measured speeds) when a forward speed is
+//     known; without one it lowers the accelerometer's trust while the vehicle keeps
+//     turning about the vertical.
 //   - RestDetector: decides when the sensor lies still (gyro and accelerometer steady),
 //     which lets filters learn the gyroscope bias quickly.
 //   - MagFieldMonitor: learns the undisturbed field's norm and dip angle and says when a
@@ -116,6 +117,11 @@ struct CommonParams {
   S airspeed_mps = S(0);
   // A measured forward speed (setForwardSpeed) older than this is forgotten, s.
   S speed_timeout_s = S(2);
+  // 1: also remove the forward (linear) acceleration dv/dt along body x, from successive
+  // measured speeds matched with the accelerometer over the same interval
+  // (AccelPreprocessor::setForwardSpeed); 0: off. Only while a measured speed is known
+  // (never from airspeed_mps, which is constant).
+  S forward_accel_compensation = S(1);
   // Without a known speed: the accelerometer's trust falls as threshold/|turn rate| once
   // the low-passed turn rate about the vertical exceeds this, rad/s (<= 0 disables).
   S turn_rate_threshold_rad_s = S(0);
@@ -138,6 +144,8 @@ struct CommonParams {
     v("angular_accel_tau_s", angular_accel_tau_s, "low-pass of d(omega)/dt, s");
     v("airspeed_mps", airspeed_mps, "configured forward speed for turn compensation, m/s (0 unknown)");
     v("speed_timeout_s", speed_timeout_s, "measured forward speed expires after, s");
+    v("forward_accel_compensation", forward_accel_compensation,
+      "1: remove the forward acceleration dv/dt of the measured speed (GPS-interval matched), 0: off");
     v("turn_rate_threshold_rad_s", turn_rate_threshold_rad_s,
       "sustained turn rate above which the accelerometer is trusted less without a speed, rad/s");
     v("turn_rate_tau_s", turn_rate_tau_s, "turn-rate low-pass time constant, s");
@@ -201,18 +209,65 @@ struct AccelPreprocessorCoefficients {
 template <typename S>
 class AccelPreprocessor {
  public:
+  // Largest plausible forward acceleration, in g: a speed difference implying more is
+  // taken for a GPS glitch (a jump) and dropped rather than removed from the
+  // accelerometer. 2 g covers a hand launch or a take-off run with margin (a bungee or
+  // catapult peak is briefer than a GPS interval, so its 1 s mean stays below it).
+  static constexpr double kMaxForwardAccelG = 2.0;
+  // Shortest time base of the speed difference, s: with a 5-10 Hz GPS the reference
+  // speed is kept until it is this old, so the difference spans about 0.5 s (10 Hz speed
+  // noise of ~0.05 m/s differentiated over 0.1 s would be ~0.7 m/s^2 of noise, over
+  // 0.5 s ~0.14 m/s^2) without adding delay at 1-2 Hz. 0.45 rather than 0.5 lies between
+  // whole numbers of 10, 5, 4 and 2 Hz intervals, so jitter does not change the base.
+  static constexpr double kMinSpeedBaseS = 0.45;
+  // A difference over more than this many typical intervals (a GPS outage) is dropped.
+  static constexpr double kMaxGapFactor = 2.5;
+
   void reset() {
     have_prev_ = false;
     omega_dot_ = Vec3<S>();
     turn_rate_lp_ = S(0);
     speed_age_s_ = S(1e9);
+    have_ref_speed_ = false;
+    speed_pending_ = false;
+    ref_age_s_ = S(1e9);
+    typical_interval_s_ = S(0);
+    fwd_accel_mps2_ = S(0);
+    fwd_valid_ = false;
+    r_sum_ = S(0);
+    fwd_offset_ = S(0);
   }
-  // Measured forward speed along body x (m/s); NaN/Inf ignored.
+  // Measured forward speed along body x (m/s); NaN/Inf ignored. Successive speeds also
+  // give the forward acceleration (forward_accel_compensation), timed by the dt of the
+  // samples applied in between.
+  //
+  // Delay, and why the accelerometer is matched to the GPS interval: the difference of
+  // two speeds 1 s apart (1 Hz GPS) is the mean acceleration over that second, centred
+  // 0.5 s ago; subtracting it, held until the next speed, from each accelerometer sample
+  // would lag the true acceleration by 0.5-1.5 s, so every change of acceleration would
+  // leave a second of uncompensated (or doubly compensated) acceleration: on the virtual
+  // board's take-off run that still left 5.9 deg of pitch error (16.4 without, both with
+  // tau_acc_damping 0.5). Instead,
+  // as ArduPilot's DCM compares the GPS velocity change with the accelerometer integrated
+  // over the same interval, the preprocessor integrates the forward specific force the
+  // current estimate does not explain, r = a_x - g up_x, over each GPS interval: its mean
+  // is the interval's forward acceleration plus g times the estimate's mean pitch error,
+  // and the GPS difference is the acceleration alone. Their difference, the mean pitch
+  // error, is what the accelerometer's x axis then reports to the filter (a_x = g up_x +
+  // mean(r) - dv/dt) until the next speed: free of the acceleration however it changes,
+  // at the price of a pitch observation 0.5-1.5 s old and only once per GPS interval. The
+  // filters correct tilt over seconds (tau_acc_s 3 s, Mahony 1/kp 10 s), much slower than
+  // that delay, so they stay stable and converge (test_orientation_forward_accel). Take-off
+  // run on the virtual board: worst tilt error 0.7 deg (13.8 without).
   void setForwardSpeed(S speed_mps) {
     if (!sm::isFinite(speed_mps)) return;
     speed_mps_ = speed_mps;
     speed_age_s_ = S(0);
+    speed_pending_ = true;  // differenced in apply(), which has the parameters
   }
+  // The latest forward acceleration from the speeds (the mean over the last GPS
+  // interval; 0 when there is none), m/s^2.
+  S forwardAccel() const { return fwd_accel_mps2_; }
   // Returns the corrected specific force. `up_body` is the current estimate of the
   // earth's up axis in the sensor frame (for the turn rate). `trust` gets a factor in
   // (0, 1] by which the filter should scale its accelerometer gain.
@@ -242,12 +297,21 @@ class AccelPreprocessor {
     prev_gyr_ = gyr;
     have_prev_ = true;
 
-    // Coordinated turn: body velocity v = (speed, 0, 0) roughly constant in the body
-    // frame, so the inertial acceleration is omega x v, which the accelerometer sees.
-    speed_age_s_ += dt;
+    // Coordinated turn: body velocity v = (speed, 0, 0), so the inertial acceleration is
+    // omega x v plus d(speed)/dt along x, both of which the accelerometer sees.
+    // (A dt <= 0 or NaN does not age the speed.)
+    if (speed_pending_) updateForwardAccel(p);
+    const S step = dt > S(0) ? dt : S(0);
+    speed_age_s_ += step;
+    ref_age_s_ += step;
     S speed = S(0);
-    if (speed_age_s_ <= p.speed_timeout_s) speed = speed_mps_;
-    else if (p.airspeed_mps > S(0)) speed = p.airspeed_mps;
+    bool forward = false;
+    if (speed_age_s_ <= p.speed_timeout_s) {
+      speed = speed_mps_;
+      forward = fwd_valid_ && p.forward_accel_compensation > S(0.5);
+    } else if (p.airspeed_mps > S(0)) {
+      speed = p.airspeed_mps;
+    }
     const S turn_rate = gyr.dot(up_body);
     turn_rate_lp_ += (turn_rate - turn_rate_lp_) * c.k_turn;
     *trust = S(1);
@@ -257,6 +321,13 @@ class AccelPreprocessor {
       const S t = sm::fabs(turn_rate_lp_);
       if (t > p.turn_rate_threshold_rad_s) *trust = p.turn_rate_threshold_rad_s / t;
     }
+    // Forward acceleration, matched to the GPS interval (setForwardSpeed): integrate the
+    // forward specific force the estimate does not explain; while an interval's result
+    // is known, the x axis reports the estimate's gravity plus that interval's mean pitch
+    // error instead of the raw (accelerating) reading.
+    const S g_x = p.gravity_mps2 * up_body.x;
+    r_sum_ += (a.x - g_x) * step;
+    if (forward) a.x = g_x - fwd_offset_;
     if (!a.isFinite()) a = acc;
     return a;
   }
@@ -267,8 +338,57 @@ class AccelPreprocessor {
   Vec3<S> prev_gyr_;
   Vec3<S> omega_dot_;
   S turn_rate_lp_ = S(0);
+  // dv/dt from the latest measured speed and the reference speed (the speed of the last
+  // difference, ref_age_s_ ago), and the offset fwd_offset_ = dv/dt - mean(r) over the
+  // same interval. A first or lone speed (no reference, or one older than
+  // speed_timeout_s), a gap much longer than the typical interval, or an implausible
+  // value gives no estimate (the raw x axis is used) and restarts from this speed; a
+  // speed sooner than kMinSpeedBaseS after the reference keeps the reference, the running
+  // integral and the held estimate.
+  void updateForwardAccel(const CommonParams<S>& p) {
+    speed_pending_ = false;
+    const S speed_mps = speed_mps_;
+    const S interval = ref_age_s_;
+    if (have_ref_speed_ && interval < S(kMinSpeedBaseS)) return;
+    S acc = S(0);
+    fwd_valid_ = false;
+    if (have_ref_speed_ && interval <= p.speed_timeout_s) {
+      const S gap_limit = S(kMaxGapFactor) * typical_interval_s_;
+      if (typical_interval_s_ <= S(0) || interval <= gap_limit) {
+        acc = (speed_mps - ref_speed_mps_) / interval;
+        const S offset = acc - r_sum_ / interval;
+        // |dv/dt| beyond the bound (or not finite: finite speeds of opposite huge values
+        // overflow in float) is a glitch; NaN fails the comparisons and is dropped too.
+        if (sm::fabs(acc) <= S(kMaxForwardAccelG) * p.gravity_mps2 && sm::isFinite(offset)) {
+          fwd_valid_ = true;
+          fwd_offset_ = offset;
+        } else {
+          acc = S(0);
+        }
+      }
+      // The typical interval follows the GPS rate (also after a rate change), slowly.
+      typical_interval_s_ = typical_interval_s_ <= S(0) ? interval
+                                                        : typical_interval_s_ + S(0.2) * (interval - typical_interval_s_);
+    }
+    fwd_accel_mps2_ = acc;
+    r_sum_ = S(0);
+    ref_speed_mps_ = speed_mps;
+    ref_age_s_ = S(0);
+    have_ref_speed_ = true;
+  }
+
   S speed_mps_ = S(0);
   S speed_age_s_ = S(1e9);
+  // Forward acceleration from the speed differences (updateForwardAccel).
+  bool have_ref_speed_ = false;
+  S ref_speed_mps_ = S(0);
+  S ref_age_s_ = S(1e9);
+  S typical_interval_s_ = S(0);
+  S fwd_accel_mps2_ = S(0);
+  bool fwd_valid_ = false;      // fwd_offset_ holds an interval's result
+  S fwd_offset_ = S(0);         // dv/dt - mean(r) of the last interval, m/s^2
+  S r_sum_ = S(0);              // integral of r = a_x - g up_x since the reference, m/s
+  bool speed_pending_ = false;  // a speed arrived since the last apply()
   AccelPreprocessorCoefficients<S> own_;  // for the signature without coefficients
 };
 
