@@ -1,14 +1,17 @@
 // The virtual board's serial stream, decoded with the driver's own decoder: rates of
-// each sensor, counters and their wrap, determinism, commands, faults, the output queue.
+// each sensor, counters and their wrap, determinism (the unit's errors, the run's noise),
+// commands, faults, the output queue.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "imu_board_driver/frame_decoder.h"
 #include "imu_board_driver/frame_encoder.h"
+#include "imu_board_driver/sim/sim_options.h"
 #include "imu_board_driver/sim/simulated_board.h"
 
 using namespace imu_board;
@@ -147,6 +150,53 @@ TEST(SimulatedBoard, SameSeedSameBytesOtherSeedOtherBytes) {
   EXPECT_TRUE(ca.bytes == cb.bytes);  // independent of how the time is sliced
   EXPECT_GT(ca.bytes.size(), 50000u);
   EXPECT_FALSE(ca.bytes == cc.bytes);
+}
+
+std::string truthYaml(const SimulatedBoard& board) {
+  std::ostringstream o;
+  board.truthCalibration().writeYaml(o);
+  return o.str();
+}
+
+// `unit` is the hardware (its sensor errors, hence its calibration), `seed` the run.
+TEST(SimulatedBoard, UnitFixesTheSensorErrorsSeedTheRun) {
+  SimulatedBoardConfig cfg;
+  cfg.line.seed = 5;
+  SimulatedBoard a(cfg);
+  cfg.line.seed = 6;
+  SimulatedBoard b(cfg);
+  cfg.line.seed = 5;
+  cfg.unit = 2;
+  SimulatedBoard c(cfg);
+  EXPECT_EQ(truthYaml(a), truthYaml(b));  // same unit: one calibration for every run
+  EXPECT_NE(truthYaml(a), truthYaml(c));
+  Capture ca = run(a, 3.0), cb = run(b, 3.0), cc = run(c, 3.0);
+  EXPECT_FALSE(ca.bytes == cb.bytes);
+  EXPECT_FALSE(ca.bytes == cc.bytes);
+  // the GPS belongs to the run: the same seed on another unit gives the same sentences
+  std::vector<std::string> ga = gpsSentences(ca);
+  EXPECT_GE(ga.size(), 7u);
+  EXPECT_EQ(ga, gpsSentences(cc));
+  EXPECT_NE(ga, gpsSentences(cb));
+}
+
+TEST(VirtualBoardOptions, UnitIsANonNegativeIntegerDefaultOne) {
+  VirtualBoardOptions o;
+  EXPECT_EQ(o.get("unit"), "1");
+  bool listed = false;
+  for (const auto& i : VirtualBoardOptions::table()) listed |= std::string(i.name) == "unit";
+  EXPECT_TRUE(listed);
+  std::string error;
+  ASSERT_TRUE(o.set("unit", "7", error)) << error;
+  EXPECT_EQ(o.sim.unit, 7u);
+  EXPECT_EQ(o.get("unit"), "7");
+  EXPECT_EQ(o.get("seed"), "1");  // independent of the seed
+  for (const char* bad : {"-1", "2.5", "x", ""}) {
+    error.clear();
+    EXPECT_FALSE(o.set("unit", bad, error)) << bad;
+    EXPECT_NE(error.find("unit"), std::string::npos) << error;
+  }
+  EXPECT_EQ(o.sim.unit, 7u);
 }
 
 TEST(SimulatedBoard, FaultsAppearWhereConfigured) {

@@ -1,10 +1,13 @@
 // Sensor models: counts at rest, noise levels, lever arm, magnetometer and barometer,
-// the true calibration really inverts the sensor errors; GPS noise follows HDOP, its
+// the true calibration really inverts the sensor errors, the errors follow the unit and
+// the noise the seed (unit 1 is config/virtual_board_calibration.yaml); GPS noise follows HDOP, its
 // NMEA sentences have valid checksums and parse back to the fix.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -52,10 +55,34 @@ double nmeaDeg(const std::string& v, const std::string& hemi, int deg_digits) {
   return (hemi == "S" || hemi == "W") ? -d : d;
 }
 
+// Every drawn error parameter of a unit, flattened (offsets, gains, hard iron, soft iron).
+std::vector<double> errorsOf(const TruthCalibration& c) {
+  std::vector<double> v;
+  for (const Eigen::Vector3d* x : {&c.accel_offset_counts, &c.accel_gain, &c.gyro_offset_counts, &c.gyro_gain,
+                                   &c.mag_offset_counts})
+    for (int i = 0; i < 3; ++i) v.push_back((*x)[i]);
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) v.push_back(c.mag_distortion(i, j));  // symmetric
+  return v;
+}
+
+// The sensor lines ("  accel: {...}" ...) of a calibration YAML's calibration: block.
+std::vector<std::string> calibrationLines(std::istream& in) {
+  std::vector<std::string> out;
+  std::string line;
+  bool inside = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("calibration:", 0) == 0) { inside = true; continue; }
+    if (inside && line.rfind("  ", 0) == 0) out.push_back(line);
+    else if (inside && !line.empty() && line[0] != '#') inside = false;
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST(SensorModels, AccelerometerAtRestReadsPlusOneGOnZ) {
-  SensorSuite suite(SensorSuiteConfig(), 7);
+  SensorSuite suite(SensorSuiteConfig(), 7, 7);
   const TruthCalibration& cal = suite.truthCalibration();
   SensorTruth tr = suite.truth(restState(), 220.0, 0.0);
   Stats ax, az, gx;
@@ -80,7 +107,7 @@ TEST(SensorModels, AccelerometerAtRestReadsPlusOneGOnZ) {
 
 TEST(SensorModels, LeverArmAddsCentripetalAndTangentialTerms) {
   SensorSuiteConfig c;
-  SensorSuite suite(c, 1);
+  SensorSuite suite(c, 1, 1);
   VehicleState s = restState();
   s.omega_body_radps = Eigen::Vector3d(0, 0, 2.0);
   s.omega_dot_body_radps2 = Eigen::Vector3d(0, 0, 3.0);
@@ -93,7 +120,7 @@ TEST(SensorModels, LeverArmAddsCentripetalAndTangentialTerms) {
 }
 
 TEST(SensorModels, SaturatesAtTheDatasheetRanges) {
-  SensorSuite suite(SensorSuiteConfig(), 3);
+  SensorSuite suite(SensorSuiteConfig(), 3, 3);
   SensorTruth tr = suite.truth(restState(), 220.0, 0.0);
   tr.accel_mps2 = Eigen::Vector3d(30 * kGravityMps2, -30 * kGravityMps2, 0);
   tr.gyro_radps = Eigen::Vector3d(3000 * M_PI / 180, 0, 0);
@@ -108,7 +135,7 @@ TEST(SensorModels, SaturatesAtTheDatasheetRanges) {
 TEST(SensorModels, MagnetometerCalibrationRecoversTheEarthField) {
   SensorSuiteConfig c;
   c.mag.noise_mgauss = 0.0;
-  SensorSuite suite(c, 11);
+  SensorSuite suite(c, 11, 11);
   const TruthCalibration& cal = suite.truthCalibration();
   EXPECT_NEAR(cal.mag_field_enu_tesla.norm(), 50e-6, 1e-12);
   EXPECT_NEAR(std::asin(-cal.mag_field_enu_tesla.z() / cal.mag_field_enu_tesla.norm()) * 180 / M_PI, 66.0, 1e-9);
@@ -131,7 +158,7 @@ TEST(SensorModels, MagnetometerCalibrationRecoversTheEarthField) {
 
 TEST(SensorModels, BarometerFollowsIsaAndWarmsUp) {
   SensorSuiteConfig c;
-  SensorSuite suite(c, 5);
+  SensorSuite suite(c, 5, 5);
   EXPECT_NEAR(isaAltitudeM(isaPressurePa(1234.5)), 1234.5, 1e-6);
   EXPECT_NEAR(isaPressurePa(0.0), 101325.0, 1e-9);
   Stats p;
@@ -147,16 +174,84 @@ TEST(SensorModels, BarometerFollowsIsaAndWarmsUp) {
   EXPECT_NEAR(suite.baro(tr1).t_decidegc, 250, 2);
 }
 
-TEST(SensorModels, SameSeedSameSensorsDifferentSeedDifferent) {
-  SensorSuite a(SensorSuiteConfig(), 42), b(SensorSuiteConfig(), 42), c(SensorSuiteConfig(), 43);
-  EXPECT_EQ(a.truthCalibration().accel_offset_counts, b.truthCalibration().accel_offset_counts);
-  EXPECT_NE(a.truthCalibration().accel_offset_counts, c.truthCalibration().accel_offset_counts);
+TEST(SensorModels, SameUnitAndSeedSameStream) {
+  SensorSuite a(SensorSuiteConfig(), 42, 9), b(SensorSuiteConfig(), 42, 9);
+  EXPECT_EQ(errorsOf(a.truthCalibration()), errorsOf(b.truthCalibration()));
   SensorTruth tr = a.truth(restState(), 220.0, 0.0);
   for (int i = 0; i < 100; ++i) {
     RawImuCounts x = a.imu(tr, 0.0025, 400), y = b.imu(tr, 0.0025, 400);
     ASSERT_EQ(x.gx, y.gx);
     ASSERT_EQ(x.az, y.az);
+    ASSERT_EQ(a.mag(tr).mx, b.mag(tr).mx);
+    ASSERT_EQ(a.baro(tr).p_pa, b.baro(tr).p_pa);
   }
+}
+
+// A real board: the errors belong to the unit, the noise to the run.
+TEST(SensorModels, SameUnitOtherSeedSameErrorsOtherNoise) {
+  SensorSuite a(SensorSuiteConfig(), 4, 42), b(SensorSuiteConfig(), 4, 43);
+  const std::vector<double> ea = errorsOf(a.truthCalibration()), eb = errorsOf(b.truthCalibration());
+  ASSERT_EQ(ea.size(), eb.size());
+  for (size_t i = 0; i < ea.size(); ++i) EXPECT_EQ(ea[i], eb[i]) << "error parameter " << i;
+  SensorTruth tr = a.truth(restState(), 220.0, 0.0);
+  Stats gx_diff, az_a, az_b;
+  int mag_differs = 0, baro_differs = 0;
+  for (int i = 0; i < 4000; ++i) {
+    RawImuCounts x = a.imu(tr, 0.0025, 400), y = b.imu(tr, 0.0025, 400);
+    gx_diff.add(x.gx - y.gx);
+    az_a.add(x.az);
+    az_b.add(y.az);
+    mag_differs += a.mag(tr).mx != b.mag(tr).mx;
+    baro_differs += a.baro(tr).p_pa != b.baro(tr).p_pa;
+  }
+  // independent gyro noise: sqrt(2) * 8.6 counts rms between the two runs
+  EXPECT_GT(gx_diff.stddev(), 8.0);
+  EXPECT_GT(mag_differs, 2000);   // 2 mG = 2.2 counts rms each
+  EXPECT_GT(baro_differs, 3000);  // 3 Pa rms each
+  // but the same bias and scale under it: the means agree within the noise of a mean
+  EXPECT_NEAR(az_a.mean(), az_b.mean(), 0.15);
+}
+
+TEST(SensorModels, OtherUnitSameSeedOtherErrorsSameNoise) {
+  SensorSuite a(SensorSuiteConfig(), 4, 42), c(SensorSuiteConfig(), 5, 42);
+  const std::vector<double> ea = errorsOf(a.truthCalibration()), ec = errorsOf(c.truthCalibration());
+  ASSERT_EQ(ea.size(), ec.size());
+  for (size_t i = 0; i < ea.size(); ++i) EXPECT_NE(ea[i], ec[i]) << "error parameter " << i;
+  SensorTruth tr = a.truth(restState(), 220.0, 0.0);
+  Stats gx_diff;
+  for (int i = 0; i < 4000; ++i) {
+    RawImuCounts x = a.imu(tr, 0.0025, 400), y = c.imu(tr, 0.0025, 400);
+    gx_diff.add(x.gx - y.gx);
+    // the barometer's errors are options, not drawn: the same run, the same readings
+    ASSERT_EQ(a.baro(tr).p_pa, c.baro(tr).p_pa);
+  }
+  // the same noise (and bias walk) on both: only the rounding differs, not 12 counts rms
+  EXPECT_LT(gx_diff.stddev(), 1.0);
+  // ... on top of the other power-on bias (both walk alike)
+  EXPECT_NEAR(gx_diff.mean(), a.truthCalibration().gyro_offset_counts.x() - c.truthCalibration().gyro_offset_counts.x(),
+              0.3);
+}
+
+// The launch's calibration is unit 1's truth: the model must keep drawing the same errors
+// for unit 1 (else regenerate it: virtual_board_capture --print-truth-calibration).
+TEST(SensorModels, UnitOneIsTheShippedVirtualBoardCalibration) {
+  std::string here = __FILE__;
+  const std::string tail = "imu_board_driver/test/test_sim_sensors.cpp";
+  ASSERT_GE(here.size(), tail.size());
+  ASSERT_EQ(here.substr(here.size() - tail.size()), tail) << here;
+  const std::string path = here.substr(0, here.size() - tail.size()) + "config/virtual_board_calibration.yaml";
+  std::ifstream f(path);
+  ASSERT_TRUE(f.good()) << "cannot read " << path;
+  std::vector<std::string> shipped = calibrationLines(f);
+  ASSERT_EQ(shipped.size(), 4u) << path;
+  for (uint64_t seed : {1u, 3u, 12345u}) {
+    std::stringstream yaml;
+    SensorSuite(SensorSuiteConfig(), 1, seed).truthCalibration().writeYaml(yaml);
+    EXPECT_EQ(calibrationLines(yaml), shipped) << "seed " << seed;
+  }
+  std::stringstream other;
+  SensorSuite(SensorSuiteConfig(), 2, 1).truthCalibration().writeYaml(other);
+  EXPECT_NE(calibrationLines(other), shipped);
 }
 
 TEST(GpsModel, NoiseFollowsHdopAndOutageHasNoFix) {

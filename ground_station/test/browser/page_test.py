@@ -5,7 +5,7 @@ Starts ground_station_node on a free port (commands allowed, recordings into the
 output folder), runs page_test.mjs (Debian's Chromium through playwright-core), then checks
 what the page showed:
 - it loads with no console error, no failed request, and connects;
-- the attitude and the GPS table it shows follow the virtual board's truth;
+- the attitude (roll, pitch and yaw) and the GPS table it shows follow the virtual board's truth;
 - S0 / R1 / S1 clicked on the page reach the board: "streaming stopped" comes back on the
   page's console, and R1 on the quiet line makes the board send exactly one D frame
   (virtual_board/data_frames_sent);
@@ -252,6 +252,10 @@ class PageTest(unittest.TestCase):
         # accuracy is its tests' business; this only catches a wrong axis or sign).
         self.assertLess(median_truth[0], 8.0, "roll vs truth: %s" % median_truth)
         self.assertLess(median_truth[1], 8.0, "pitch vs truth: %s" % median_truth)
+        # Yaw too: the launch loads the calibration of the board's unit (unit 1, whatever the
+        # seed), so the heading is right from the start; a miscalibrated magnetometer (the
+        # calibration of another unit) or a wrong heading convention is tens of degrees off.
+        self.assertLess(median_truth[2], 5.0, "yaw vs truth: %s" % median_truth)
 
     def test_3_gps_table_follows_truth(self):
         samples = self.out["samples"]

@@ -4,7 +4,7 @@
 // calibration tests and offline experiments.
 //
 //   virtual_board_capture --out=flight.raw --duration_s=150 --seed=3 --truth_csv=truth.csv
-//   virtual_board_capture --print-truth-calibration --seed=7   (only the YAML; add --out=... for frames too)
+//   virtual_board_capture --print-truth-calibration --unit=7   (only the YAML, unit 7's; add --out=... for frames too)
 #include <algorithm>
 #include <cstdio>
 #include <cstring>

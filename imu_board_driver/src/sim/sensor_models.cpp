@@ -76,8 +76,10 @@ void TruthCalibration::writeYaml(std::ostream& out) const {
   out.precision(old_precision);
 }
 
-SensorSuite::SensorSuite(const SensorSuiteConfig& c, uint64_t seed) : config_(c) {
-  std::mt19937_64 rng_params(splitmix64(seed ^ 0x1001));
+SensorSuite::SensorSuite(const SensorSuiteConfig& c, uint64_t unit, uint64_t seed) : config_(c) {
+  // The unit's errors come from their own stream, the run's noise from four others: a new
+  // seed changes the noise only, a new unit the errors only.
+  std::mt19937_64 rng_params(splitmix64(unit ^ 0x1001));
   rng_accel_.seed(splitmix64(seed ^ 0x2002));
   rng_gyro_.seed(splitmix64(seed ^ 0x3003));
   rng_mag_.seed(splitmix64(seed ^ 0x4004));

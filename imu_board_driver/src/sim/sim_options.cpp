@@ -30,7 +30,8 @@ std::string fmt(double v) {
 const std::vector<VirtualBoardOptions::Info>& VirtualBoardOptions::table() {
   static const std::vector<Info> t = {
       {"port", "path", "symlink to the pty the driver opens"},
-      {"seed", "", "seed of every random process (same seed, same stream)"},
+      {"unit", "", "which hardware unit: seeds the sensors' errors (biases, scale errors, hard/soft iron), fixed per unit; 1 matches config/virtual_board_calibration.yaml"},
+      {"seed", "", "seed of the run's random processes: noise, gyro bias walk, GPS, faults (same unit and seed, same stream)"},
       {"duration_s", "s", "length of the simulated flight, ground phases included (>= about 90)"},
       {"speed", "x", "board seconds per wall second (10: ten times faster than real time)"},
       {"rate_hz", "Hz", "accelerometer and gyroscope rate: one D frame per sample while streaming"},
@@ -98,6 +99,11 @@ bool VirtualBoardOptions::set(const std::string& name, const std::string& v, std
   };
   const double inf = 1e300;
   if (name == "port") { if (v.empty()) { error = "port: empty"; return false; } runner.port = v; return true; }
+  if (name == "unit") {
+    if (!parseDouble(v, d) || d < 0 || d != std::floor(d) || d > 9007199254740992.0) { error = "unit: not a non-negative integer"; return false; }
+    sim.unit = static_cast<uint64_t>(d);
+    return true;
+  }
   if (name == "seed") {
     if (!parseDouble(v, d) || d < 0 || d != std::floor(d)) { error = "seed: not a non-negative integer"; return false; }
     sim.line.seed = static_cast<uint64_t>(d);
@@ -167,6 +173,7 @@ bool VirtualBoardOptions::set(const std::string& name, const std::string& v, std
 std::string VirtualBoardOptions::get(const std::string& name) const {
   auto tf = [](bool b) { return std::string(b ? "true" : "false"); };
   if (name == "port") return runner.port;
+  if (name == "unit") return std::to_string(sim.unit);
   if (name == "seed") return std::to_string(sim.line.seed);
   if (name == "duration_s") return fmt(sim.flight.duration_s);
   if (name == "speed") return fmt(runner.speed);

@@ -29,7 +29,7 @@ SimulatedBoard::SimulatedBoard(const SimulatedBoardConfig& c)
       config_(c),
       trajectory_(c.flight),
       geodesy_(c.geo),
-      sensors_(c.sensors, c.line.seed),
+      sensors_(c.sensors, c.unit, c.line.seed),
       gps_(c.gps, geodesy_, c.line.seed, c.flight.duration_s) {
   if (!(c.imu_rate_hz >= 1.0 && c.imu_rate_hz <= 20000.0))
     throw std::invalid_argument("imu_rate_hz must be in 1..20000");
@@ -169,7 +169,8 @@ void SimulatedBoard::runUntil(double t_end_s, OutputQueue& out) {
     if (!started_log_) {
       started_log_ = true;
       char text[96];
-      std::snprintf(text, sizeof text, "virtual board seed %llu, %.0fHz%s",
+      std::snprintf(text, sizeof text, "virtual board unit %llu, seed %llu, %.0fHz%s",
+                    static_cast<unsigned long long>(config_.unit),
                     static_cast<unsigned long long>(line_.seed), rate,
                     streaming_ ? ", streaming" : ", waiting for S1");
       emitLog('L', text, t, out);

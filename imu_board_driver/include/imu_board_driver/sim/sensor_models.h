@@ -1,7 +1,9 @@
 // Models of the board's sensors producing raw counts in the board's axes, as the
 // firmware sends them (board-protocol.md section 4): ADXL345, ITG-3200, HMC5883L,
-// BMP085. Each has noise, a bias/offset and a scale error drawn from the seed; the
-// true parameters are kept (TruthCalibration) so calibration code can be checked.
+// BMP085. Each has a bias/offset and a scale error (the magnetometer hard and soft
+// iron) drawn from the board's unit number, fixed for that unit like a real board's,
+// and noise drawn from the run's seed, fresh every run; the true parameters are kept
+// (TruthCalibration) so calibration code can be checked.
 #pragma once
 
 #include <Eigen/Core>
@@ -106,7 +108,11 @@ struct SensorTruth {
 
 class SensorSuite {
  public:
-  SensorSuite(const SensorSuiteConfig& config, uint64_t seed);
+  // unit: which hardware unit (seeds the error parameters: biases, scale errors, hard and
+  // soft iron, the gyro's power-on bias); seed: this run (seeds the noise and the gyro
+  // bias walk). Unit N draws the parameters the single seed N drew before the two were
+  // separated, so config/virtual_board_calibration.yaml (unit 1) stayed valid.
+  SensorSuite(const SensorSuiteConfig& config, uint64_t unit, uint64_t seed);
 
   const TruthCalibration& truthCalibration() const { return truth_; }
   const SensorSuiteConfig& config() const { return config_; }

@@ -20,6 +20,10 @@ namespace imu_board {
 namespace sim {
 
 struct SimulatedBoardConfig {
+  // Which hardware unit is simulated: seeds what is fixed per board (the sensors' biases,
+  // scale errors, hard and soft iron), while line.seed seeds what differs per run (noise,
+  // GPS, faults). Unit 1 is the board config/virtual_board_calibration.yaml describes.
+  uint64_t unit = 1;
   LineConfig line;
   FlightConfig flight;
   GeoConfig geo;
