@@ -12,7 +12,7 @@ include(cmake/messages.cmake OPTIONAL)   # add_message_files + generate_messages
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES baro_altitude_core
+  LIBRARIES baro_altitude_core baro_altitude_ros
   CATKIN_DEPENDS roscpp std_msgs sensor_msgs diagnostic_updater message_runtime)
 
 set(IMU_STACK_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "real sensor data for tests")

@@ -10,7 +10,7 @@ find_package(catkin REQUIRED COMPONENTS
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES gps_nmea_parser
+  LIBRARIES gps_nmea_parser gps_nmea_bridge_ros
   CATKIN_DEPENDS roscpp std_msgs sensor_msgs geometry_msgs diagnostic_updater imu_board_driver)
 
 set(IMU_STACK_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "real sensor data for tests")

@@ -15,7 +15,7 @@ generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES imu_board_codec imu_board_core
+  LIBRARIES imu_board_codec imu_board_core imu_board_driver_ros
   CATKIN_DEPENDS roscpp std_msgs std_srvs sensor_msgs geometry_msgs diagnostic_updater message_runtime)
 
 # Real recordings for data tests (../shared/data beside the repository); tests skip

@@ -7,7 +7,7 @@ add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs tf2 tf2_ros tf2_geometry_msgs
-  diagnostic_updater dynamic_reconfigure imu_board_driver baro_altitude nodelet pluginlib tf2_msgs)
+  diagnostic_updater dynamic_reconfigure imu_board_driver baro_altitude gps_nmea_bridge nodelet pluginlib tf2_msgs)
 find_package(Eigen3 REQUIRED)
 
 # dynamic_reconfigure configs must be generated before catkin_package().
@@ -28,3 +28,4 @@ include(cmake/navigation.cmake OPTIONAL)    # INS/GPS/baro error-state filter an
 include(cmake/calibration.cmake OPTIONAL)   # calibration math and tools
 include(cmake/bench.cmake OPTIONAL)       # Google Benchmark of the filters (make bench)
 include(cmake/nodelets.cmake OPTIONAL)    # AHRS, navigation, latency probe as nodelets
+include(cmake/imu_stack.cmake OPTIONAL)   # the whole stack in one process, one thread

@@ -19,6 +19,7 @@
   <depend>dynamic_reconfigure</depend>
   <depend>imu_board_driver</depend>
   <depend>baro_altitude</depend>
+  <depend>gps_nmea_bridge</depend>  <!-- imu_stack: the whole stack in one process -->
   <depend>nodelet</depend>    <!-- the node also as a nodelet (nodelet_plugins.xml) -->
   <depend>pluginlib</depend>
   <depend>tf2_msgs</depend>

@@ -1,4 +1,4 @@
-<!-- The stack on a live board: roslaunch launch/board.launch port:=/dev/ttyUSB0 [nodelets:=true] -->
+<!-- The stack on a live board: roslaunch launch/board.launch port:=/dev/ttyUSB0 [nodelets:=true | single_process:=true] -->
 <launch>
   <arg name="port" default="/dev/ttyUSB0"/>
   <arg name="baud" default="115200"/>
@@ -14,15 +14,19 @@
   <arg name="manager" default="imu_stack_manager"/>
   <!-- worker threads of the manager (nodelet's ~num_worker_threads) -->
   <arg name="manager_threads" default="4"/>
+  <!-- true: the driver and the estimators in one imu_stack process on the driver's reader
+       thread (stack.launch); the default comes from IMU_STACK_SINGLE_PROCESS (unset: false) -->
+  <arg name="single_process" default="$(optenv IMU_STACK_SINGLE_PROCESS false)"/>
+  <arg name="use_nodelets" value="$(eval arg('nodelets') and not arg('single_process'))"/>
 
-  <node unless="$(arg nodelets)" pkg="imu_board_driver" type="board_driver_node" name="imu_board_driver" output="screen" required="false">
+  <node unless="$(eval arg('use_nodelets') or arg('single_process'))" pkg="imu_board_driver" type="board_driver_node" name="imu_board_driver" output="screen" required="false">
     <rosparam command="load" file="$(dirname)/../config/board.yaml"/>
     <param name="port" value="$(arg port)"/>
     <param name="baud" value="$(arg baud)"/>
     <param name="calibration_file" value="$(arg calibration)"/>
   </node>
 
-  <group if="$(arg nodelets)">
+  <group if="$(arg use_nodelets)">
     <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen">
       <param name="num_worker_threads" value="$(arg manager_threads)"/>
     </node>
@@ -35,8 +39,19 @@
     </node>
   </group>
 
+  <!-- single_process: the driver's parameters where its node would have them; imu_stack
+       (stack.launch) runs it -->
+  <group if="$(eval arg('single_process') and not arg('use_nodelets'))" ns="imu_board_driver">
+    <rosparam command="load" file="$(dirname)/../config/board.yaml"/>
+    <param name="port" value="$(arg port)"/>
+    <param name="baud" value="$(arg baud)"/>
+    <param name="calibration_file" value="$(arg calibration)"/>
+  </group>
+
   <include file="$(dirname)/stack.launch">
     <arg name="nodelets" value="$(arg nodelets)"/>
+    <arg name="single_process" value="$(arg single_process)"/>
+    <arg name="driver_in_process" value="$(arg single_process)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="start_manager" value="false"/>
   </include>

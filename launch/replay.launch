@@ -17,13 +17,20 @@
   <!-- true: start paused (rosservice call /player/pause_playback false to go), e.g. until
        every node and a recorder have subscribed on a loaded machine -->
   <arg name="pause" default="false"/>
+  <!-- how the estimators run (stack.launch): nodelets:=true in a nodelet manager,
+       single_process:=true in one imu_stack process -->
+  <arg name="nodelets" default="$(optenv IMU_STACK_NODELETS false)"/>
+  <arg name="single_process" default="$(optenv IMU_STACK_SINGLE_PROCESS false)"/>
   <arg name="pause_flag" value="$(eval '--pause' if arg('pause') else '')"/>
   <param name="use_sim_time" value="true"/>
 
   <node pkg="rosbag" type="play" name="player" required="true"
         args="--clock --quiet $(arg pause_flag) -d $(arg delay_s) -r $(arg rate) -s $(arg start_s) $(arg bag) --topics /imu/data_raw /imu/mag /pressure /temperature /gps/nmea_sentence /board/imu"/>
 
-  <include file="$(dirname)/stack.launch"/>
+  <include file="$(dirname)/stack.launch">
+    <arg name="nodelets" value="$(arg nodelets)"/>
+    <arg name="single_process" value="$(arg single_process)"/>
+  </include>
 
   <include if="$(arg record)" file="$(dirname)/record.launch">
     <arg name="bag" value="$(arg out)"/>

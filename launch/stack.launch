@@ -7,7 +7,11 @@
      between them as shared pointers in one process instead of through TCP. The default
      comes from the environment variable IMU_STACK_NODELETS (unset: false, separate
      processes), so that a whole launch tree (virtual_board.launch, the rostests) can be
-     switched without an argument on every include. -->
+     switched without an argument on every include.
+     single_process:=true (or IMU_STACK_SINGLE_PROCESS=true) runs them in one imu_stack
+     process on one thread, served right after each sample is published: with the driver
+     (driver_in_process:=true, board.launch passes it) on the driver's reader thread. The
+     same node names for parameters, services and diagnostics; it wins over nodelets. -->
 <launch>
   <arg name="gps" default="true"/>
   <arg name="altitude" default="true"/>
@@ -16,6 +20,11 @@
   <!-- the AHRS publishes odom -> base_link only when no navigation node owns it -->
   <arg name="ahrs_tf" default="$(eval not arg('navigation'))"/>
   <arg name="nodelets" default="$(optenv IMU_STACK_NODELETS false)"/>
+  <arg name="single_process" default="$(optenv IMU_STACK_SINGLE_PROCESS false)"/>
+  <!-- single_process: the board driver runs in imu_stack too (its parameters in
+       /imu_board_driver, loaded by board.launch); false: the raw topics come from elsewhere -->
+  <arg name="driver_in_process" default="false"/>
+  <arg name="use_nodelets" value="$(eval arg('nodelets') and not arg('single_process'))"/>
   <!-- the manager's node name; board.launch starts it (start_manager:=false here) so that
        the driver shares it -->
   <arg name="manager" default="imu_stack_manager"/>
@@ -23,13 +32,13 @@
   <!-- worker threads of the manager (nodelet's ~num_worker_threads) -->
   <arg name="manager_threads" default="4"/>
 
-  <node if="$(eval arg('nodelets') and arg('start_manager'))" pkg="nodelet" type="nodelet"
+  <node if="$(eval arg('use_nodelets') and arg('start_manager'))" pkg="nodelet" type="nodelet"
         name="$(arg manager)" args="manager" output="screen">
     <param name="num_worker_threads" value="$(arg manager_threads)"/>
   </node>
 
   <!-- Separate processes -->
-  <group unless="$(arg nodelets)">
+  <group unless="$(eval arg('use_nodelets') or arg('single_process'))">
     <node pkg="imu_board_driver" type="static_frames" name="static_frames">
       <rosparam command="load" file="$(dirname)/../config/frames.yaml"/>
     </node>
@@ -53,7 +62,7 @@
 
   <!-- The same in the manager: each `nodelet load` client carries the node's name and
        private parameters (the nodelet's private namespace is the client's name). -->
-  <group if="$(arg nodelets)">
+  <group if="$(arg use_nodelets)">
     <node pkg="nodelet" type="nodelet" name="static_frames" args="load imu_board_driver/StaticFrames $(arg manager)">
       <rosparam command="load" file="$(dirname)/../config/frames.yaml"/>
     </node>
@@ -76,6 +85,26 @@
     <node if="$(arg navigation)" pkg="nodelet" type="nodelet" name="navigation" output="screen"
           args="load imu_fusion/Navigation $(arg manager)">
       <rosparam command="load" file="$(dirname)/../config/navigation.yaml"/>
+    </node>
+  </group>
+
+  <!-- One process, one thread: each component reads its parameters from the node name
+       it has as a separate process. -->
+  <group if="$(eval arg('single_process') and not arg('use_nodelets'))">
+    <rosparam ns="static_frames" command="load" file="$(dirname)/../config/frames.yaml"/>
+    <rosparam if="$(arg gps)" ns="gps_nmea_bridge" command="load" file="$(dirname)/../config/gps.yaml"/>
+    <rosparam if="$(arg altitude)" ns="baro_altitude" command="load" file="$(dirname)/../config/altitude.yaml"/>
+    <group if="$(arg ahrs)" ns="ahrs">
+      <rosparam command="load" file="$(dirname)/../config/fusion.yaml"/>
+      <param name="publish_tf" value="$(arg ahrs_tf)"/>
+    </group>
+    <rosparam if="$(arg navigation)" ns="navigation" command="load" file="$(dirname)/../config/navigation.yaml"/>
+    <node pkg="imu_fusion" type="imu_stack" name="imu_stack" output="screen">
+      <param name="driver" value="$(arg driver_in_process)"/>
+      <param name="gps" value="$(arg gps)"/>
+      <param name="altitude" value="$(arg altitude)"/>
+      <param name="ahrs" value="$(arg ahrs)"/>
+      <param name="navigation" value="$(arg navigation)"/>
     </node>
   </group>
 </launch>

@@ -3,7 +3,11 @@
 <launch>
   <arg name="port" default="/tmp/imu_board_virtual"/>
   <arg name="duration_s" default="150"/>
+  <!-- seed: the run's randomness (noise, gyro bias walk, GPS, faults); unit: the board's
+       own sensor errors. config/virtual_board_calibration.yaml is unit 1's; another unit
+       needs its own calibration:= file (virtual_board_capture print-truth-calibration unit=N) -->
   <arg name="seed" default="1"/>
+  <arg name="unit" default="1"/>
   <arg name="loop" default="false"/>
   <arg name="truth_csv" default=""/>
   <arg name="record" default="false"/>
@@ -14,11 +18,16 @@
   <arg name="required" default="true"/>
   <!-- the web page on http://127.0.0.1:8080/ (launch/ground_station.launch) -->
   <arg name="ground_station" default="false"/>
+  <!-- how the stack runs (board.launch, README "Performance"): separate processes by
+       default, nodelets:=true in one nodelet manager, single_process:=true in imu_stack -->
+  <arg name="nodelets" default="$(optenv IMU_STACK_NODELETS false)"/>
+  <arg name="single_process" default="$(optenv IMU_STACK_SINGLE_PROCESS false)"/>
 
   <node pkg="imu_board_driver" type="virtual_board" name="virtual_board" output="screen" required="$(arg required)">
     <param name="port" value="$(arg port)"/>
     <param name="duration_s" value="$(arg duration_s)"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="unit" value="$(arg unit)"/>
     <param name="loop" value="$(arg loop)"/>
     <param name="truth_csv" value="$(arg truth_csv)"/>
     <!-- exit when the flight is over, which ends the launch (required) -->
@@ -31,6 +40,8 @@
     <arg name="bag" value="$(arg bag)"/>
     <arg name="calibration" value="$(arg calibration)"/>
     <arg name="ground_station" value="$(arg ground_station)"/>
+    <arg name="nodelets" value="$(arg nodelets)"/>
+    <arg name="single_process" value="$(arg single_process)"/>
   </include>
 
   <!-- The simulated field and barometer calibration, over config/altitude.yaml. -->

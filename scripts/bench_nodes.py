@@ -2,8 +2,10 @@
 """Node-level figures of the stack (issue 11); prints measured figures, is not a test.
 
 1. The whole stack on a board of this script's own (D frames written to a pty at 400 Hz,
-   each write's wall time logged), run twice: (a) one process per node, (b) the nodelet
-   stack (launch nodelets:=true: the driver and the estimators in one nodelet manager).
+   each write's wall time logged), run three times: (a) one process per node, (b) the
+   nodelet stack (launch nodelets:=true: the driver and the estimators in one nodelet
+   manager), (c) the single-process stack (launch single_process:=true: imu_stack, every
+   estimator served on the driver's reader thread).
    Latency from the C++ probe imu_fusion/latency_probe (bench/latency_probe.cpp), which
    writes receive time and header stamp of every imu/data and tf (odom -> base_link)
    message to a file: as a process of its own (an external subscriber, TCP, tcpNoDelay)
@@ -18,7 +20,7 @@
 2. Offline throughput: broad_eval_core (AHRS core, default filter, 9D) over every BROAD
    trial, CPU time of the child; the Navigator over a simulated flight from
    bench_output/bench_navigation.json when present.
-usage: bench_nodes.py [--build-dir build/ws] [--duration 60] [--mode both|separate|nodelets]
+usage: bench_nodes.py [--build-dir build/ws] [--duration 60] [--mode all|both|separate|nodelets|single]
                       [--source pty|virtual] [--no-offline] [--out bench_output/nodes.json]
 """
 import argparse
@@ -36,7 +38,8 @@ CLK = os.sysconf("SC_CLK_TCK")
 def pick_build_dir(requested):
     # The nodes may not be built in the Release bench tree; fall back to the main tree.
     needed = ["devel/lib/imu_fusion/ahrs_node", "devel/lib/imu_fusion/latency_probe",
-              "devel/lib/libimu_fusion_nodelets.so", "devel/lib/libimu_board_driver_nodelets.so"]
+              "devel/lib/libimu_fusion_nodelets.so", "devel/lib/libimu_board_driver_nodelets.so",
+              "devel/lib/imu_fusion/imu_stack"]
     for d in [requested, "build/ws"]:
         if d and all(os.path.exists(os.path.join(ROOT, d, f)) for f in needed):
             return os.path.join(ROOT, d)
@@ -199,13 +202,14 @@ def find_node(pkg, name):
 
 
 def inner(args):
-    """Runs inside the workspace's ROS environment: one stack (separate nodes or nodelets)."""
+    """Runs inside the workspace's ROS environment: one stack (separate, nodelets or single)."""
     import rosgraph
     import xmlrpc.client
 
     port = 11300 + os.getpid() % 500
     env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port,
-               IMU_STACK_NODELETS="true" if args.mode == "nodelets" else "false")
+               IMU_STACK_NODELETS="true" if args.mode == "nodelets" else "false",
+               IMU_STACK_SINGLE_PROCESS="true" if args.mode == "single" else "false")
     os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
     tag = "/tmp/imu_board_bench_%d" % os.getpid()
     pty = tag
@@ -362,9 +366,9 @@ def counted(name):
 
 
 def print_live(live):
-    print("%s (%s source, 400 Hz, 2 x %.0f s):" % (
-        "(a) separate node processes" if live["mode"] == "separate" else "(b) nodelet stack, one manager",
-        live["source"], live["duration_s"]))
+    title = {"separate": "(a) separate node processes", "nodelets": "(b) nodelet stack, one manager",
+             "single": "(c) single process (imu_stack), one thread"}[live["mode"]]
+    print("%s (%s source, 400 Hz, 2 x %.0f s):" % (title, live["source"], live["duration_s"]))
     for view, lat in sorted(live["latency_ms"].items()):
         label = {"external": "external probe (own process, TCP)",
                  "in_manager": "probe in the manager (intra-process)"}[view]
@@ -386,6 +390,8 @@ def print_live(live):
             note = "  (measurement, not counted)"
         elif n == "/imu_stack_manager":
             note = "  (all nodelets)"
+        elif n == "/imu_stack":
+            note = "  (driver and estimators)"
         elif live["mode"] == "nodelets":
             note = "  (nodelet load client)"
         a = "%6.2f" % alone[n]["cpu_pct_one_core"] if n in alone else "-"
@@ -413,9 +419,10 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "bench_output/nodes.json"))
     ap.add_argument("--source", choices=["pty", "virtual"], default="pty",
                     help="pty: this script writes the frames (timestamps its own); virtual: the virtual board's flight")
-    ap.add_argument("--mode", choices=["both", "separate", "nodelets"], default="both",
+    ap.add_argument("--mode", choices=["all", "both", "separate", "nodelets", "single"], default="all",
                     help="separate: one process per node; nodelets: the stack in one nodelet manager "
-                         "(launch nodelets:=true); both: one after the other")
+                         "(launch nodelets:=true); single: imu_stack, one process and thread (launch "
+                         "single_process:=true); both: separate and nodelets; all: the three, one after the other")
     ap.add_argument("--manager-threads", type=int, default=4,
                     help="worker threads of the nodelet manager (board.launch manager_threads, pty source)")
     ap.add_argument("--no-offline", action="store_true", help="skip the offline throughput figures")
@@ -432,7 +439,7 @@ def main():
                  % args.build_dir)
     data_dir = os.environ.get("IMU_STACK_DATA_DIR", os.path.join(os.path.dirname(ROOT), "shared/data"))
     env = dict(os.environ, ROS_HOME=os.path.join(ROOT, "build/ros_home_bench"))
-    modes = ["separate", "nodelets"] if args.mode == "both" else [args.mode]
+    modes = {"all": ["separate", "nodelets", "single"], "both": ["separate", "nodelets"]}.get(args.mode, [args.mode])
     res = {"build_dir": build, "load_average_at_start": os.getloadavg(), "live": {}}
     for mode in modes:
         log = args.log if len(modes) == 1 else args.log.replace(".log", "_%s.log" % mode)

@@ -1,8 +1,7 @@
 # baro_altitude as a nodelet (nodelet_plugins.xml) for the stack's nodelet manager
 # (launch/stack.launch nodelets:=true). Included from baro_altitude/CMakeLists.txt.
-add_library(baro_altitude_nodelet src/baro_altitude_nodelet.cpp src/baro_altitude_ros.cpp)
-target_link_libraries(baro_altitude_nodelet baro_altitude_core ${catkin_LIBRARIES})
-add_dependencies(baro_altitude_nodelet ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+add_library(baro_altitude_nodelet src/baro_altitude_nodelet.cpp)
+target_link_libraries(baro_altitude_nodelet baro_altitude_ros)
 install(TARGETS baro_altitude_nodelet
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})

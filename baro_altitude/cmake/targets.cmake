@@ -39,11 +39,17 @@ target_link_libraries(ulog_altitude_compare baro_altitude_ulog)
 set_target_properties(ulog_altitude_compare PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_BIN_DESTINATION})
 
-# The node: thin ROS wiring around the core.
-add_executable(baro_altitude_node src/baro_altitude_node.cpp src/baro_altitude_ros.cpp)
-target_link_libraries(baro_altitude_node baro_altitude_core ${catkin_LIBRARIES})
-add_dependencies(baro_altitude_node ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+# The node: thin ROS wiring around the core. The class (BaroAltitudeRos) is compiled
+# once into baro_altitude_ros, linked by the node, the nodelet and imu_fusion's imu_stack.
+add_library(baro_altitude_ros src/baro_altitude_ros.cpp)
+target_link_libraries(baro_altitude_ros PUBLIC baro_altitude_core ${catkin_LIBRARIES})
+add_dependencies(baro_altitude_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+add_executable(baro_altitude_node src/baro_altitude_node.cpp)
+target_link_libraries(baro_altitude_node baro_altitude_ros)
 
+install(TARGETS baro_altitude_ros
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS baro_altitude_node
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS baro_altitude_core baro_altitude_ulog ulog_altitude_compare

@@ -52,11 +52,18 @@ endif()
 # separation for receivers that do not send it (when a geoid model is installed).
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
-add_executable(gps_nmea_bridge_node src/gps_nmea_bridge_node.cpp src/gps_bridge_ros.cpp)
-target_include_directories(gps_nmea_bridge_node PRIVATE ${GeographicLib_INCLUDE_DIRS})
-target_link_libraries(gps_nmea_bridge_node gps_nmea_parser ${catkin_LIBRARIES}
+# The class (GpsBridgeRos) is compiled once into gps_nmea_bridge_ros, linked by the
+# node, the nodelet and imu_fusion's single-process imu_stack.
+add_library(gps_nmea_bridge_ros src/gps_bridge_ros.cpp)
+target_include_directories(gps_nmea_bridge_ros PRIVATE ${GeographicLib_INCLUDE_DIRS})
+target_link_libraries(gps_nmea_bridge_ros PUBLIC gps_nmea_parser ${catkin_LIBRARIES}
   ${GeographicLib_LIBRARIES} pthread)
-add_dependencies(gps_nmea_bridge_node ${catkin_EXPORTED_TARGETS})
+add_dependencies(gps_nmea_bridge_ros ${catkin_EXPORTED_TARGETS})
+install(TARGETS gps_nmea_bridge_ros
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+add_executable(gps_nmea_bridge_node src/gps_nmea_bridge_node.cpp)
+target_link_libraries(gps_nmea_bridge_node gps_nmea_bridge_ros)
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

@@ -2,10 +2,23 @@
 # Included from imu_board_driver/CMakeLists.txt.
 
 if(TARGET imu_board_codec AND TARGET imu_board_core)
-  add_executable(board_driver_node src/board_driver_node.cpp src/board_driver_ros.cpp)
-  add_dependencies(board_driver_node ${PROJECT_NAME}_generate_messages_cpp)
-  target_link_libraries(board_driver_node imu_board_core imu_board_codec ${catkin_LIBRARIES})
+  # The ROS classes (BoardDriverRos, StaticFrames), compiled once: the executables, the
+  # nodelet plugin and imu_fusion's single-process imu_stack link this library.
+  add_library(imu_board_driver_ros src/board_driver_ros.cpp src/static_frames.cpp)
+  add_dependencies(imu_board_driver_ros ${PROJECT_NAME}_generate_messages_cpp)
+  target_link_libraries(imu_board_driver_ros PUBLIC imu_board_core imu_board_codec ${catkin_LIBRARIES})
+  install(TARGETS imu_board_driver_ros
+    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+
+  add_executable(board_driver_node src/board_driver_node.cpp)
+  target_link_libraries(board_driver_node imu_board_driver_ros)
   install(TARGETS board_driver_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+  # Fixed mounting transforms from config/frames.yaml.
+  add_executable(static_frames src/static_frames_node.cpp)
+  target_link_libraries(static_frames imu_board_driver_ros)
+  install(TARGETS static_frames RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
   if(CATKIN_ENABLE_TESTING)
     find_package(rostest REQUIRED)
@@ -18,7 +31,3 @@ if(TARGET imu_board_codec AND TARGET imu_board_core)
   endif()
 endif()
 
-# Fixed mounting transforms from config/frames.yaml.
-add_executable(static_frames src/static_frames_node.cpp src/static_frames.cpp)
-target_link_libraries(static_frames ${catkin_LIBRARIES})
-install(TARGETS static_frames RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

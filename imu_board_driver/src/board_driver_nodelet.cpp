@@ -9,7 +9,7 @@
 #include <pluginlib/class_list_macros.hpp>
 
 #include "imu_board_driver/board_driver_ros.h"
-#include "static_frames.h"
+#include "imu_board_driver/static_frames.h"
 
 namespace imu_board {
 

@@ -44,8 +44,10 @@ double wallNow() { return ros::WallTime::now().toSec(); }
 // Diagnostics statuses are named "<node>: <task>" after the private namespace, i.e. the
 // node name also in a nodelet manager (diagnostic_updater would take the process's node
 // name, the manager's). The same in the other nodes of the stack.
-BoardDriverRos::BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), diagnostics_(nh, pnh, pnh.getNamespace()) {
+BoardDriverRos::BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh,
+                               std::function<void()> after_read)
+    : nh_(nh), pnh_(pnh), diagnostics_(nh, pnh, pnh.getNamespace()),
+      after_read_(std::move(after_read)) {
   loadParameters();
 
   // Publisher queues hold about a second of each stream: a subscriber that stalls for a
@@ -217,6 +219,9 @@ void BoardDriverRos::readLoop() {
   bool was_connected = false;
 
   while (!stop_ && ros::ok()) {
+    // Here, between the previous pass's publishing and the next blocking read, the
+    // hook's subscribers (imu_stack's estimators) take what was just published.
+    if (after_read_) after_read_();
     if (!port_.isOpen()) {
       if (was_connected) {
         std::lock_guard<std::mutex> lock(stats_mutex_);
@@ -225,7 +230,10 @@ void BoardDriverRos::readLoop() {
       connected_ = false;
       if (!openPort()) {
         const auto until = ros::WallTime::now() + ros::WallDuration(backoff_s);
-        while (!stop_ && ros::WallTime::now() < until) ros::WallDuration(0.02).sleep();
+        while (!stop_ && ros::WallTime::now() < until) {
+          ros::WallDuration(0.02).sleep();
+          if (after_read_) after_read_();
+        }
         backoff_s = std::min(backoff_s * 2.0, params_.reconnect_max_interval_s);
         continue;
       }

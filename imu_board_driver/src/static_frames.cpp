@@ -1,4 +1,4 @@
-#include "static_frames.h"
+#include "imu_board_driver/static_frames.h"
 
 #include <cmath>
 #include <vector>

@@ -9,7 +9,7 @@
 
 #include <ros/ros.h>
 
-#include "static_frames.h"
+#include "imu_board_driver/static_frames.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "static_frames");

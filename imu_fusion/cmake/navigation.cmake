@@ -16,11 +16,15 @@ target_include_directories(imu_fusion_navigation PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include ${EIGEN3_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
 target_link_libraries(imu_fusion_navigation PUBLIC ${GeographicLib_LIBRARIES})
 
-# The node: thin ROS wrapper (parameters, topics, tf, diagnostics, reset service).
-add_executable(navigation_node src/navigation_node.cpp src/navigation_ros.cpp)
-target_link_libraries(navigation_node imu_fusion_navigation ${catkin_LIBRARIES})
-add_dependencies(navigation_node ${catkin_EXPORTED_TARGETS})
-install(TARGETS imu_fusion_navigation navigation_node
+# The node: thin ROS wrapper (parameters, topics, tf, diagnostics, reset service). Its
+# class (NavigationRos) is compiled once into imu_fusion_navigation_ros, linked by the
+# node, the nodelet plugin and the single-process imu_stack.
+add_library(imu_fusion_navigation_ros src/navigation_ros.cpp)
+target_link_libraries(imu_fusion_navigation_ros PUBLIC imu_fusion_navigation ${catkin_LIBRARIES})
+add_dependencies(imu_fusion_navigation_ros ${catkin_EXPORTED_TARGETS})
+add_executable(navigation_node src/navigation_node.cpp)
+target_link_libraries(navigation_node imu_fusion_navigation_ros)
+install(TARGETS imu_fusion_navigation imu_fusion_navigation_ros navigation_node
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -38,10 +38,16 @@ if(CATKIN_ENABLE_TESTING)
     BROAD_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/broad_flat")
 endif()
 
-# The AHRS node.
-add_executable(ahrs_node src/ahrs_node.cpp src/ahrs_ros.cpp)
-target_link_libraries(ahrs_node imu_fusion_orientation ${catkin_LIBRARIES})
-add_dependencies(ahrs_node ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
+# The AHRS node. Its class (AhrsRos) is compiled once into imu_fusion_ahrs_ros, linked by
+# the node, the nodelet plugin and the single-process imu_stack.
+add_library(imu_fusion_ahrs_ros src/ahrs_ros.cpp)
+target_link_libraries(imu_fusion_ahrs_ros PUBLIC imu_fusion_orientation ${catkin_LIBRARIES})
+add_dependencies(imu_fusion_ahrs_ros ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
+add_executable(ahrs_node src/ahrs_node.cpp)
+target_link_libraries(ahrs_node imu_fusion_ahrs_ros)
+install(TARGETS imu_fusion_ahrs_ros
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS ahrs_node broad_eval_core RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # AHRS rostests: BROAD slice vs broad_eval, upside-down bag, shaken bag. Bags are read

@@ -4,12 +4,18 @@
 Every topic of system.md is published at its rate, in its frame, with valid covariances
 and no NaN anywhere; the tf tree map -> odom -> base_link -> imu_link is complete.
 The expected topics and rates are parameters of the .test file (/stack_test/topics).
+Optional, for the ways the stack can run (separate processes, nodelets, one process):
+/stack_test/nodes and /stack_test/absent_nodes (node names that must / must not be
+registered), /stack_test/services (services that must exist) and
+/stack_test/diagnostics (each a prefix that some /diagnostics status name starts with:
+every component reports under its node's name, whatever process it runs in).
 """
 import math
 import threading
 import time
 import unittest
 
+import rosgraph
 import rospy
 import rostest
 import tf2_ros
@@ -124,6 +130,20 @@ class StackOnVirtualBoard(unittest.TestCase):
         for parent, child in rospy.get_param("/stack_test/tf_chain", []):
             self.assertTrue(tf_buffer.can_transform(parent, child, rospy.Time(0), rospy.Duration(2.0)),
                             "no tf %s -> %s" % (parent, child))
+
+        state = rosgraph.Master("/stack_topics_test").getSystemState()
+        nodes = {n for group in state for _, names in group for n in names}
+        for n in rospy.get_param("/stack_test/nodes", []):
+            self.assertIn(n, nodes, "node %s not registered (nodes: %s)" % (n, sorted(nodes)))
+        for n in rospy.get_param("/stack_test/absent_nodes", []):
+            self.assertNotIn(n, nodes, "node %s registered but should not run here" % n)
+        services = {s for s, _ in state[2]}
+        for s in rospy.get_param("/stack_test/services", []):
+            self.assertIn(s, services, "service %s missing" % s)
+        statuses = {st.name for _, m in snapshot.get("/diagnostics", []) for st in m.status}
+        for prefix in rospy.get_param("/stack_test/diagnostics", []):
+            self.assertTrue(any(name.startswith(prefix) for name in statuses),
+                            "no diagnostics status starting with %r (have %s)" % (prefix, sorted(statuses)))
 
 
 if __name__ == "__main__":

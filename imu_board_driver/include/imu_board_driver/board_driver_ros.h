@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -56,7 +57,11 @@ struct DriverParams {
 
 class BoardDriverRos {
  public:
-  BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh);
+  // after_read, when given, runs on the reader thread after every read of the port
+  // (frames or a timeout, at least every 100 ms, and every 20 ms while the port is
+  // closed). The single-process imu_stack serves the estimators' callback queue there,
+  // so that a sample is decoded, published and fused on one thread without a hand-off.
+  BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh, std::function<void()> after_read = {});
   ~BoardDriverRos();
 
  private:
@@ -104,6 +109,7 @@ class BoardDriverRos {
   ros::Time last_data_stamp_;
   double last_data_host_s_ = 0;
   bool have_data_stamp_ = false;
+  std::function<void()> after_read_;  // set before the reader starts, then only read
   std::thread reader_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> streaming_wanted_{true};
