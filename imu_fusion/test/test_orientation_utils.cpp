@@ -69,6 +69,70 @@ TEST(Common, LeverArmRemovesCentripetal) {
   EXPECT_NEAR((out - g_body).norm(), 0.0, 1e-9);
 }
 
+// The angular acceleration term omegadot x r (low-passed as it stands, from successive
+// omega x r): under a constant angular acceleration the output settles to the reference
+// point's specific force, also after the lever arm changes (the estimate restarts).
+TEST(Common, LeverArmRemovesAngularAcceleration) {
+  AccelPreprocessor<double> pre;
+  pre.reset();
+  CommonParams<double> p;
+  const Vec3<double> alpha(0.5, -1.0, 2.0);  // rad/s^2
+  const Vec3<double> g_body(0, 0, 9.81);
+  const double dt = 0.005;
+  double trust;
+  Vec3<double> out;
+  for (int round = 0; round < 2; ++round) {
+    const Vec3<double> r(p.lever_arm_x_m, p.lever_arm_y_m, p.lever_arm_z_m);
+    for (int i = 0; i < 400; ++i) {  // 2 s, 100 time constants
+      const Vec3<double> w = alpha * ((round * 400 + i) * dt);
+      const Vec3<double> measured = g_body + alpha.cross(r) + w.cross(w.cross(r));
+      out = pre.apply(p, w, measured, Vec3<double>(0, 0, 1), dt, &trust);
+    }
+    EXPECT_NEAR((out - g_body).norm(), 0.0, 1e-9) << "round " << round;
+    p.lever_arm_x_m = -0.02;  // a new lever arm for the second round
+    p.lever_arm_z_m = 0.01;
+  }
+}
+
+// Nothing to remove (no lever arm, no speed, no turn heuristic): the input unchanged.
+TEST(Common, PreprocessorWithoutFeaturesPassesThrough) {
+  AccelPreprocessor<double> pre;
+  pre.reset();
+  CommonParams<double> p;
+  p.lever_arm_x_m = p.lever_arm_y_m = p.lever_arm_z_m = 0;
+  double trust = 0;
+  const Vec3<double> acc(0.1, -0.2, 9.7);
+  const Vec3<double> out = pre.apply(p, Vec3<double>(1, 2, 3), acc, Vec3<double>(0, 0, 1), 0.01, &trust);
+  EXPECT_EQ(out.x, acc.x);
+  EXPECT_EQ(out.y, acc.y);
+  EXPECT_EQ(out.z, acc.z);
+  EXPECT_EQ(trust, 1.0);
+}
+
+// The filters' entry point of the monitor (parameters known unchanged) gives what the
+// checking one gives, also across a parameter change announced by paramsChanged().
+TEST(Common, MagMonitorKnownParamsMatchesChecked) {
+  MagFieldMonitor<double> a, b;
+  a.reset();
+  b.reset();
+  MagRejectParams<double> p;
+  for (int i = 0; i < 3000; ++i) {
+    if (i == 1500) {
+      p.mag_norm_threshold = 0.05;
+      p.mag_ref_tau_s = 5;
+      b.paramsChanged();
+    }
+    const double norm = 50 + (i > 1000 && i < 1200 ? 8.0 : 0.3 * std::sin(0.01 * i));
+    const double sin_dip = -0.9 + 0.01 * std::cos(0.02 * i);
+    const bool moving = (i / 100) % 2 == 0;
+    const double fa = a.update(p, norm, sin_dip, 0.01, moving);
+    const double fb = b.updateKnownParams(p, norm, sin_dip, 0.01, moving);
+    ASSERT_EQ(fa, fb) << i;
+    ASSERT_EQ(a.disturbed(), b.disturbed()) << i;
+    ASSERT_EQ(a.referenceNorm(), b.referenceNorm()) << i;
+  }
+}
+
 TEST(Common, CoordinatedTurnCompensation) {
   AccelPreprocessor<double> pre;
   pre.reset();

@@ -18,7 +18,12 @@
 // per-sample path then has no exp(), and compares squared norms instead of taking square
 // roots where only a comparison is needed. The step(coefficients, ...) overloads are the
 // filters' hot path; the older signatures (used by the AHRS node and the tests) keep
-// working on a coefficient cache of their own.
+// working on a coefficient cache of their own. The plausibility limits are squared once
+// (InputLimits: one comparison per reading); the lever-arm terms share g x r (omegadot x r
+// is low-passed as it stands); the speed terms are skipped while no speed, reference speed,
+// airspeed or turn heuristic exists; the magnetometer monitor's filters call
+// updateKnownParams() (no comparison of the parameters per reading, paramsChanged() on
+// setParams()) with its thresholds squared per parameter set.
 //
 // Portable: no heap, no exceptions, fixed-size state, Scalar float or double.
 #pragma once
@@ -177,14 +182,39 @@ bool validMag(const S* m) {
   return n2 > S(0) && n2 < S(1e30);
 }
 
+// The plausibility limits squared once per parameter set (the filters' coefficients),
+// each clamped to the largest finite value: then n2 <= limit2 also rejects an infinite
+// n2, so the per-sample test is one comparison (NaN fails it, and a NaN limit rejects
+// everything, as the unsquared tests did).
+template <typename S>
+struct InputLimits {
+  S gyr2 = S(0), acc2 = S(0);
+  static S finiteSquare(S v) {
+    const S v2 = v * v;
+    return v2 > sm::largest<S>() ? sm::largest<S>() : v2;
+  }
+  void design(const CommonParams<S>& p) {
+    gyr2 = finiteSquare(p.max_gyro_rad_s);
+    acc2 = finiteSquare(p.max_acc_mps2);
+  }
+  bool gyroOk(S g2) const { return g2 <= gyr2; }
+  bool accOk(S a2) const { return a2 > S(1e-6) && a2 <= acc2; }
+};
+
 // Per-step constants of AccelPreprocessor.
 template <typename S>
 struct AccelPreprocessorCoefficients {
   S dt = S(-1), inv_dt = S(0), k_omega_dot = S(0), k_turn = S(0);
+  // The angular acceleration's low-pass y' = (1 - k) y + (k / dt) (omega - omega_prev):
+  // 1 - k and k / dt for the designed step.
+  S keep_omega_dot = S(1), k_omega_dot_inv_dt = S(0);
   S omega_dot_tau = S(-1), turn_tau = S(-1);
   // The lever arm and whether it is non-zero (no test of |r| per sample).
   Vec3<S> r;
   bool lever_active = false;
+  // A configured airspeed or the turn heuristic: the speed terms run even without a
+  // measured speed.
+  bool speed_params = false;
   void setLever(const CommonParams<S>& p) {
     r = Vec3<S>(p.lever_arm_x_m, p.lever_arm_y_m, p.lever_arm_z_m);
     lever_active = r.squaredNorm() > S(0);
@@ -196,7 +226,10 @@ struct AccelPreprocessorCoefficients {
     omega_dot_tau = p.angular_accel_tau_s;
     turn_tau = p.turn_rate_tau_s;
     k_omega_dot = lowPassGain(p.angular_accel_tau_s, dt_s);
+    keep_omega_dot = S(1) - k_omega_dot;
+    k_omega_dot_inv_dt = k_omega_dot * inv_dt;
     k_turn = lowPassGain(p.turn_rate_tau_s, dt_s);
+    speed_params = p.airspeed_mps > S(0) || p.turn_rate_threshold_rad_s > S(0);
   }
   bool matches(const CommonParams<S>& p, S dt_s) const {
     return sameStep(dt_s, dt) && omega_dot_tau == p.angular_accel_tau_s && turn_tau == p.turn_rate_tau_s &&
@@ -225,7 +258,7 @@ class AccelPreprocessor {
 
   void reset() {
     have_prev_ = false;
-    omega_dot_ = Vec3<S>();
+    omega_dot_r_ = Vec3<S>();
     turn_rate_lp_ = S(0);
     speed_age_s_ = S(1e9);
     have_ref_speed_ = false;
@@ -273,28 +306,45 @@ class AccelPreprocessor {
   // (0, 1] by which the filter should scale its accelerometer gain.
   Vec3<S> apply(const CommonParams<S>& p, const Vec3<S>& gyr, const Vec3<S>& acc,
                 const Vec3<S>& up_body, S dt, S* trust) {
-    if (dt > S(0) && !own_.matches(p, dt)) own_.design(p, dt);
-    else own_.setLever(p);  // (cheap) a dt <= 0 still removes the lever-arm terms
+    if (dt > S(0) && !own_.matches(p, dt)) design(&own_, p, dt);
+    else { own_.setLever(p); useLever(own_); }  // (cheap) a dt <= 0 still removes the lever-arm terms
+    own_.speed_params = p.airspeed_mps > S(0) || p.turn_rate_threshold_rad_s > S(0);
     return apply(p, own_, gyr, acc, up_body, dt, trust);
   }
-  // The same with coefficients the filter designed for (about) this dt.
-  Vec3<S> apply(const CommonParams<S>& p, const AccelPreprocessorCoefficients<S>& c, const Vec3<S>& gyr,
-                const Vec3<S>& acc, const Vec3<S>& up_body, S dt, S* trust) {
+  // Designs the filter's coefficients for p and dt, and restarts the angular
+  // acceleration's estimate when the lever arm changed (it is kept as omegadot x r).
+  void design(AccelPreprocessorCoefficients<S>* c, const CommonParams<S>& p, S dt) {
+    c->design(p, dt);
+    useLever(*c);
+  }
+  // The same with coefficients the filter designed (design()) for (about) this dt.
+  //
+  // Speed: the lever-arm terms are formed from g x r once (omega x (omega x r) =
+  // omega x (g x r), and omegadot x r is low-passed as it stands: the low-pass and the
+  // cross product with the constant r are linear, so the low-pass of
+  // (omega - omega_prev) x r / dt is (low-passed omegadot) x r, from the previous g x r);
+  // without a known speed, a reference speed or the turn heuristic the speed terms are
+  // skipped (nothing to subtract, nothing to integrate), and when nothing at all is
+  // subtracted the input is returned as it is.
+  IMU_FUSION_HOT_BLOCK Vec3<S> apply(const CommonParams<S>& p, const AccelPreprocessorCoefficients<S>& c,
+                                      const Vec3<S>& gyr, const Vec3<S>& acc, const Vec3<S>& up_body, S dt,
+                                      S* trust) {
     Vec3<S> a = acc;
     // Lever arm: a_meas = a_ref + omegadot x r + omega x (omega x r).
     // The filters design c whenever their parameters change, so c.r is p's lever arm.
-    const Vec3<S>& r = c.r;
     if (c.lever_active) {
+      const Vec3<S> gr = gyr.cross(c.r);
       if (have_prev_ && dt > S(0)) {
-        // The exact step for the derivative (the cached 1/dt only when dt is that step).
-        const S inv_dt = dt == c.dt ? c.inv_dt : S(1) / dt;
-        const Vec3<S> raw = (gyr - prev_gyr_) * inv_dt;
-        omega_dot_ += (raw - omega_dot_) * c.k_omega_dot;
-        if (!omega_dot_.isFinite()) omega_dot_ = Vec3<S>();
+        // The exact step for the derivative (the cached k/dt only when dt is that step).
+        const S kid = dt == c.dt ? c.k_omega_dot_inv_dt : c.k_omega_dot / dt;
+        omega_dot_r_ = omega_dot_r_ * c.keep_omega_dot + (gr - prev_gr_) * kid;
       }
-      a -= omega_dot_.cross(r) + gyr.cross(gyr.cross(r));
+      prev_gr_ = gr;
+      a -= omega_dot_r_ + gyr.cross(gr);
+      // One test for both: a non-finite omegadot (reset to 0) or result (the input
+      // returned) shows in a.
+      if (!a.isFinite()) a = leverFallback(acc, gyr);
     }
-    prev_gyr_ = gyr;
     have_prev_ = true;
 
     // Coordinated turn: body velocity v = (speed, 0, 0), so the inertial acceleration is
@@ -304,6 +354,23 @@ class AccelPreprocessor {
     const S step = dt > S(0) ? dt : S(0);
     speed_age_s_ += step;
     ref_age_s_ += step;
+    *trust = S(1);
+    if (c.speed_params || have_ref_speed_ || speed_age_s_ <= p.speed_timeout_s) {
+      speedTerms(p, c, gyr, up_body, step, &a, trust);
+      if (!a.isFinite()) a = acc;
+    }
+    return a;
+  }
+  // The low-passed turn rate about the vertical (only tracked while
+  // turn_rate_threshold_rad_s > 0: it is used for nothing else), rad/s.
+  S turnRate() const { return turn_rate_lp_; }
+
+ private:
+  // The speed-dependent part of apply(): the coordinated-turn and forward-acceleration
+  // removal, or the trust of the turn heuristic.
+  void speedTerms(const CommonParams<S>& p, const AccelPreprocessorCoefficients<S>& c, const Vec3<S>& gyr,
+                  const Vec3<S>& up_body, S step, Vec3<S>* a_io, S* trust) {
+    Vec3<S>& a = *a_io;
     S speed = S(0);
     bool forward = false;
     if (speed_age_s_ <= p.speed_timeout_s) {
@@ -312,9 +379,10 @@ class AccelPreprocessor {
     } else if (p.airspeed_mps > S(0)) {
       speed = p.airspeed_mps;
     }
-    const S turn_rate = gyr.dot(up_body);
-    turn_rate_lp_ += (turn_rate - turn_rate_lp_) * c.k_turn;
-    *trust = S(1);
+    if (p.turn_rate_threshold_rad_s > S(0)) {
+      const S turn_rate = gyr.dot(up_body);
+      turn_rate_lp_ += (turn_rate - turn_rate_lp_) * c.k_turn;
+    }
     if (speed > S(0)) {
       a -= gyr.cross(Vec3<S>(speed, 0, 0));
     } else if (p.turn_rate_threshold_rad_s > S(0)) {
@@ -322,21 +390,45 @@ class AccelPreprocessor {
       if (t > p.turn_rate_threshold_rad_s) *trust = p.turn_rate_threshold_rad_s / t;
     }
     // Forward acceleration, matched to the GPS interval (setForwardSpeed): integrate the
-    // forward specific force the estimate does not explain; while an interval's result
-    // is known, the x axis reports the estimate's gravity plus that interval's mean pitch
-    // error instead of the raw (accelerating) reading.
-    const S g_x = p.gravity_mps2 * up_body.x;
-    r_sum_ += (a.x - g_x) * step;
-    if (forward) a.x = g_x - fwd_offset_;
-    if (!a.isFinite()) a = acc;
-    return a;
+    // forward specific force the estimate does not explain (only needed once there is a
+    // reference speed: updateForwardAccel restarts the integral at each speed); while an
+    // interval's result is known, the x axis reports the estimate's gravity plus that
+    // interval's mean pitch error instead of the raw (accelerating) reading.
+    if (have_ref_speed_) {  // (forward implies it)
+      const S g_x = p.gravity_mps2 * up_body.x;
+      r_sum_ += (a.x - g_x) * step;
+      if (forward) a.x = g_x - fwd_offset_;
+    }
   }
-  S turnRate() const { return turn_rate_lp_; }
+  // A non-finite lever-arm result: omegadot restarts from 0 if it is the culprit, and the
+  // input is returned if the result is still not finite.
+#if defined(__GNUC__)
+  __attribute__((noinline))
+#endif
+  Vec3<S> leverFallback(const Vec3<S>& acc, const Vec3<S>& gyr) {
+    // (Formed again from the inputs so that the hot path keeps its vectors in registers.)
+    const Vec3<S> centripetal = gyr.cross(prev_gr_);
+    Vec3<S> a = acc;
+    if (!omega_dot_r_.isFinite()) {
+      omega_dot_r_ = Vec3<S>();
+      a -= centripetal;
+    } else {
+      a -= omega_dot_r_ + centripetal;
+    }
+    return a.isFinite() ? a : acc;
+  }
+  // The lever-arm state is valid for one r: a new one restarts the angular acceleration.
+  void useLever(const AccelPreprocessorCoefficients<S>& c) {
+    if (c.r.x == lever_r_.x && c.r.y == lever_r_.y && c.r.z == lever_r_.z) return;
+    lever_r_ = c.r;
+    omega_dot_r_ = Vec3<S>();
+    have_prev_ = false;
+  }
 
- private:
   bool have_prev_ = false;
-  Vec3<S> prev_gyr_;
-  Vec3<S> omega_dot_;
+  Vec3<S> prev_gr_;      // g x r of the previous sample
+  Vec3<S> omega_dot_r_;  // low-passed omegadot x r, m/s^2
+  Vec3<S> lever_r_;      // the r of prev_gr_ and omega_dot_r_
   S turn_rate_lp_ = S(0);
   // dv/dt from the latest measured speed and the reference speed (the speed of the last
   // difference, ref_age_s_ ago), and the offset fwd_offset_ = dv/dt - mean(r) over the
@@ -545,43 +637,76 @@ class MagFieldMonitor {
   // filter scales its magnetometer gain.
   // The undisturbed reading (nearly every one) is handled inline; the rest (first
   // reading, a disturbance, the new-field test) out of line.
-  IMU_FUSION_HOT_BLOCK S update(const MagRejectParams<S>& p, S norm_raw, S sin_dip_raw, S dt, bool moving) {
+  S update(const MagRejectParams<S>& p, S norm_raw, S sin_dip_raw, S dt, bool moving) {
+    if (!c_.paramsMatch(p)) paramsChanged();
+    return updateKnownParams(p, norm_raw, sin_dip_raw, dt, moving);
+  }
+  // update() for a filter that calls paramsChanged() whenever p changes: no comparison of
+  // p with the designed coefficients per reading, only of the reading interval.
+  IMU_FUSION_HOT_BLOCK S updateKnownParams(const MagRejectParams<S>& p, S norm_raw, S sin_dip_raw, S dt,
+                                           bool moving) {
     age_s_ += dt;
     if (!have_ref_) return firstReading(norm_raw, sin_dip_raw);
-    if (!c_.matches(p, dt)) c_.design(p, dt);
+    if (!sameStep(dt, c_.dt)) c_.design(p, dt);
     norm_lp_ += (norm_raw - norm_lp_) * c_.k_current;
     sin_dip_lp_ += (sin_dip_raw - sin_dip_lp_) * c_.k_current;
     const S norm = norm_lp_, sin_dip = sin_dip_lp_;
-    if (!(p.mag_norm_threshold > S(0))) { disturbed_ = false; return S(1); }
-    disturbed_ = departs(p, norm, sin_dip, ref_norm_, ref_sin_dip_, ref_cos2_dip_);
+    if (!c_.enabled) { disturbed_ = false; return S(1); }
+    // departs() with the thresholds of the coefficients (squared once).
+    const S d = sin_dip - ref_sin_dip_;
+    const S rc2 = ref_cos2_dip_ > S(0.04) ? ref_cos2_dip_ : S(0.04);
+    disturbed_ = sm::fabs(norm - ref_norm_) > c_.norm_thr * ref_norm_ || d * d > c_.dip_thr2 * rc2 ||
+                 c_.dip_always;
     if (disturbed_) return disturbedReading(p, norm, sin_dip, dt, moving);
     const S k = c_.k_ref;
     ref_norm_ += (norm - ref_norm_) * k;
     setRef(ref_norm_, ref_sin_dip_ + (sin_dip - ref_sin_dip_) * k);
-    rejection_time_s_ = rejection_time_s_ - dt * p.mag_rejection_factor;
-    if (rejection_time_s_ < S(0)) rejection_time_s_ = S(0);
+    // The rejection time decays (to 0, where it nearly always is: nothing to do then
+    // while the decay factor is a finite non-negative number and dt >= 0).
+    if (rejection_time_s_ != S(0) || !c_.decay_ok || !(dt >= S(0))) {
+      rejection_time_s_ = rejection_time_s_ - dt * p.mag_rejection_factor;
+      if (rejection_time_s_ < S(0)) rejection_time_s_ = S(0);
+    }
     have_candidate_ = false;
     return S(1);
   }
+  // Forget the designed coefficients (the parameters changed).
+  void paramsChanged() { c_.dt = S(-1); }
   bool disturbed() const { return disturbed_; }
   S referenceNorm() const { return ref_norm_; }
 
  private:
   // The three low-pass gains for the reading interval, recomputed only when the
-  // interval moves by more than 1 % or a time constant changes (one test per reading).
+  // interval moves by more than 1 % or a parameter changes; the thresholds as the
+  // comparisons use them.
   struct Coefficients {
-    S dt = S(-1), tau_current = S(-1), tau_ref = S(-1);
+    S dt = S(-1), tau_current = S(-1), tau_ref = S(-1), norm_thr_p = S(0), dip_thr_p = S(0), factor_p = S(0);
     S k_current = S(0), k_ref = S(0), k_cand = S(0);
-    bool matches(const MagRejectParams<S>& p, S dt_s) const {
-      return sameStep(dt_s, dt) && tau_current == p.mag_current_tau_s && tau_ref == p.mag_ref_tau_s;
+    S norm_thr = S(0), dip_thr2 = S(0);
+    bool enabled = false, dip_always = false, decay_ok = false;
+    // Compared as bit patterns would be, but NaN parameters (which compare unequal to
+    // themselves) simply redesign every reading.
+    bool paramsMatch(const MagRejectParams<S>& p) const {
+      return tau_current == p.mag_current_tau_s && tau_ref == p.mag_ref_tau_s &&
+             norm_thr_p == p.mag_norm_threshold && dip_thr_p == p.mag_dip_threshold_rad &&
+             factor_p == p.mag_rejection_factor;
     }
     void design(const MagRejectParams<S>& p, S dt_s) {
       dt = dt_s;
       tau_current = p.mag_current_tau_s;
       tau_ref = p.mag_ref_tau_s;
+      norm_thr_p = p.mag_norm_threshold;
+      dip_thr_p = p.mag_dip_threshold_rad;
+      factor_p = p.mag_rejection_factor;
       k_current = lowPassGain(p.mag_current_tau_s, dt_s);
       k_ref = lowPassGain(p.mag_ref_tau_s, dt_s);
       k_cand = lowPassGain(S(1), dt_s);  // the candidate field's averaging, 1 s
+      enabled = p.mag_norm_threshold > S(0);
+      norm_thr = p.mag_norm_threshold;
+      const S thr = p.mag_dip_threshold_rad;
+      dip_thr2 = thr * thr;
+      dip_always = thr < S(0);
+      decay_ok = p.mag_rejection_factor >= S(0) && p.mag_rejection_factor <= sm::largest<S>();
     }
   };
   S firstReading(S norm_raw, S sin_dip_raw) {

@@ -44,6 +44,13 @@
 // shortest-arc quaternion is formed unnormalised and normalised once; products of unit
 // quaternions are renormalised by a series instead of sqrt and division; q_tilt * q_gyr
 // is formed once per update and kept (the magnetometer step and quaternion() reuse it).
+// The update's longest dependency chain (reading -> a in I -> low-pass -> v -> two square
+// roots and a division -> q_tilt, q_tg -> magnetometer step) is shortened: |v| is taken
+// from the low-pass output (|v| = |y|, so its square root runs alongside the rotation) and
+// the products with the tilt correction are formed unnormalised, alongside the square root
+// and division, then scaled; the heading's series are evaluated in Estrin's form. The
+// parameter-only constants (squared input limits, the monitor's motion threshold, the
+// bias bound squared) are designed in setParams() (ParamCoefficients).
 #pragma once
 
 #include "imu_fusion/orientation/scalar_math.h"
@@ -118,9 +125,10 @@ class TiltRestDetector {
   void reset() { initialised_ = false; time_s_ = S(0); }
   // rate2 = tilt_hold_rate_rad_s^2, cross2 = tilt_hold_cross_axis^2; c: the rest
   // detector's coefficients (low-pass gain, |a| band, minimum time).
-  // acc_lp: the low-passed specific force (its |a|^2 is formed only when the rate test passes).
+  // acc_lp2: |a|^2 of the low-passed specific force (the filter keeps it from its tilt
+  // correction, where it is |v|^2).
   bool update(const RestCoefficients<S>& c, S rate2, S cross2, S gyr_par, const Vec3<S>& gyr_perp,
-              const Vec3<S>& acc_lp, S dt) {
+              S acc_lp2, S dt) {
     if (!initialised_) {
       perp_lp_ = gyr_perp;
       par_lp_ = gyr_par;
@@ -130,10 +138,7 @@ class TiltRestDetector {
     par_lp_ += (gyr_par - par_lp_) * c.k;
     // The noise floor and the cross-axis error added in quadrature.
     bool still = perp_lp_.squaredNorm() < rate2 + cross2 * par_lp_ * par_lp_;
-    if (still) {
-      const S acc_lp2 = acc_lp.squaredNorm();
-      still = acc_lp2 > c.norm_lo2 && acc_lp2 < c.norm_hi2;
-    }
+    if (still) still = acc_lp2 > c.norm_lo2 && acc_lp2 < c.norm_hi2;
     // Counts up to the minimum time only (bounded however long the hold); NaN: not still.
     if (!still) time_s_ = S(0);
     else if (time_s_ < c.min_time_s) time_s_ += dt;
@@ -161,8 +166,10 @@ class Decoupled {
     // quaternion (cos(delta/2), 0, 0, sin(delta/2)) with w >= 0 (delta in [-pi, pi]).
     S heading_w = S(1), heading_z = S(0);
     LowPass2Vec3<S> acc_lp_i;  // low-passed specific force in I, m/s^2
+    S acc_lp2 = S(0);          // |acc_lp_i.y|^2 (formed by the tilt correction)
     Vec3<S> bias;           // gyro bias estimate, rad/s
-    Vec3<S> last_gyr;
+    // |gyro|^2 of the last update (the magnetometer monitor's motion test needs no more).
+    S last_gyr2 = S(0);
     // The estimated vertical in the sensor frame at the last accelerometer step, and
     // whether the sensor counted as not tilting then (tilt hold).
     Vec3<S> up_body = Vec3<S>(0, 0, 1);
@@ -190,9 +197,27 @@ class Decoupled {
   struct MagCoefficients {
     S dt = S(-1), k = S(0);
   };
+  // Constants that depend on the parameters only, designed when they are set.
+  struct ParamCoefficients {
+    InputLimits<S> lim;
+    S moving_rate2 = S(0);     // mag_new_field_min_rate_rad_s^2
+    S bias_limit2 = S(-1);     // bias_limit_rad_s^2, -1 for a negative limit
+    void design(const Params& p) {
+      lim.design(p.common);
+      moving_rate2 = p.mag.mag_new_field_min_rate_rad_s * p.mag.mag_new_field_min_rate_rad_s;
+      const S l = p.bias_limit_rad_s;
+      bias_limit2 = l >= S(0) ? l * l : S(-1);
+    }
+  };
 
-  explicit Decoupled(const Params& p = Params()) : p_(p) { reset(); }
-  void setParams(const Params& p) { p_ = p; c_.dt = S(-1); cm_.dt = S(-1); }
+  explicit Decoupled(const Params& p = Params()) : p_(p) { pc_.design(p_); reset(); }
+  void setParams(const Params& p) {
+    p_ = p;
+    pc_.design(p_);
+    c_.dt = S(-1);
+    cm_.dt = S(-1);
+    mag_mon_.paramsChanged();
+  }
   const Params& params() const { return p_; }
   void reset() {
     s_ = State();
@@ -207,16 +232,27 @@ class Decoupled {
   void setForwardSpeed(S speed_mps) { pre_.setForwardSpeed(speed_mps); }
 
   void update(const S* gyr, const S* acc, S dt) {
-    if (!(dt > S(0)) || !sm::isFinite(dt) || !validGyro(p_.common, gyr)) return;
-    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
+    // dt: positive and finite (an infinite one fails sameStep, which every designed,
+    // finite step passes: the finiteness test only runs on a new step), clamped to
+    // max_dt_s; the readings against the squared limits (validGyro, validAcc).
+    if (!(dt > S(0))) return;
+    if (dt > p_.common.max_dt_s) {
+      if (!sm::isFinite(dt)) return;
+      dt = p_.common.max_dt_s;
+    }
+    const bool new_step = !sameStep(dt, c_.dt);  // jitter < 1 %: keep the coefficients
+    if (new_step && !sm::isFinite(dt)) return;
     const Vec3<S> g = Vec3<S>::fromArray(gyr);
-    const bool acc_ok = validAcc(p_.common, acc);
+    const S g2 = g.squaredNorm();
+    if (!pc_.lim.gyroOk(g2)) return;
+    const Vec3<S> acc_raw = Vec3<S>::fromArray(acc);
+    const bool acc_ok = pc_.lim.accOk(acc_raw.squaredNorm());
     if (!s_.initialised) {
       if (acc_ok) initialise(g, acc, dt);
       return;
     }
-    if (!sameStep(dt, c_.dt)) updateCoefficients(dt);  // jitter < 1 %: keep
-    s_.last_gyr = g;
+    if (new_step) updateCoefficients(dt);
+    s_.last_gyr2 = g2;
     s_.time_since_mag_s += dt;
 
     // Strapdown integration of the bias-corrected gyro into I.
@@ -253,11 +289,11 @@ class Decoupled {
       const Quat<S> q_tg = s_.q_tilt * s_.q_gyr;
       const Vec3<S> up_body = q_tg.rotateInverseUnitZ();
       S trust = S(1);
-      const Vec3<S> a = pre_.apply(p_.common, c_.pre, g, Vec3<S>::fromArray(acc), up_body, dt, &trust);
+      const Vec3<S> a = pre_.apply(p_.common, c_.pre, g, acc_raw, up_body, dt, &trust);
       const bool resting = rest_.update(c_.rest, g, a, dt);
       if (c_.hold_rate2 > S(0)) {
         s_.tilt_hold = tilt_rest_.update(c_.rest, c_.hold_rate2, c_.hold_cross2, g_par, g_perp,
-                                         s_.acc_lp_i.y, dt);
+                                         s_.acc_lp2, dt);
         s_.up_body = up_body;
       } else {
         s_.tilt_hold = false;
@@ -274,37 +310,49 @@ class Decoupled {
       } else {
         s_.acc_lp_i.step(c_.acc_lp, a_i);
       }
-      if (!s_.acc_lp_i.isFinite()) s_.acc_lp_i.init(a_i);
+      // Its output suffices: a non-finite rate makes y non-finite in the same step
+      // (y += v dt, dt > 0), and the start-up average sets the rate to 0.
+      if (!s_.acc_lp_i.y.isFinite()) s_.acc_lp_i.init(a_i);
       // Tilt correction: make the filtered gravity direction v (in E') vertical. The
       // shortest arc from v/|v| to z is (1 + d, c) normalised, d = v.z/|v|,
       // c = (v.y, -v.x, 0)/|v|; scaled by |v| it is (|v| + v.z, v.y, -v.x, 0), whose norm
       // is sqrt(2 |v| (|v| + v.z)): one square root for |v|, one for the normalisation.
-      const Vec3<S> v = s_.q_tilt.rotate(s_.acc_lp_i.y);
-      const S n2 = v.squaredNorm();
+      // |v| = |y| (q_tilt is unit to rounding): taken from y, its square root runs
+      // alongside the rotation instead of after it (this is the update's longest chain:
+      // input -> a_i -> low-pass -> v -> two square roots and a division -> q_tilt, q_tg
+      // -> magnetometer step).
+      const Vec3<S>& y = s_.acc_lp_i.y;
+      const Vec3<S> v = s_.q_tilt.rotate(y);
+      const S n2 = y.squaredNorm();
+      s_.acc_lp2 = n2;  // the next update's tilt hold tests the same y
       Quat<S> tg_new = q_tg;  // corr * q_tg when the correction is applied
       if (n2 > S(0) && sm::isFinite(n2)) {
         const S n = sm::sqrt(n2);
         const S sum = n + v.z;
         const Quat<S>& t = s_.q_tilt;
+        const Quat<S>& u = q_tg;
         Quat<S> corr, qt;
         if (sum > S(1e-6) * n) {  // quatFromTwoVectors' antiparallel limit, d > -0.999999
           const S inv = S(1) / sm::sqrt(S(2) * n * sum);
           corr = Quat<S>(sum * inv, v.y * inv, -v.x * inv, S(0));
-          // corr * q_tilt with corr.z = 0 written out.
-          qt = Quat<S>(corr.w * t.w - corr.x * t.x - corr.y * t.y, corr.w * t.x + corr.x * t.w + corr.y * t.z,
-                       corr.w * t.y - corr.x * t.z + corr.y * t.w, corr.w * t.z + corr.x * t.y - corr.y * t.x);
+          // corr * q_tilt and, as the new q_tilt * q_gyr, corr * (old q_tilt * q_gyr)
+          // (unit to rounding: both factors are), corr.z = 0 written out, formed from the
+          // unnormalised (sum, v.y, -v.x, 0) and scaled by inv afterwards, so that the
+          // products run alongside the square root and the division.
+          const S cw = sum, cx = v.y, cy = -v.x;
+          qt = Quat<S>((cw * t.w - cx * t.x - cy * t.y) * inv, (cw * t.x + cx * t.w + cy * t.z) * inv,
+                       (cw * t.y - cx * t.z + cy * t.w) * inv, (cw * t.z + cx * t.y - cy * t.x) * inv);
+          tg_new = Quat<S>((cw * u.w - cx * u.x - cy * u.y) * inv, (cw * u.x + cx * u.w + cy * u.z) * inv,
+                           (cw * u.y - cx * u.z + cy * u.w) * inv, (cw * u.z + cx * u.y - cy * u.x) * inv);
         } else {
           corr = quatFromTwoVectors(v * (S(1) / n), Vec3<S>(0, 0, 1));
           qt = corr * t;
+          tg_new = Quat<S>(corr.w * u.w - corr.x * u.x - corr.y * u.y, corr.w * u.x + corr.x * u.w + corr.y * u.z,
+                           corr.w * u.y - corr.x * u.z + corr.y * u.w, corr.w * u.z + corr.x * u.y - corr.y * u.x);
         }
         qt = qt.renormalized();
         {
           s_.q_tilt = qt;
-          // The new q_tilt * q_gyr = corr * (old q_tilt * q_gyr), corr.z = 0 written out
-          // (unit to rounding: both factors are).
-          const Quat<S>& u = q_tg;
-          tg_new = Quat<S>(corr.w * u.w - corr.x * u.x - corr.y * u.y, corr.w * u.x + corr.x * u.w + corr.y * u.z,
-                           corr.w * u.y - corr.x * u.z + corr.y * u.w, corr.w * u.z + corr.x * u.y - corr.y * u.x);
           // Persistent correction = drift: feed the bias (the correction's rotation
           // vector, small angle, seen from the sensor frame).
           if (c_.inv_bias_tau > S(0) && !resting) {
@@ -327,13 +375,15 @@ class Decoupled {
   }
 
   void updateMag(const S* mag) {
-    if (!s_.initialised || !validMag(mag)) return;
+    if (!s_.initialised || mag == nullptr) return;
+    // validMag with |m|^2 kept (|m| > 0 follows from |m|^2 > 0).
     const Vec3<S> m = Vec3<S>::fromArray(mag);
-    const S n = m.norm();
-    if (!(n > S(0))) return;
+    const S n2 = m.squaredNorm();
+    if (!(n2 > S(0) && n2 < S(1e30))) return;
+    const S n = sm::sqrt(n2);
     const Vec3<S> me = s_.q_tg.rotate(m);
     const S horiz2 = me.x * me.x + me.y * me.y;
-    if (!(horiz2 > S(1e-6) * n * n)) return;
+    if (!(horiz2 > S(1e-6) * n2)) return;
     S dt = s_.time_since_mag_s;
     s_.time_since_mag_s = S(0);
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
@@ -345,8 +395,7 @@ class Decoupled {
       unc_.magAccepted();
       return;
     }
-    const S rate = p_.mag.mag_new_field_min_rate_rad_s;
-    const S f = mag_mon_.update(p_.mag, n, me.z / n, dt, s_.last_gyr.squaredNorm() > rate * rate);
+    const S f = mag_mon_.updateKnownParams(p_.mag, n, me.z / n, dt, s_.last_gyr2 > pc_.moving_rate2);
     if (!(f > S(0))) return;
     unc_.magAccepted();
     // err = wrap(measured - delta), measured = atan2(me.x, me.y): the angle from the
@@ -373,7 +422,7 @@ class Decoupled {
     w *= inv;
     z *= inv;
     if (w < S(0)) { w = -w; z = -z; }  // delta back into [-pi, pi], as wrapAngle did
-    if (sm::isFinite(w) && sm::isFinite(z)) {
+    if ((w - w) + (z - z) == S(0)) {  // both finite (x - x is NaN for Inf/NaN)
       s_.heading_w = w;
       s_.heading_z = z;
     }
@@ -423,7 +472,8 @@ class Decoupled {
     s_.up_body = q.rotateInverseUnitZ();
     updateCoefficients(dt);
     s_.acc_lp_i.init(a);
-    s_.last_gyr = g;
+    s_.acc_lp2 = a.squaredNorm();
+    s_.last_gyr2 = g.squaredNorm();
     s_.initialised = true;
   }
   // During the first tau_acc_s: the running mean of the accelerometer in I.
@@ -458,7 +508,7 @@ class Decoupled {
     c_.hold_cross2 = p_.tilt_hold_cross_axis * p_.tilt_hold_cross_axis;
     c_.k_rest = lowPassGain(p_.rest_bias_tau_s, dt);
     c_.inv_bias_tau = p_.bias_tau_s > S(0) ? S(1) / p_.bias_tau_s : S(0);
-    c_.pre.design(p_.common, dt);
+    pre_.design(&c_.pre, p_.common, dt);
     c_.rest.design(p_.rest, p_.common.gravity_mps2, dt);
   }
   void setHeading(S delta_rad) {
@@ -470,7 +520,7 @@ class Decoupled {
     const S l = p_.bias_limit_rad_s;
     // |bias| <= limit: every component is inside the limit and finite (NaN fails the
     // test), so there is nothing to clamp (one test instead of three clamps and a check).
-    if (s_.bias.squaredNorm() <= l * l && l >= S(0)) return;
+    if (s_.bias.squaredNorm() <= pc_.bias_limit2) return;
     s_.bias.x = clampValue(s_.bias.x, -l, l);
     s_.bias.y = clampValue(s_.bias.y, -l, l);
     s_.bias.z = clampValue(s_.bias.z, -l, l);
@@ -486,6 +536,7 @@ class Decoupled {
   MagFieldMonitor<S> mag_mon_;
   UncertaintyTracker<S> unc_;
   MagCoefficients cm_;
+  ParamCoefficients pc_;
 };
 
 }  // namespace orientation

@@ -23,6 +23,11 @@
 // written in closed form (its projection on the vertical is -h_y * b_xy, so eq. 3.13's
 // reference field in the sensor frame is not needed), and the quaternion is renormalised
 // by a series instead of sqrt and division while its norm is within 1e-4 of 1.
+// What depends on the parameters only (squared input limits and rate thresholds, the
+// fast-rotation gains, the integral's bound squared, the heading-only switch) is designed
+// in setParams() (ParamCoefficients, VQF's params/coefficients split); the integral is
+// clamped only when |I|^2 exceeds its bound squared (never, in normal operation); |m|^2
+// of the validity test is reused for |m|, and h_y, h_z are scaled by 1/|m| once each.
 #pragma once
 
 #include "imu_fusion/orientation/scalar_math.h"
@@ -126,14 +131,42 @@ class Mahony {
     // accelNormWeight's bands in m/s^2 (| |a| - g | compared without dividing by g).
     S full_band = S(0), zero_band = S(0), inv_band_width = S(0);
     bool band_ok = false;  // zero band above the full band
-    S integral_rate2 = S(0), integral_acc_band = S(0);
+    S integral_acc_band = S(0);
+  };
+  // Constants that depend on the parameters only, designed when they are set (so also
+  // valid for updateMag() before the next update).
+  struct ParamCoefficients {
+    S integral_rate2 = S(0);
     // |omega|^2 above which the PI gains grow (infinite when disabled) and above which
     // the sensor counts as moving for the magnetometer's new-field test.
     S fast_rate2 = S(0), moving_rate2 = S(0);
+    // The PI gains during fast rotation (kp and ki times fast_rotation_factor).
+    S kp_fast = S(0), ki_fast = S(0);
+    // integral_limit_rad_s^2 (-1 for a negative limit): |I|^2 within it needs no clamp.
+    S integral_limit2 = S(-1);
+    bool heading_only = true;  // mag_heading_only > 0.5
+    InputLimits<S> lim;
+    void design(const Params& p) {
+      integral_rate2 = p.integral_max_rate_rad_s * p.integral_max_rate_rad_s;
+      const S t = p.fast_rotation_threshold_rad_s;
+      fast_rate2 = t > S(0) ? t * t : S(HUGE_VAL);
+      moving_rate2 = p.mag.mag_new_field_min_rate_rad_s * p.mag.mag_new_field_min_rate_rad_s;
+      kp_fast = p.kp * p.fast_rotation_factor;
+      ki_fast = p.ki * p.fast_rotation_factor;
+      const S l = p.integral_limit_rad_s;
+      integral_limit2 = l >= S(0) ? l * l : S(-1);
+      heading_only = p.mag_heading_only > S(0.5);
+      lim.design(p.common);
+    }
   };
 
-  explicit Mahony(const Params& p = Params()) : p_(p) { reset(); }
-  void setParams(const Params& p) { p_ = p; c_.dt = S(-1); }
+  explicit Mahony(const Params& p = Params()) : p_(p) { pc_.design(p_); reset(); }
+  void setParams(const Params& p) {
+    p_ = p;
+    pc_.design(p_);
+    c_.dt = S(-1);
+    mag_mon_.paramsChanged();
+  }
   const Params& params() const { return p_; }
   void reset() {
     s_ = State();
@@ -160,7 +193,7 @@ class Mahony {
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     Vec3<S> e;
     const S rate = p_.mag.mag_new_field_min_rate_rad_s;
-    if (!magError(m, dt, s_.q_nwu.rotateInverseUnitZ(), s_.last_gyr.squaredNorm() > rate * rate, &e) ||
+    if (!magError(m, m.squaredNorm(), dt, s_.q_nwu.rotateInverseUnitZ(), s_.last_gyr.squaredNorm() > rate * rate, &e) ||
         !(dt > S(0)))
       return;
     const S gain = gainFactor();
@@ -184,19 +217,35 @@ class Mahony {
   // check, the integral's rate condition, the fast-rotation gain and the magnetometer
   // monitor's motion test.
   void step(const S* gyr_in, const S* acc_in, const S* mag_in, S dt) {
-    if (!(dt > S(0)) || !sm::isFinite(dt)) return;
+    // dt: positive and finite (an infinite one fails sameStep, which every designed,
+    // finite step passes: the finiteness test only runs on a new step), clamped to
+    // max_dt_s.
+    if (!(dt > S(0))) return;
+    if (dt > p_.common.max_dt_s) {
+      if (!sm::isFinite(dt)) return;
+      dt = p_.common.max_dt_s;
+    }
+    const bool new_step = !sameStep(dt, c_.dt);  // jitter < 1 %: keep the coefficients
+    if (new_step && !sm::isFinite(dt)) return;
     const Vec3<S> g = Vec3<S>::fromArray(gyr_in);
     const S g2 = g.squaredNorm();
-    // validGyro: NaN fails the comparison, Inf fails the finiteness test.
-    if (!(g2 <= p_.common.max_gyro_rad_s * p_.common.max_gyro_rad_s && sm::isFinite(g2))) return;
-    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
-    const bool acc_ok = validAcc(p_.common, acc_in);
-    const bool mag_ok = validMag(mag_in);
+    // validGyro / validAcc against the squared limits (NaN fails the comparison, and
+    // the limits are finite, so Inf fails it too).
+    if (!pc_.lim.gyroOk(g2)) return;
+    const Vec3<S> acc_raw = Vec3<S>::fromArray(acc_in);
+    const bool acc_ok = pc_.lim.accOk(acc_raw.squaredNorm());
+    // validMag, keeping |m|^2 for the magnetometer error.
+    S m2 = S(0);
+    bool mag_ok = false;
+    if (mag_in != nullptr) {
+      m2 = Vec3<S>::fromArray(mag_in).squaredNorm();
+      mag_ok = m2 > S(0) && m2 < S(1e30);
+    }
     if (!s_.initialised) {
       if (acc_ok) initialise(g, acc_in, mag_ok ? mag_in : nullptr);
       return;  // start with the first valid accelerometer sample
     }
-    if (!sameStep(dt, c_.dt)) updateCoefficients(dt);  // jitter < 1 %: keep
+    if (new_step) updateCoefficients(dt);
     s_.last_gyr = g;
     s_.time_since_mag_s += dt;
     const Quat<S>& q = s_.q_nwu;
@@ -218,8 +267,8 @@ class Mahony {
         s_.time_since_mag_s = S(0);
         Vec3<S> em;
         S f = S(0);
-        if (magError(m, dt_m, v, g2 > c_.moving_rate2, &em, &hb, &f)) {
-          if (p_.mag_heading_only > S(0.5)) fm = f * p_.mag_gain_factor;
+        if (magError(m, m2, dt_m, v, g2 > pc_.moving_rate2, &em, &hb, &f)) {
+          if (pc_.heading_only) fm = f * p_.mag_gain_factor;
           else em_full = em * p_.mag_gain_factor;
         }
       }
@@ -229,7 +278,7 @@ class Mahony {
     bool gentle = false;
     if (acc_ok) {
       S trust = S(1);
-      const Vec3<S> a = pre_.apply(p_.common, c_.pre, g, Vec3<S>::fromArray(acc_in), v, dt, &trust);
+      const Vec3<S> a = pre_.apply(p_.common, c_.pre, g, acc_raw, v, dt, &trust);
       S a2;
       const bool resting = rest_.update(c_.rest, g, a, dt, &a2);
       const S n = sm::sqrt(a2);
@@ -239,14 +288,13 @@ class Mahony {
         S weight = S(1);
         if (dev > c_.full_band) weight = (dev >= c_.zero_band || !c_.band_ok) ? S(0) : (c_.zero_band - dev) * c_.inv_band_width;
         w_a = weight * trust;
-        gentle = g2 < c_.integral_rate2 && dev < c_.integral_acc_band;
-        const Vec3<S> an = a * (S(1) / n);
-        e = an.cross(v) * w_a;  // eq. 3.15, accelerometer part
+        gentle = g2 < pc_.integral_rate2 && dev < c_.integral_acc_band;
+        e = a.cross(v) * (w_a / n);  // eq. 3.15, accelerometer part: (a / |a|) x v times w_a
       }
       if (resting) {
         // At rest the gyro reads its bias: the integral (= -bias) follows it directly.
         s_.integral += (-rest_.gyrLowPass() - s_.integral) * c_.k_rest;
-        clampIntegral();
+        if (!(s_.integral.squaredNorm() <= pc_.integral_limit2)) clampIntegral();
       }
     }
     // Recovery after a long rejection.
@@ -258,10 +306,11 @@ class Mahony {
     }
     s_.acc_weight = w_a;
     unc_.accWeight(dt, w_a);
-    if (p_.mag_heading_only <= S(0.5)) e += em_full;
+    if (!pc_.heading_only) e += em_full;
 
-    const S gain = g2 > c_.fast_rate2 ? p_.fast_rotation_factor : S(1);
-    S kp = p_.kp * gain, ki = p_.ki * gain;
+    const bool fast = g2 > pc_.fast_rate2;
+    S kp = fast ? pc_.kp_fast : p_.kp;
+    const S ki = fast ? pc_.ki_fast : p_.ki;
     if (s_.boost_remaining_s > S(0)) {
       kp *= S(1) + (p_.recovery_factor - S(1)) * (s_.boost_remaining_s / p_.recovery_time_s);
       s_.boost_remaining_s -= dt;
@@ -275,9 +324,14 @@ class Mahony {
     if (gentle) {
       const Vec3<S> free = s_.integral + (e + v * (hb * fm)) * (ki * dt);
       s_.integral = free;
-      clampIntegral();
-      if (s_.integral.x == free.x && s_.integral.y == free.y && s_.integral.z == free.z) k_e = kp + ki * dt;
-      else i_step = s_.integral;
+      // |free| within the bound: no component clips (the common case, one test).
+      if (free.squaredNorm() <= pc_.integral_limit2) {
+        k_e = kp + ki * dt;
+      } else {
+        clampIntegral();
+        if (s_.integral.x == free.x && s_.integral.y == free.y && s_.integral.z == free.z) k_e = kp + ki * dt;
+        else i_step = s_.integral;
+      }
     }
     // Eq. 3.18, q' = q + dt/2 q (0, omega'), split along omega' = b + k_e (e + v hb fm)
     // with b = g + I: the vector part w = (b + k_e e) dt/2 needs nothing from the
@@ -323,29 +377,31 @@ class Mahony {
   // axis in the sensor frame (eq. 3.14's v for the current q).
   // In heading-only mode the error is up * (hb * f) with hb = -h_y b_xy and f the
   // monitor's factor; step() takes hb and f (when given) to apply it in quaternion form.
-  IMU_FUSION_HOT_BLOCK bool magError(const Vec3<S>& m_raw, S dt, const Vec3<S>& up, bool moving, Vec3<S>* e_out,
-                                      S* hb_out = nullptr, S* f_out = nullptr) {
-    const S n = m_raw.norm();
-    if (!(n > S(0))) return false;
+  // m_norm2: |m_raw|^2 (known from the validity test).
+  IMU_FUSION_HOT_BLOCK bool magError(const Vec3<S>& m_raw, S m_norm2, S dt, const Vec3<S>& up, bool moving,
+                                      Vec3<S>* e_out, S* hb_out = nullptr, S* f_out = nullptr) {
+    // |m|^2 > 0 (validMag), so n > 0.
+    const S n = sm::sqrt(m_norm2);
     const S inv_n = S(1) / n;
-    const Vec3<S> m = m_raw * inv_n;
-    // 2 m: the factor 2 of eq. 3.12 applied to the reading (off the q-dependent chain).
-    const Vec3<S> m2 = m_raw * (S(2) * inv_n);
     const Quat<S>& q = s_.q_nwu;
     const S q0 = q.w, q1 = q.x, q2 = q.y, q3 = q.z;
     // Eq. 3.12: the field in the earth frame h = R m and its reference (north, up)
     // components. h_z is the third row of R (= up, eq. 3.14) times m; for the unit m
     // and orthonormal R, h_x^2 + h_y^2 = 1 - h_z^2, so h_x is not needed (clamped at 0
     // against rounding when the field is vertical).
-    const S hy = m2.x * (q1 * q2 + q0 * q3) + (m2.y * (S(0.5) - (q1 * q1 + q3 * q3)) + m2.z * (q2 * q3 - q0 * q1));
-    const S hz = m.dot(up);
-    const S f = mag_mon_.update(p_.mag, n, hz, dt, moving);
+    // Both from the raw reading, scaled once by 1/|m| (2/|m| for h_y: the factor 2 of
+    // eq. 3.12's second row).
+    const Vec3<S>& r = m_raw;
+    const S hy = (r.x * (q1 * q2 + q0 * q3) + (r.y * (S(0.5) - (q1 * q1 + q3 * q3)) + r.z * (q2 * q3 - q0 * q1))) *
+                 (S(2) * inv_n);
+    const S hz = r.dot(up) * inv_n;
+    const S f = mag_mon_.updateKnownParams(p_.mag, n, hz, dt, moving);
     if (!(f > S(0))) { *e_out = Vec3<S>(); return true; }
     unc_.magAccepted();
     const S bxy2 = S(1) - hz * hz;
     const S bxy = sm::sqrt(bxy2 > S(0) ? bxy2 : S(0));
     const S bz = hz;
-    if (p_.mag_heading_only > S(0.5)) {
+    if (pc_.heading_only) {
       // e = m x w (eq. 3.15) with m = R^T h and w = R^T b (eq. 3.13, b = (bxy, 0, bz)) is
       // R^T (h x b); its component along up = R^T z is (h x b).z = -hy * bxy, so the
       // heading-only error up * (e . up) needs neither w nor the cross product.
@@ -358,6 +414,7 @@ class Mahony {
     const S wx = S(2) * (bxy * (S(0.5) - q2 * q2 - q3 * q3) + bz * (q1 * q3 - q0 * q2));
     const S wy = S(2) * (bxy * (q1 * q2 - q0 * q3) + bz * (q0 * q1 + q2 * q3));
     const S wz = S(2) * (bxy * (q0 * q2 + q1 * q3) + bz * (S(0.5) - q1 * q1 - q2 * q2));
+    const Vec3<S> m = m_raw * inv_n;
     const Vec3<S> e(m.y * wz - m.z * wy, m.z * wx - m.x * wz, m.x * wy - m.y * wx);  // eq. 3.15
     *e_out = e * f;
     return true;
@@ -403,18 +460,14 @@ class Mahony {
   void updateCoefficients(S dt) {
     c_.dt = dt;
     c_.k_rest = lowPassGain(p_.rest_bias_tau_s, dt);
-    c_.pre.design(p_.common, dt);
+    pre_.design(&c_.pre, p_.common, dt);
     c_.rest.design(p_.rest, p_.common.gravity_mps2, dt);
     const S g = p_.common.gravity_mps2;
     c_.full_band = p_.acc_full_weight_band * g;
     c_.zero_band = p_.acc_zero_weight_band * g;
     c_.band_ok = p_.acc_zero_weight_band > p_.acc_full_weight_band;
     c_.inv_band_width = c_.band_ok ? S(1) / (c_.zero_band - c_.full_band) : S(0);
-    c_.integral_rate2 = p_.integral_max_rate_rad_s * p_.integral_max_rate_rad_s;
     c_.integral_acc_band = p_.integral_acc_band * g;
-    const S t = p_.fast_rotation_threshold_rad_s;
-    c_.fast_rate2 = t > S(0) ? t * t : S(HUGE_VAL);
-    c_.moving_rate2 = p_.mag.mag_new_field_min_rate_rad_s * p_.mag.mag_new_field_min_rate_rad_s;
   }
 
   void clampIntegral() {
@@ -432,6 +485,7 @@ class Mahony {
   MagFieldMonitor<S> mag_mon_;
   UncertaintyTracker<S> unc_;
   Coefficients c_;
+  ParamCoefficients pc_;
 };
 
 }  // namespace orientation

@@ -68,8 +68,9 @@ struct Quat {
   IMU_FUSION_HOT_INLINE static Quat fromRotationVectorFast(const Vec3<S>& v) {
     const S t2 = v.squaredNorm();
     if (t2 > S(0.25)) return fromRotationVector(v);
-    const S c = S(1) - t2 * (S(1) / 8) + t2 * t2 * (S(1) / 384) - t2 * t2 * t2 * (S(1) / 46080);
-    const S s = S(0.5) - t2 * (S(1) / 48) + t2 * t2 * (S(1) / 3840) - t2 * t2 * t2 * (S(1) / 645120);
+    // The same series in Horner form (3 products and 3 sums each instead of 6 and 3).
+    const S c = S(1) - t2 * (S(1) / 8 - t2 * (S(1) / 384 - t2 * (S(1) / 46080)));
+    const S s = S(0.5) - t2 * (S(1) / 48 - t2 * (S(1) / 3840 - t2 * (S(1) / 645120)));
     return Quat(c, v.x * s, v.y * s, v.z * s);
   }
   static Quat aboutZ(S angle_rad) { return Quat(sm::cos(angle_rad / 2), 0, 0, sm::sin(angle_rad / 2)); }
@@ -143,8 +144,11 @@ S clampValue(S v, S lo, S hi) { return v < lo ? lo : (v > hi ? hi : v); }
 template <typename S>
 S atan2SmallAngle(S s, S c) {
   if (c > S(0) && sm::fabs(s) <= S(0.125) * c) {
-    const S t = s / c, t2 = t * t;
-    return t * (S(1) - t2 * (S(1) / 3 - t2 * (S(1) / 5 - t2 * (S(1) / 7 - t2 * (S(1) / 9)))));
+    // The same polynomial in Estrin's form (pairs of terms in t^2, combined by t^4):
+    // fewer dependent steps than Horner's on the heading update's critical path.
+    const S t = s / c, t2 = t * t, t4 = t2 * t2;
+    const S lo = S(1) - t2 * (S(1) / 3), mid = S(1) / 5 - t2 * (S(1) / 7);
+    return t * (lo + t4 * (mid + t4 * (S(1) / 9)));
   }
   return sm::atan2(s, c);
 }
@@ -155,8 +159,10 @@ template <typename S>
 void halfAngleCosSin(S angle, S* c, S* s) {
   const S h = S(0.5) * angle, h2 = h * h;
   if (h2 < S(0.0625)) {
-    *c = S(1) - h2 * (S(0.5) - h2 * (S(1) / 24 - h2 * (S(1) / 720)));
-    *s = h * (S(1) - h2 * (S(1) / 6 - h2 * (S(1) / 120 - h2 * (S(1) / 5040))));
+    // Estrin's form of the same series (see atan2SmallAngle).
+    const S h4 = h2 * h2;
+    *c = (S(1) - h2 * S(0.5)) + h4 * (S(1) / 24 - h2 * (S(1) / 720));
+    *s = h * ((S(1) - h2 * (S(1) / 6)) + h4 * (S(1) / 120 - h2 * (S(1) / 5040)));
     return;
   }
   *c = sm::cos(h);

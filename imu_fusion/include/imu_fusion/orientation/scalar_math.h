@@ -59,6 +59,10 @@ inline float fmod(float x, float y) { return fmodf(x, y); }
 inline double fmod(double x, double y) { return ::fmod(x, y); }
 inline float fabs(float x) { return fabsf(x); }
 inline double fabs(double x) { return ::fabs(x); }
+// The largest finite value (no <limits> on the MCU toolchain).
+template <typename S> S largest();
+template <> inline float largest<float>() { return __FLT_MAX__; }
+template <> inline double largest<double>() { return __DBL_MAX__; }
 // A compiler builtin: no libm call, correct for NaN and +-inf.
 inline bool isFinite(float x) { return __builtin_isfinite(x); }
 inline bool isFinite(double x) { return __builtin_isfinite(x); }
