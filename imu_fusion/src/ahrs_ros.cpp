@@ -43,7 +43,8 @@ const Quat<double> kEnuToNed(0, 0.70710678118654752, 0.70710678118654752, 0);
 }  // namespace
 
 AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_), diagnostics_(nh, pnh, pnh.getNamespace()) {
+    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_, nh, /*spin_thread=*/false),
+      diagnostics_(nh, pnh, pnh.getNamespace()) {
   pnh_.param<std::string>("fixed_frame", fixed_frame_, "odom");
   pnh_.param<std::string>("base_frame", base_frame_, "base_link");
   pnh_.param("publish_tf", publish_tf_, true);

@@ -66,7 +66,8 @@ void naiveCovariance(double t_s, boost::array<double, 36>& pose, boost::array<do
 }  // namespace
 
 NavigationRos::NavigationRos(ros::NodeHandle nh, ros::NodeHandle pnh)
-    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_), diagnostics_(nh, pnh, pnh.getNamespace()) {
+    : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_, nh, /*spin_thread=*/false),
+      diagnostics_(nh, pnh, pnh.getNamespace()) {
   loadParameters();
   nav_.reset(new nav::Navigator(cfg_));
 

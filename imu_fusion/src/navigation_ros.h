@@ -59,6 +59,10 @@ class NavigationRos {
   ros::Publisher odom_pub_, naive_pub_, fix_pub_, tf_pub_;
   ros::ServiceServer reset_srv_;
   tf2_ros::Buffer tf_buffer_;
+  // Without a thread of its own: /tf and /tf_static arrive through the node's callback
+  // queue like every other message (tf2_ros's dedicated thread polls its queue every
+  // 10 ms and wakes for every /tf message: in imu_stack that was ~15 % of the CPU).
+  // Lookups never wait, so serving them on the node's one thread cannot block.
   tf2_ros::TransformListener tf_listener_;
   diagnostic_updater::Updater diagnostics_;
 };
