@@ -42,8 +42,8 @@ accel_noise_density: 1.0           # m/s^2/sqrt(Hz), manoeuvre noise without IMU
 imu_accel_noise_density: 0.35      # m/s^2/sqrt(Hz), with the IMU input. Default 0.35
 bias_noise_density: 0.02           # m/sqrt(s), barometer bias random walk. Default 0.02
 bias_rate_noise_density: 0.0003    # m/s/sqrt(s), bias rate random walk (weather trend). Default 0.0003
-initial_bias_stddev_m: 10.0        # m, bias uncertainty once the GPS is there. Default 10
-initial_bias_rate_stddev_mps: 0.003  # m/s. Default 0.003
+initial_bias_stddev_m: 10.0        # m, qnh reference only: barometer level uncertainty once the GPS is there (known_altitude / gps: the reference is the level, 0). Default 10
+initial_bias_rate_stddev_mps: 0.003  # m/s, bias rate uncertainty once the GPS is there (every mode). Default 0.003
 gps_gate_chi2: 9.0                 # innovation gate y^2/S (1 DOF; 9 = 3 sigma). Default 9
 gps_reacquire_after_s: 10.0        # s of continuous gating before the GPS is trusted again. Default 10
 

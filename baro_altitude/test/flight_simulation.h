@@ -11,7 +11,11 @@
 // variance (uere VDOP)^2, an optional outage and an optional jump. IMU (100 Hz):
 // vertical acceleration with 0.05 m/s^2 noise and a 0.02 m/s^2 bias. GPS fixes
 // can reach the estimator gps_delivery_delay_s after their stamp (after later
-// barometer samples), as with a receiver that reports an epoch late.
+// barometer samples), as with a receiver that reports an epoch late. Optionally the
+// GPS error also has a Gauss-Markov part (gps_walk_m, time constant gps_walk_tau_s,
+// as the virtual board's GPS and real receivers: the error of one minute is not
+// averaged away by more fixes) and reports its sigma gps_reported_sigma_factor
+// times the white part's (a receiver's VDOP-based sigma is conservative).
 #ifndef BARO_ALTITUDE_TEST_FLIGHT_SIMULATION_H
 #define BARO_ALTITUDE_TEST_FLIGHT_SIMULATION_H
 
@@ -37,6 +41,9 @@ struct SimConfig {
   double outage_start_s = -1.0, outage_end_s = -1.0;
   double jump_start_s = -1.0, jump_end_s = -1.0, jump_m = 50.0;
   double gps_delivery_delay_s = 0.0;  // a fix reaches the estimator this long after its stamp
+  double gps_walk_m = 0.0;             // stationary sigma of the Gauss-Markov error (0: none, no draws)
+  double gps_walk_tau_s = 60.0;
+  double gps_reported_sigma_factor = 1.0;
   unsigned seed = 42;
 };
 
@@ -137,14 +144,24 @@ class FlightSimulation {
           const double hdop = hdopAt(t);
           const double sigma = c_.uere_m * 1.5 * hdop;
           double z = h + sigma * n01(rng);
+          if (c_.gps_walk_m > 0.0) {
+            const double phi = std::exp(-1.0 / (c_.gps_rate_hz * c_.gps_walk_tau_s));
+            gps_walk_ = first_walk_ ? c_.gps_walk_m * n01(rng)
+                                    : phi * gps_walk_ + c_.gps_walk_m * std::sqrt(1.0 - phi * phi) * n01(rng);
+            first_walk_ = false;
+            z += gps_walk_;
+          }
           if (t >= c_.jump_start_s && t < c_.jump_end_s) z += c_.jump_m;
-          pending_gps.push_back({EventType::kGps, t_us, z, sigma * sigma, hdop});
+          const double reported = c_.gps_reported_sigma_factor * sigma;
+          pending_gps.push_back({EventType::kGps, t_us, z, reported * reported, hdop});
         }
       }
     }
   }
 
   SimConfig c_;
+  double gps_walk_ = 0.0;
+  bool first_walk_ = true;
   std::vector<Event> events_;
   std::vector<TruthSample> truth_;
 };

@@ -254,6 +254,72 @@ TEST(AltitudeEstimator, FixStampedAheadOfTheBarometerLeavesNoOffset) {
   EXPECT_NEAR(s.vertical_speed_mps, 2.0, 0.05);
 }
 
+// Opening the bias must not forget what the barometer said: it measures h + b, so
+// the opened uncertainty is in how that sum splits. Opening P_bb alone (the bug
+// behind "fused 0.17 m worse than barometer-only 0.10 m" on the virtual board)
+// gave the next barometer sample a gain of ~1 on the bias: the bias became that
+// one sample's noise and stayed, the GPS being far too weak to move it back.
+TEST(KalmanAltitude, OpeningTheBiasKeepsTheBarometerSum) {
+  KalmanAltitudeConfig<double> c;
+  c.baro_stddev_m = 0.3;
+  KalmanAltitude<double> kf(c);
+  kf.initialize(100.0, 0.09);
+  for (int i = 0; i < 60; ++i) {
+    kf.predict(1.0 / 30.0, 0.0, false);
+    kf.updateBaro(100.0);
+  }
+  auto sumVariance = [&kf]() {
+    return kf.variance(0) + kf.variance(2) + 2.0 * kf.covariance(0, 2);
+  };
+  const double sum_before = sumVariance();
+  const double bias_before = kf.baroBias();
+  kf.openBias(10.0, 0.003);
+  EXPECT_NEAR(sumVariance(), sum_before, 1e-12);  // h + b as well known as before
+  EXPECT_GT(kf.variance(2), 99.0);                // the split is open
+  EXPECT_GT(kf.variance(0), 99.0);
+  // One barometer sample 0.3 m high (one sigma of noise) hardly moves the bias:
+  // it is evidence about h + b, not about b.
+  kf.predict(1.0 / 30.0, 0.0, false);
+  kf.updateBaro(100.3);
+  EXPECT_LT(std::fabs(kf.baroBias() - bias_before), 0.01);
+  EXPECT_GT(kf.variance(2), 99.0);
+  // The GPS, the only source of the split, moves the level and the bias together.
+  const double sum_m = kf.altitude() + kf.baroBias();
+  EXPECT_NEAR(sum_m, 100.0, 0.1);
+  kf.updateGps(102.0, 4.0);
+  EXPECT_NEAR(kf.altitude() + kf.baroBias(), sum_m, 0.01);
+  EXPECT_NEAR(kf.altitude(), 102.0, 0.1);
+}
+
+// The level opened when the GPS joins follows the reference mode: with a known start
+// altitude (and with the GPS reference, which is the receiver's own mean) the GPS
+// corrects the drift only, the first fixes do not move the altitude; with QNH
+// (another place's pressure, rounded) the GPS takes the level.
+TEST(AltitudeEstimator, GpsJoiningMovesTheLevelOnlyWithQnh) {
+  for (ReferenceMode mode : {ReferenceMode::kKnownAltitude, ReferenceMode::kQnh}) {
+    auto c = quickConfig();
+    c.reference.mode = mode;
+    AltitudeEstimator<double> est(c);
+    int64_t t = 0;
+    for (; t <= 3 * kUs; t += 50000) est.addPressure(t, 100000.0);
+    const double level = est.solution().altitude_msl_m;
+    // 10 s of fixes 5 m above the barometer's level.
+    for (; t <= 13 * kUs; t += 50000) {
+      est.addPressure(t, 100000.0);
+      if (t % 1000000 == 0) est.addGps(t, level + 5.0, 25.0, 1.0);
+    }
+    const auto s = est.solution();
+    ASSERT_EQ(s.source, Source::kBlend);
+    if (mode == ReferenceMode::kQnh) {
+      EXPECT_GT(s.altitude_msl_m - level, 3.0);
+      EXPECT_NEAR(s.altitude_msl_m + s.baro_bias_m, level, 0.05);  // the barometer's sum kept
+    } else {
+      EXPECT_LT(std::fabs(s.altitude_msl_m - level), 0.1);
+      EXPECT_LT(std::fabs(s.baro_bias_m), 0.1);
+    }
+  }
+}
+
 TEST(VerticalAcceleration, RotatesSpecificForceIntoEnuUp) {
   const double g = 9.80665;
   double a = 99.0;

@@ -171,3 +171,57 @@ TEST(AltitudeSimulation, FloatAgreesWithDouble) {
   std::printf("float vs double: worst altitude difference %.4f m over %zu outputs\n", worst, d.outputs.size());
   EXPECT_LT(worst, 0.05);
 }
+
+// The virtual board's kind of flight (barometer 30 Hz with 0.25 m of noise and no
+// drift, start altitude known; GPS 1 Hz with 2.5 m white error plus 0.8 m correlated
+// over 60 s, reporting a conservative 3x sigma): the GPS joining the barometer must
+// not cost accuracy. Before the bias was opened consistently (kalman_altitude.h,
+// openBias) the first barometer sample after the first fix set the bias to its own
+// noise for the rest of the flight: fused RMSE over 5-60 s 0.178 m against 0.102 m
+// barometer-only (rms of 12 seeds), 1.3-2.8x worse on 9 of them.
+TEST(AltitudeSimulation, GpsJoiningDoesNotMakeTheFusedWorseThanTheBarometer) {
+  double fused_ss = 0.0, baro_ss = 0.0;
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    SimConfig sc;
+    sc.duration_s = 60.0;
+    sc.baro_rate_hz = 30.0;
+    sc.baro_noise_m = 0.25;
+    sc.weather_pa_per_s = 0.0;
+    sc.heating_coeff_pa_per_k = 0.0;
+    sc.gps_rate_hz = 1.0;
+    sc.uere_m = 1.7;  // x 1.5 VDOP/HDOP: 2.55 m white
+    sc.gps_walk_m = 0.8;
+    sc.gps_reported_sigma_factor = 3.0;
+    sc.seed = seed;
+    FlightSimulation sim(sc);
+    const RunResult r = runEstimator<double>(sim, simConfigFor<double>(sc));
+    const double fused = rmse(r, false, 5.0), baro = rmse(r, true, 5.0);
+    EXPECT_EQ(r.outputs.back().source, Source::kBlend) << "seed " << seed;
+    EXPECT_LT(fused, 1.1 * baro) << "seed " << seed << ": fused " << fused << " m, baro-only " << baro << " m";
+    fused_ss += fused * fused;
+    baro_ss += baro * baro;
+  }
+  std::printf("GPS joining, 12 seeds, 5-60 s: fused RMSE %.3f m, baro-only %.3f m\n", std::sqrt(fused_ss / 12),
+              std::sqrt(baro_ss / 12));
+}
+
+// Same sensors, 10 minutes under a common weather trend (1 hPa/h: the barometer
+// drifts 2.3 m): the blend must beat the barometer it corrects.
+TEST(AltitudeSimulation, FusedBeatsBarometerUnderAnOrdinaryWeatherTrend) {
+  SimConfig sc;
+  sc.duration_s = 600.0;
+  sc.baro_rate_hz = 30.0;
+  sc.baro_noise_m = 0.25;
+  sc.weather_pa_per_s = -100.0 / 3600.0;
+  sc.heating_coeff_pa_per_k = 0.0;
+  sc.gps_rate_hz = 1.0;
+  sc.uere_m = 1.7;
+  sc.gps_walk_m = 0.8;
+  sc.gps_reported_sigma_factor = 3.0;
+  FlightSimulation sim(sc);
+  const RunResult r = runEstimator<double>(sim, simConfigFor<double>(sc));
+  const double fused = rmse(r, false, 5.0), baro = rmse(r, true, 5.0);
+  std::printf("1 hPa/h weather, 600 s: fused RMSE %.3f m, baro-only %.3f m, GPS %.3f m\n", fused, baro, r.gps_rmse_m);
+  EXPECT_LT(fused, 0.8 * baro);
+  EXPECT_LT(fused, r.gps_rmse_m);
+}

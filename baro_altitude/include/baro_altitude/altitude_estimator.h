@@ -417,8 +417,22 @@ class AltitudeEstimator {
     start_altitude_m_ += delta_m;
   }
 
+  // The GPS joins the barometer: open the bias so that the GPS can pull it. The
+  // bias's level is as uncertain as the reference it was set against. kKnownAltitude:
+  // the start altitude is given. kGps: the level IS the receiver's mean over the
+  // reference window, and its error is correlated over minutes, so the next fixes
+  // would say the same again while the filter counted them as new, white evidence.
+  // Both open only the bias rate; the drift since the reference comes in through
+  // bias_noise_density / bias_rate_noise_density, which is what the GPS then
+  // corrects. Opening the level too handed the altitude to the GPS's mean error
+  // (virtual board, known altitude: fused RMSE 0.11 -> 0.92 m with 10 m; the PX4
+  // log, GPS reference: 0.55 -> 1.05 m against EKF2). kQnh: the level is the
+  // weather's (a QNH is another place's, rounded to 1 hPa ~ 8 m), so the GPS gets
+  // it with initial_bias_stddev_m.
   void openBias() {
-    fused_.openBias();
+    const Scalar level_stddev_m =
+        config_.reference.mode == ReferenceMode::kQnh ? config_.kalman.initial_bias_stddev_m : Scalar(0);
+    fused_.openBias(level_stddev_m, config_.kalman.initial_bias_rate_stddev_mps);
     bias_opened_ = true;
   }
 

@@ -83,9 +83,26 @@ class KalmanAltitude {
 
   // Give the bias and its rate their initial uncertainty: called once the
   // barometer and the GPS are both in use, so that the GPS can pull the bias.
-  void openBias() {
-    P_[kB][kB] += config_.initial_bias_stddev_m * config_.initial_bias_stddev_m;
-    P_[kD][kD] += config_.initial_bias_rate_stddev_mps * config_.initial_bias_rate_stddev_mps;
+  // Until then the filter took b = 0 and d = 0, so what the barometer has told it
+  // is the sum h + b (and its rate v + d), not h: the opened uncertainty is how
+  // that sum splits, b = +e and h = -e (d = +r, v = -r), which leaves the
+  // barometer's sum exactly as well known as before. Opening P_bb alone (as this
+  // did until 2026-12) claimed h was still known to the barometer's centimetres:
+  // the next barometer sample then had a gain of ~1 on b and set the bias to
+  // that one sample's noise (0.1-0.3 m), which the GPS, a hundred times weaker,
+  // could not move back; the fused altitude carried that offset all flight.
+  void openBias() { openBias(config_.initial_bias_stddev_m, config_.initial_bias_rate_stddev_mps); }
+  void openBias(Scalar level_stddev_m, Scalar rate_stddev_mps) {
+    const Scalar vl = level_stddev_m * level_stddev_m;
+    const Scalar vr = rate_stddev_mps * rate_stddev_mps;
+    P_[kH][kH] += vl;
+    P_[kB][kB] += vl;
+    P_[kH][kB] -= vl;
+    P_[kB][kH] -= vl;
+    P_[kV][kV] += vr;
+    P_[kD][kD] += vr;
+    P_[kV][kD] -= vr;
+    P_[kD][kV] -= vr;
   }
 
   bool initialized() const { return initialized_; }
