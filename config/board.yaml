@@ -14,3 +14,4 @@ temperature_stddev_degc: 0.5       # degC. Default 0.5
 reconnect_max_interval_s: 1.0      # s, cap of the reopen back-off (at most 1). Default 1
 no_data_timeout_s: 1.0             # s, connected but silent this long -> diagnostics WARN. Default 1
 send_checksum: false               # append *HH to commands (firmware built with checksums). Default false
+realtime_priority: 0               # reader thread SCHED_FIFO priority 1..99 (needs CAP_SYS_NICE); 0 normal. Default 0

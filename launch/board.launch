@@ -17,6 +17,8 @@
   <!-- true: the driver and the estimators in one imu_stack process on the driver's reader
        thread (stack.launch); the default comes from IMU_STACK_SINGLE_PROCESS (unset: false) -->
   <arg name="single_process" default="$(optenv IMU_STACK_SINGLE_PROCESS false)"/>
+  <!-- SCHED_FIFO priority of the driver's reader thread (~realtime_priority; 0: normal) -->
+  <arg name="realtime_priority" default="0"/>
   <arg name="use_nodelets" value="$(eval arg('nodelets') and not arg('single_process'))"/>
 
   <node unless="$(eval arg('use_nodelets') or arg('single_process'))" pkg="imu_board_driver" type="board_driver_node" name="imu_board_driver" output="screen" required="false">
@@ -24,6 +26,7 @@
     <param name="port" value="$(arg port)"/>
     <param name="baud" value="$(arg baud)"/>
     <param name="calibration_file" value="$(arg calibration)"/>
+    <param name="realtime_priority" value="$(arg realtime_priority)"/>
   </node>
 
   <group if="$(arg use_nodelets)">
@@ -36,6 +39,7 @@
       <param name="port" value="$(arg port)"/>
       <param name="baud" value="$(arg baud)"/>
       <param name="calibration_file" value="$(arg calibration)"/>
+    <param name="realtime_priority" value="$(arg realtime_priority)"/>
     </node>
   </group>
 
@@ -46,6 +50,7 @@
     <param name="port" value="$(arg port)"/>
     <param name="baud" value="$(arg baud)"/>
     <param name="calibration_file" value="$(arg calibration)"/>
+    <param name="realtime_priority" value="$(arg realtime_priority)"/>
   </group>
 
   <include file="$(dirname)/stack.launch">

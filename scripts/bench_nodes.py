@@ -21,7 +21,8 @@
    trial, CPU time of the child; the Navigator over a simulated flight from
    bench_output/bench_navigation.json when present.
 usage: bench_nodes.py [--build-dir build/ws] [--duration 60] [--mode all|both|separate|nodelets|single]
-                      [--source pty|virtual] [--no-offline] [--out bench_output/nodes.json]
+                      [--source pty|virtual] [--realtime-priority N] [--no-offline]
+                      [--out bench_output/nodes.json]
 """
 import argparse
 import json
@@ -217,7 +218,7 @@ def inner(args):
     if args.source == "pty":
         board = PtyBoard(pty)
         cmd = ["roslaunch", "-p", str(port), os.path.join(ROOT, "launch/board.launch"), "port:=" + pty,
-               "manager_threads:=%d" % args.manager_threads]
+               "manager_threads:=%d" % args.manager_threads, "realtime_priority:=%d" % args.realtime_priority]
     else:
         cmd = ["roslaunch", "-p", str(port), os.path.join(ROOT, "launch/virtual_board.launch"),
          "port:=" + pty, "duration_s:=%d" % max(150, 2 * args.duration + args.warmup + 60), "loop:=true", "required:=false"]
@@ -270,8 +271,11 @@ def inner(args):
         # for the nodelet stack, the same probe loaded into the manager (the view of the
         # stack's own nodelets).
         probe_files = {"external": tag + ".probe_external"}
+        # With --realtime-priority the probe (the consumer, as an autopilot would be) gets
+        # the driver's SCHED_FIFO priority too: else its own wait for a core is measured.
+        rt = ["chrt", "-f", str(args.realtime_priority)] if args.realtime_priority > 0 else []
         probes.append(("/latency_probe_external", subprocess.Popen(
-            [find_node("imu_fusion", "latency_probe"), "__name:=latency_probe_external",
+            rt + [find_node("imu_fusion", "latency_probe"), "__name:=latency_probe_external",
              "_output:=" + probe_files["external"]], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)))
         if args.mode == "nodelets":
             probe_files["in_manager"] = tag + ".probe_in_manager"
@@ -283,6 +287,7 @@ def inner(args):
         nodes_probed, w0, w1, wall2 = window()
         time.sleep(1.5)  # the probes flush every 0.5 s
         result = {"duration_s": wall, "mode": args.mode, "source": args.source, "nodes": nodes_alone,
+                  "realtime_priority": args.realtime_priority,
                   "nodes_with_probes": nodes_probed, "latency_ms": {}}
         writes = None
         if board is not None:
@@ -368,7 +373,9 @@ def counted(name):
 def print_live(live):
     title = {"separate": "(a) separate node processes", "nodelets": "(b) nodelet stack, one manager",
              "single": "(c) single process (imu_stack), one thread"}[live["mode"]]
-    print("%s (%s source, 400 Hz, 2 x %.0f s):" % (title, live["source"], live["duration_s"]))
+    rt = live.get("realtime_priority", 0)
+    print("%s (%s source, 400 Hz, 2 x %.0f s%s):" % (title, live["source"], live["duration_s"],
+                                                   ", reader and probe SCHED_FIFO %d" % rt if rt else ""))
     for view, lat in sorted(live["latency_ms"].items()):
         label = {"external": "external probe (own process, TCP)",
                  "in_manager": "probe in the manager (intra-process)"}[view]
@@ -425,6 +432,9 @@ def main():
                          "single_process:=true); both: separate and nodelets; all: the three, one after the other")
     ap.add_argument("--manager-threads", type=int, default=4,
                     help="worker threads of the nodelet manager (board.launch manager_threads, pty source)")
+    ap.add_argument("--realtime-priority", type=int, default=0,
+                    help="SCHED_FIFO priority of the driver's reader thread (board.launch realtime_priority, pty "
+                         "source) and of the external probe; 0: normal scheduling")
     ap.add_argument("--no-offline", action="store_true", help="skip the offline throughput figures")
     ap.add_argument("--inner", action="store_true")
     ap.add_argument("--log", default=os.path.join(ROOT, "bench_output/nodes_launch.log"))
@@ -444,9 +454,9 @@ def main():
     for mode in modes:
         log = args.log if len(modes) == 1 else args.log.replace(".log", "_%s.log" % mode)
         cmd = ("source %s/devel/setup.bash && exec /usr/bin/python3 %s --inner --mode %s --source %s "
-               "--duration %g --warmup %g --manager-threads %d --out %s --log %s") % (
+               "--duration %g --warmup %g --manager-threads %d --realtime-priority %d --out %s --log %s") % (
             build, os.path.realpath(__file__), mode, args.source, args.duration, args.warmup, args.manager_threads,
-            args.out, log)
+            args.realtime_priority, args.out, log)
         subprocess.check_call(["bash", "-c", cmd], env=env)
         with open(args.out + ".live") as fh:
             res["live"][mode] = json.load(fh)

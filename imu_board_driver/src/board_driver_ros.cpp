@@ -1,7 +1,11 @@
 #include "imu_board_driver/board_driver_ros.h"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include <boost/make_shared.hpp>
 #include <sensor_msgs/FluidPressure.h>
@@ -113,6 +117,12 @@ void BoardDriverRos::loadParameters() {
              params_.reconnect_max_interval_s);
   pnh_.param("no_data_timeout_s", params_.no_data_timeout_s, params_.no_data_timeout_s);
   pnh_.param("send_checksum", params_.send_checksum, params_.send_checksum);
+  pnh_.param("realtime_priority", params_.realtime_priority, params_.realtime_priority);
+  if (params_.realtime_priority < 0 || params_.realtime_priority > 99) {
+    ROS_ERROR("~realtime_priority must be 0 (normal scheduling) or 1..99 (SCHED_FIFO), not %d; using 0",
+              params_.realtime_priority);
+    params_.realtime_priority = 0;
+  }
 
   if (params_.mode != "stream" && params_.mode != "poll") {
     ROS_ERROR("~mode must be 'stream' or 'poll', not '%s'; using 'stream'", params_.mode.c_str());
@@ -211,12 +221,28 @@ void BoardDriverRos::onConnected() {
   }
 }
 
+// On a loaded companion computer the latency tail is the wait for a core, not the work:
+// a real-time priority lets the reader (and, in imu_stack, every estimator) preempt
+// ordinary processes. It needs CAP_SYS_NICE or an rtprio limit (limits.conf); without
+// them the driver says so and runs as before.
+void BoardDriverRos::raiseReaderPriority() {
+  sched_param sp{};
+  sp.sched_priority = params_.realtime_priority;
+  const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  if (err != 0)
+    ROS_WARN("~realtime_priority %d: cannot switch the reader thread to SCHED_FIFO (%s); normal scheduling",
+             params_.realtime_priority, std::strerror(err));
+  else
+    ROS_INFO("reader thread: SCHED_FIFO priority %d", params_.realtime_priority);
+}
+
 void BoardDriverRos::readLoop() {
   char buf[4096];
   double backoff_s = 0.05;
   double next_poll_s = 0;
   const double poll_period_s = 1.0 / params_.poll_rate_hz;
   bool was_connected = false;
+  if (params_.realtime_priority > 0) raiseReaderPriority();
 
   while (!stop_ && ros::ok()) {
     // Here, between the previous pass's publishing and the next blocking read, the

@@ -53,6 +53,9 @@ struct DriverParams {
   double reconnect_max_interval_s = 1.0;     // back-off cap between reopen attempts
   double no_data_timeout_s = 1.0;            // connected but silent for this long: warn
   bool send_checksum = false;                // append *HH to the commands we send
+  // SCHED_FIFO priority (1..99) of the reader thread, 0: the normal scheduler. With
+  // imu_stack the whole estimation chain runs on that thread.
+  int realtime_priority = 0;
 };
 
 class BoardDriverRos {
@@ -67,6 +70,7 @@ class BoardDriverRos {
  private:
   // --- reader thread -------------------------------------------------------------
   void readLoop();
+  void raiseReaderPriority();
   bool openPort();
   void onConnected();
   void handleFrame(const Frame& frame, double host_time_s);
