@@ -2,8 +2,13 @@
 // float and double. Input: a real BROAD trial in the flat form (BENCH_BROAD_FLAT, written
 // once by scripts/broad_to_flat; scripts/bench.sh does it), else a synthetic rotation.
 // Samples are cycled so branches see real data (rest, motion, disturbances), not one row.
+// The headline slice is the trial's first 8000 samples (the board at rest, then
+// starting to move); moving/9D/... runs the same filters over 8000 samples of the
+// trial's motion (from 4000 samples after the first one marked moving), where the
+// rest detector and tilt hold give way to the correction paths.
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -28,6 +33,18 @@ struct Input {
   std::size_t n = 0;
 };
 
+// Samples [start, start + n) of a trial.
+Input slice(const BroadTrial& t, const std::string& source, std::size_t start, std::size_t n) {
+  Input r;
+  r.source = source;
+  r.rate_hz = t.rate_hz;
+  r.n = n;
+  r.gyr.assign(t.gyr.begin() + 3 * start, t.gyr.begin() + 3 * (start + n));
+  r.acc.assign(t.acc.begin() + 3 * start, t.acc.begin() + 3 * (start + n));
+  r.mag.assign(t.mag.begin() + 3 * start, t.mag.begin() + 3 * (start + n));
+  return r;
+}
+
 Input makeSynthetic() {
   // Slow coning rotation with gravity and a 49 uT field, 286 Hz like BROAD, 20 s.
   Input in;
@@ -46,28 +63,30 @@ Input makeSynthetic() {
   return in;
 }
 
-const Input& input() {
-  static const Input in = [] {
+// slot 0: the headline slice, 1: the moving one (the synthetic input for both without a
+// trial, or when the trial has too little motion).
+const Input& input(int slot = 0) {
+  static const std::array<Input, 2> in = [] {
     const char* path = std::getenv("BENCH_BROAD_FLAT");
     if (path && *path) {
       BroadTrial t;
       std::string err;
       if (loadBroadFlat(path, &t, &err) && t.n > 0) {
-        Input r;
-        r.source = t.name.empty() ? std::string(path) : t.name;
-        r.rate_hz = t.rate_hz;
+        const std::string name = t.name.empty() ? std::string(path) : t.name;
         // A few thousand samples are enough to exercise every branch and stay in cache.
-        r.n = t.n < 8000 ? t.n : 8000;
-        r.gyr.assign(t.gyr.begin(), t.gyr.begin() + 3 * r.n);
-        r.acc.assign(t.acc.begin(), t.acc.begin() + 3 * r.n);
-        r.mag.assign(t.mag.begin(), t.mag.begin() + 3 * r.n);
-        return r;
+        const std::size_t n = t.n < 8000 ? t.n : 8000;
+        std::size_t first_moving = 0;
+        while (first_moving < t.movement.size() && t.movement[first_moving] == 0) ++first_moving;
+        const std::size_t start = first_moving + 4000;
+        const bool have_motion = first_moving < t.movement.size() && start + n <= t.n;
+        return std::array<Input, 2>{slice(t, name, 0, n),
+                                    have_motion ? slice(t, name + " moving", start, n) : makeSynthetic()};
       }
       std::fprintf(stderr, "bench_orientation: cannot read %s (%s), synthetic input\n", path, err.c_str());
     }
-    return makeSynthetic();
+    return std::array<Input, 2>{makeSynthetic(), makeSynthetic()};
   }();
-  return in;
+  return in[slot];
 }
 
 template <typename S>
@@ -75,8 +94,8 @@ struct Converted {
   std::vector<S> gyr, acc, mag;
   std::size_t n;
   S dt;
-  Converted() {
-    const Input& in = input();
+  explicit Converted(int slot) {
+    const Input& in = input(slot);
     n = in.n;
     dt = S(1.0 / in.rate_hz);
     gyr.assign(in.gyr.begin(), in.gyr.end());
@@ -86,15 +105,15 @@ struct Converted {
 };
 
 template <typename S>
-const Converted<S>& data() {
-  static const Converted<S> c;
-  return c;
+const Converted<S>& data(int slot) {
+  static const Converted<S> c[2] = {Converted<S>(0), Converted<S>(1)};
+  return c[slot];
 }
 
-template <class F, bool kWithMag>
+template <class F, bool kWithMag, int kSlot = 0>
 void BM_Filter(benchmark::State& state) {
   using S = typename F::Scalar;
-  const Converted<S>& d = data<S>();
+  const Converted<S>& d = data<S>(kSlot);
   F filter;
   std::size_t i = 0;
   for (auto _ : state) {
@@ -108,7 +127,7 @@ void BM_Filter(benchmark::State& state) {
     if (++i == d.n) i = 0;
   }
   state.SetItemsProcessed(state.iterations());
-  state.SetLabel(input().source);
+  state.SetLabel(input(kSlot).source);
   // Sanity: a benchmark of a filter that diverged to NaN would be meaningless.
   const auto q = filter.quaternion();
   if (!std::isfinite(static_cast<double>(q.w))) state.SkipWithError("filter output not finite");
@@ -125,6 +144,10 @@ FILTER_BENCH(Decoupled)
 FILTER_BENCH(Madgwick)
 FILTER_BENCH(Complementary)
 FILTER_BENCH(KalmanAngle)
+
+// The default filter and Mahony in motion (double, 9D).
+BENCHMARK_TEMPLATE(BM_Filter, Mahony<double>, true, 1)->Name("moving/9D/Mahony/double");
+BENCHMARK_TEMPLATE(BM_Filter, Decoupled<double>, true, 1)->Name("moving/9D/Decoupled/double");
 
 }  // namespace
 

@@ -5,6 +5,8 @@
 // then callgrind's total Ir / N = instructions per update (imu_fusion/scripts/
 // count_orientation.sh runs every combination). Outside valgrind it only runs the loop
 // and prints the last quaternion (so that nothing is optimised away).
+// COUNT_MOVING=1 counts over bench_orientation's moving slice instead (8000 samples from
+// 4000 after the first sample marked moving).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -38,9 +40,17 @@ Data<S> load(const char* path) {
   if (path && *path && loadBroadFlat(path, &t, &err) && t.n > 0) {
     d.n = t.n < 8000 ? t.n : 8000;  // the slice bench_orientation uses
     d.dt = S(1.0 / t.rate_hz);
-    d.gyr.assign(t.gyr.begin(), t.gyr.begin() + 3 * d.n);
-    d.acc.assign(t.acc.begin(), t.acc.begin() + 3 * d.n);
-    d.mag.assign(t.mag.begin(), t.mag.begin() + 3 * d.n);
+    std::size_t start = 0;
+    const char* moving = std::getenv("COUNT_MOVING");
+    if (moving && std::strcmp(moving, "1") == 0) {
+      std::size_t first = 0;
+      while (first < t.movement.size() && t.movement[first] == 0) ++first;
+      if (first < t.movement.size() && first + 4000 + d.n <= t.n) start = first + 4000;
+      else std::fprintf(stderr, "count_orientation: no moving slice, the first samples\n");
+    }
+    d.gyr.assign(t.gyr.begin() + 3 * start, t.gyr.begin() + 3 * (start + d.n));
+    d.acc.assign(t.acc.begin() + 3 * start, t.acc.begin() + 3 * (start + d.n));
+    d.mag.assign(t.mag.begin() + 3 * start, t.mag.begin() + 3 * (start + d.n));
     return d;
   }
   if (path && *path) std::fprintf(stderr, "count_orientation: cannot read %s (%s), synthetic input\n", path, err.c_str());
