@@ -193,7 +193,9 @@ class Mahony {
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
     Vec3<S> e;
     const S rate = p_.mag.mag_new_field_min_rate_rad_s;
-    if (!magError(m, m.squaredNorm(), dt, s_.q_nwu.rotateInverseUnitZ(), s_.last_gyr.squaredNorm() > rate * rate, &e) ||
+    const Quat<S>& q = s_.q_nwu;
+    const S q_products[4] = {q.x * q.x, q.z * q.z, q.y * q.z, q.w * q.x};
+    if (!magError(m, m.squaredNorm(), dt, q.rotateInverseUnitZ(), s_.last_gyr.squaredNorm() > rate * rate, q_products, &e) ||
         !(dt > S(0)))
       return;
     const S gain = gainFactor();
@@ -250,7 +252,10 @@ class Mahony {
     s_.time_since_mag_s += dt;
     const Quat<S>& q = s_.q_nwu;
     // Estimated direction of gravity (up) in the sensor frame, eq. 3.14.
-    const Vec3<S> v = q.rotateInverseUnitZ();
+    // (rotateInverseUnitZ written out: four of its products serve the magnetometer's h_y.)
+    const S xx = q.x * q.x, zz = q.z * q.z, yz = q.y * q.z, wx = q.w * q.x;
+    const Vec3<S> v(S(2) * (q.x * q.z - q.w * q.y), S(2) * (yz + wx), ((q.w * q.w - xx) - q.y * q.y) + zz);
+    const S q_products[4] = {xx, zz, yz, wx};
     // The magnetometer first: its error lies on the loop-carried chain q -> h_y -> sqrt
     // -> q' (the longest of the update), so it should start before the accelerometer's
     // work, which can then overlap it. The gyro-time bookkeeping of the uncertainty
@@ -267,7 +272,7 @@ class Mahony {
         s_.time_since_mag_s = S(0);
         Vec3<S> em;
         S f = S(0);
-        if (magError(m, m2, dt_m, v, g2 > pc_.moving_rate2, &em, &hb, &f)) {
+        if (magError(m, m2, dt_m, v, g2 > pc_.moving_rate2, q_products, &em, &hb, &f)) {
           if (pc_.heading_only) fm = f * p_.mag_gain_factor;
           else em_full = em * p_.mag_gain_factor;
         }
@@ -379,7 +384,8 @@ class Mahony {
   // monitor's factor; step() takes hb and f (when given) to apply it in quaternion form.
   // m_norm2: |m_raw|^2 (known from the validity test).
   IMU_FUSION_HOT_BLOCK bool magError(const Vec3<S>& m_raw, S m_norm2, S dt, const Vec3<S>& up, bool moving,
-                                      Vec3<S>* e_out, S* hb_out = nullptr, S* f_out = nullptr) {
+                                      const S* q_products, Vec3<S>* e_out, S* hb_out = nullptr,
+                                      S* f_out = nullptr) {
     // |m|^2 > 0 (validMag), so n > 0.
     const S n = sm::sqrt(m_norm2);
     const S inv_n = S(1) / n;
@@ -392,8 +398,9 @@ class Mahony {
     // Both from the raw reading, scaled once by 1/|m| (2/|m| for h_y: the factor 2 of
     // eq. 3.12's second row).
     const Vec3<S>& r = m_raw;
-    const S hy = (r.x * (q1 * q2 + q0 * q3) + (r.y * (S(0.5) - (q1 * q1 + q3 * q3)) + r.z * (q2 * q3 - q0 * q1))) *
-                 (S(2) * inv_n);
+    // q_products: q1^2, q3^2, q2 q3, q0 q1 (step() has them from up).
+    const S q11 = q_products[0], q33 = q_products[1], q23 = q_products[2], q01 = q_products[3];
+    const S hy = (r.x * (q1 * q2 + q0 * q3) + (r.y * (S(0.5) - (q11 + q33)) + r.z * (q23 - q01))) * (S(2) * inv_n);
     const S hz = r.dot(up) * inv_n;
     const S f = mag_mon_.updateKnownParams(p_.mag, n, hz, dt, moving);
     if (!(f > S(0))) { *e_out = Vec3<S>(); return true; }
