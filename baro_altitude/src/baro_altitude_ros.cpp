@@ -69,6 +69,8 @@ bool loadParams(const ros::NodeHandle& pnh, NodeParams& p, std::string& error) {
   param(pnh, "initial_bias_stddev_m", k.initial_bias_stddev_m);
   param(pnh, "initial_bias_rate_stddev_mps", k.initial_bias_rate_stddev_mps);
   param(pnh, "gps_gate_chi2", k.gps_gate_chi2);
+  param(pnh, "gps_error_tau_s", k.gps_error_tau_s);
+  param(pnh, "gps_error_correlated_fraction", k.gps_error_correlated_fraction);
   param(pnh, "gps_reacquire_after_s", c.gps_reacquire_after_s);
 
   HdopBlendConfig<double>& h = c.hdop;
@@ -101,6 +103,11 @@ bool loadParams(const ros::NodeHandle& pnh, NodeParams& p, std::string& error) {
       error = "noise densities, initial sigmas, weights and reference times must be >= 0";
       return false;
     }
+  if (!(k.gps_error_tau_s >= 0.0) || !std::isfinite(k.gps_error_tau_s) ||
+      !(k.gps_error_correlated_fraction >= 0.0 && k.gps_error_correlated_fraction <= 1.0)) {
+    error = "gps_error_tau_s must be >= 0 and gps_error_correlated_fraction within 0..1";
+    return false;
+  }
   return true;
 }
 

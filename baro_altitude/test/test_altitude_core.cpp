@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "baro_altitude/altitude_estimator.h"
@@ -318,6 +319,58 @@ TEST(AltitudeEstimator, GpsJoiningMovesTheLevelOnlyWithQnh) {
       EXPECT_LT(std::fabs(s.baro_bias_m), 0.1);
     }
   }
+}
+
+// The GPS's correlated error g (gps_error_tau_s, gps_error_correlated_fraction):
+// 300 fixes a second apart, all 5 m above a start altitude known to 10 m, with a
+// reported sigma of 5 m. Taken as white they pin the altitude to 5/sqrt(300) =
+// 0.3 m; with half the variance correlated over 120 s they are worth a few
+// independent fixes, and what the fixes agree on is h + g, not h alone.
+TEST(KalmanAltitude, CorrelatedGpsErrorIsNotAveragedAway) {
+  KalmanAltitudeConfig<double> white;
+  white.accel_noise_density = 1e-3;  // a nearly constant altitude: only the GPS's averaging counts
+  KalmanAltitudeConfig<double> gm = white;
+  gm.gps_error_tau_s = 120.0;
+  gm.gps_error_correlated_fraction = 0.5;
+  KalmanAltitude<double> w(white), g(gm);
+  w.initialize(100.0, 100.0);
+  g.initialize(100.0, 100.0);
+  for (int k = 0; k < 300; ++k) {
+    w.predict(1.0, 0.0, false);
+    g.predict(1.0, 0.0, false);
+    ASSERT_EQ(w.updateGps(105.0, 25.0), GpsUpdateResult::kAccepted);
+    ASSERT_EQ(g.updateGps(105.0, 25.0), GpsUpdateResult::kAccepted);
+  }
+  const double sw = std::sqrt(w.variance(KalmanAltitude<double>::kH));
+  const double sg = std::sqrt(g.variance(KalmanAltitude<double>::kH));
+  std::printf("300 fixes: altitude sigma %.3f m white, %.3f m with g\n", sw, sg);
+  EXPECT_LT(sw, 0.8);
+  EXPECT_GT(sg, 2.0 * sw);
+  EXPECT_DOUBLE_EQ(w.gpsError(), 0.0);
+  EXPECT_NEAR(g.altitude() + g.gpsError(), 105.0, 0.3);  // the fixes' level is h + g
+  // The variance stays below the stationary 12.5 m^2 it started from.
+  EXPECT_LT(g.variance(KalmanAltitude<double>::kG), 12.5);
+  // A few fixes split their 5 m between h (prior 100 m^2) and g (12.5 m^2).
+  KalmanAltitude<double> g2(gm);
+  g2.initialize(100.0, 100.0);
+  for (int k = 0; k < 5; ++k) {
+    g2.predict(1.0, 0.0, false);
+    g2.updateGps(105.0, 25.0);
+  }
+  const double g0 = g2.gpsError();
+  EXPECT_GT(g0, 0.2);
+  EXPECT_GT(g2.altitude() - 100.0, 2.0 * g0);
+  // Without fixes g decays with its time constant, and its variance returns to
+  // the stationary value.
+  for (int k = 0; k < 120; ++k) g2.predict(1.0, 0.0, false);
+  EXPECT_NEAR(g2.gpsError(), g0 * std::exp(-1.0), 1e-9);
+  for (int k = 0; k < 1200; ++k) g.predict(1.0, 0.0, false);
+  EXPECT_NEAR(g.variance(KalmanAltitude<double>::kG), 12.5, 0.01);
+  // A fix reporting a worse accuracy (VDOP up) raises g's variance at once.
+  const double before = g.variance(KalmanAltitude<double>::kG);
+  g.updateGps(g.altitude() + g.gpsError(), 100.0);
+  g.predict(1e-6, 0.0, false);
+  EXPECT_GT(g.variance(KalmanAltitude<double>::kG), before + 20.0);
 }
 
 TEST(VerticalAcceleration, RotatesSpecificForceIntoEnuUp) {

@@ -205,6 +205,68 @@ TEST(AltitudeSimulation, GpsJoiningDoesNotMakeTheFusedWorseThanTheBarometer) {
               std::sqrt(baro_ss / 12));
 }
 
+namespace {
+// The sensors above (the virtual board's kind) for duration_s, weather trend in Pa/s.
+SimConfig virtualBoardLike(double duration_s, double weather_pa_per_s, unsigned seed) {
+  SimConfig sc;
+  sc.duration_s = duration_s;
+  sc.baro_rate_hz = 30.0;
+  sc.baro_noise_m = 0.25;
+  sc.weather_pa_per_s = weather_pa_per_s;
+  sc.heating_coeff_pa_per_k = 0.0;
+  sc.gps_rate_hz = 1.0;
+  sc.uere_m = 1.7;
+  sc.gps_walk_m = 0.8;
+  sc.gps_reported_sigma_factor = 3.0;
+  sc.seed = seed;
+  return sc;
+}
+// The GPS correlated-error state as config/altitude.yaml sets it.
+template <typename Scalar>
+AltitudeEstimatorConfig<Scalar> withGpsErrorState(AltitudeEstimatorConfig<Scalar> c) {
+  c.kalman.gps_error_tau_s = Scalar(120.0);
+  c.kalman.gps_error_correlated_fraction = Scalar(0.1);
+  return c;
+}
+}  // namespace
+
+// The virtual board's whole 130 s flight (driftless barometer): taking the fixes
+// as white, the bias rate the filter allows lets the GPS's 60 s wander in (fused
+// 0.123 m against 0.103 m barometer-only, rms of 12 seeds, up to 1.49x on one);
+// with the correlated-error state the fused stays on the barometer.
+TEST(AltitudeSimulation, GpsErrorStateKeepsTheFusedOnADriftlessBarometer) {
+  double white_ss = 0.0, gm_ss = 0.0, baro_ss = 0.0;
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    const SimConfig sc = virtualBoardLike(130.0, 0.0, seed);
+    FlightSimulation sim(sc);
+    const RunResult w = runEstimator<double>(sim, simConfigFor<double>(sc));
+    const RunResult g = runEstimator<double>(sim, withGpsErrorState(simConfigFor<double>(sc)));
+    const double white = rmse(w, false, 5.0), gm = rmse(g, false, 5.0), baro = rmse(g, true, 5.0);
+    EXPECT_EQ(g.outputs.back().source, Source::kBlend) << "seed " << seed;
+    EXPECT_LT(gm, 1.1 * baro) << "seed " << seed << ": fused " << gm << " m, baro-only " << baro << " m";
+    white_ss += white * white;
+    gm_ss += gm * gm;
+    baro_ss += baro * baro;
+  }
+  const double white = std::sqrt(white_ss / 12), gm = std::sqrt(gm_ss / 12), baro = std::sqrt(baro_ss / 12);
+  std::printf("driftless barometer, 12 seeds, 5-130 s: fused %.3f m (fixes white: %.3f m), baro-only %.3f m\n", gm,
+              white, baro);
+  EXPECT_LT(gm, 1.03 * baro);
+  EXPECT_LT(gm, 0.9 * white);
+
+  // float (the MCU's) follows double with the state on, too.
+  const SimConfig sc = virtualBoardLike(130.0, 0.0, 1);
+  FlightSimulation sim(sc);
+  const RunResult d = runEstimator<double>(sim, withGpsErrorState(simConfigFor<double>(sc)));
+  const RunResult f = runEstimator<float>(sim, withGpsErrorState(simConfigFor<float>(sc)));
+  ASSERT_EQ(d.outputs.size(), f.outputs.size());
+  double worst = 0.0;
+  for (size_t i = 0; i < d.outputs.size(); ++i)
+    worst = std::fmax(worst, std::fabs(d.outputs[i].fused_m - f.outputs[i].fused_m));
+  std::printf("with the GPS error state, float vs double: worst %.4f m\n", worst);
+  EXPECT_LT(worst, 0.05);
+}
+
 // Same sensors, 10 minutes under a common weather trend (1 hPa/h: the barometer
 // drifts 2.3 m): the blend must beat the barometer it corrects.
 TEST(AltitudeSimulation, FusedBeatsBarometerUnderAnOrdinaryWeatherTrend) {
@@ -224,4 +286,20 @@ TEST(AltitudeSimulation, FusedBeatsBarometerUnderAnOrdinaryWeatherTrend) {
   std::printf("1 hPa/h weather, 600 s: fused RMSE %.3f m, baro-only %.3f m, GPS %.3f m\n", fused, baro, r.gps_rmse_m);
   EXPECT_LT(fused, 0.8 * baro);
   EXPECT_LT(fused, r.gps_rmse_m);
+
+  // With the GPS correlated-error state (config/altitude.yaml) the GPS still
+  // corrects a trend that outlasts its time constant, over 12 seeds.
+  double gm_ss = 0.0, baro_ss = 0.0;
+  for (unsigned seed = 1; seed <= 12; ++seed) {
+    const SimConfig s12 = virtualBoardLike(600.0, -100.0 / 3600.0, seed);
+    FlightSimulation sim12(s12);
+    const RunResult g = runEstimator<double>(sim12, withGpsErrorState(simConfigFor<double>(s12)));
+    const double gm = rmse(g, false, 5.0), b = rmse(g, true, 5.0);
+    EXPECT_LT(gm, 0.9 * b) << "seed " << seed;  // seed 5: 0.84 (the fixes taken as white: 0.85)
+    gm_ss += gm * gm;
+    baro_ss += b * b;
+  }
+  const double gm = std::sqrt(gm_ss / 12), b12 = std::sqrt(baro_ss / 12);
+  std::printf("same with the GPS error state, 12 seeds: fused %.3f m, baro-only %.3f m\n", gm, b12);
+  EXPECT_LT(gm, 0.8 * b12);
 }

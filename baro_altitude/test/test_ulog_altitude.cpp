@@ -91,6 +91,16 @@ TEST(UlogAltitude, FusedAltitudeFollowsEkf2) {
   EXPECT_LT(r.fused_rmse_m, 0.65);
   EXPECT_LT(r.fused_rmse_m, r.gps_rmse_m);
   EXPECT_LT(r.fused_max_abs_m, 1.0);
+
+  // The same with the GPS correlated-error state as config/altitude.yaml sets it.
+  auto c = ulogReplayConfig();
+  c.kalman.gps_error_tau_s = 120.0;
+  c.kalman.gps_error_correlated_fraction = 0.1;
+  const UlogComparison g = compareWithEkf2(log, c);
+  ASSERT_TRUE(g.ok) << g.error;
+  std::printf("with the GPS error state (120 s, 0.1): fused %.3f m, worst %.3f m\n", g.fused_rmse_m, g.fused_max_abs_m);
+  EXPECT_LT(g.fused_rmse_m, 0.65);
+  EXPECT_LT(g.fused_max_abs_m, 1.0);
 }
 
 TEST(UlogAltitude, IsaMatchesPx4BarometricAltitude) {

@@ -95,6 +95,7 @@ class AltitudeEstimator {
     baro_only.bias_rate_noise_density = Scalar(0);
     baro_only.initial_bias_stddev_m = Scalar(0);
     baro_only.initial_bias_rate_stddev_mps = Scalar(0);
+    baro_only.gps_error_tau_s = Scalar(0);  // never sees a fix
     baro_only_.setConfig(baro_only);
     HdopBlendConfig<Scalar> hdop = config.hdop;
     hdop.baro_stddev_m = config.kalman.baro_stddev_m;

@@ -14,6 +14,8 @@ inline float scalarSqrt(float x) { return sqrtf(x); }
 inline double scalarSqrt(double x) { return sqrt(x); }
 inline float scalarPow(float x, float y) { return powf(x, y); }
 inline double scalarPow(double x, double y) { return pow(x, y); }
+inline float scalarExp(float x) { return expf(x); }
+inline double scalarExp(double x) { return exp(x); }
 inline float scalarAbs(float x) { return fabsf(x); }
 inline double scalarAbs(double x) { return fabs(x); }
 
