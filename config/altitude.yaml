@@ -47,11 +47,13 @@ initial_bias_rate_stddev_mps: 0.003  # m/s, bias rate uncertainty once the GPS i
 gps_gate_chi2: 9.0                 # innovation gate y^2/S (1 DOF; 9 = 3 sigma). Default 9
 # GPS correlated vertical error (first-order Gauss-Markov state g, README "Kalman model"):
 # a receiver's vertical error wanders over minutes, so averaging fixes does not shrink it
-# as 1/sqrt(N). Here 10 % of the fix's reported variance is taken as correlated over 120 s:
-# the virtual board's fused altitude then stays on its driftless barometer (0.113 -> 0.102 m,
-# barometer 0.101 m) at some cost under strong barometer drift (see the README).
+# as 1/sqrt(N). Off here: 0.1 (10 % of the fix's variance correlated over 120 s) keeps the
+# virtual board's fused altitude on its driftless barometer (0.113 -> 0.102 m, barometer
+# 0.101 m) but lets a barometer that drifts fast (temperature, airflow) run away: the
+# simulated flight of the README's figures goes 0.34 -> 1.74 m. An aircraft's barometer
+# drifts; 1 cm on a perfect one is not worth that. Set it for a well-behaved barometer.
 gps_error_tau_s: 120.0             # s, time constant of g (0: no such state). Default 120
-gps_error_correlated_fraction: 0.1 # share of the fix's vertical variance that is g's (0..1; 0: fixes white). Default 0
+gps_error_correlated_fraction: 0.0 # share of the fix's vertical variance that is g's (0..1; 0: fixes white). Default 0
 gps_reacquire_after_s: 10.0        # s of continuous gating before the GPS is trusted again. Default 10
 
 # hdop_weighted mode.
