@@ -98,6 +98,12 @@ class Recorder:
             best = min(self.truth, key=lambda s: abs(s[0] - stamp), default=None)
         return best if best and abs(best[0] - stamp) < 0.1 else None
 
+    def imu_latest(self, stamp):
+        """The last imu/data message at or before stamp (+ 0.05 s for stamp rounding)."""
+        with self.lock:
+            before = [m for m in self.imu_rpy if m[0] <= stamp + 0.05]
+        return before[-1] if before else None
+
     def imu_matching(self, stamp, rpy):
         """The imu/data message of the last 0.5 s before stamp closest to rpy (the state's
         stamp is the newest of all its topics, not necessarily imu/data's)."""
@@ -226,7 +232,17 @@ class PageTest(unittest.TestCase):
         samples = self.out["samples"]
         stamps = sorted(set(s["stamp"] for s in samples + self.out["samples_after"]))
         self.assertGreaterEqual(len(stamps), 10, "the attitude did not update: %s" % stamps)
-        self.assertGreaterEqual(len(set(tuple(s["rpy"]) for s in samples)), 8, "the shown angles do not change")
+        # Not frozen: the shown angles change as often as the estimate does at the page's
+        # 0.1 deg. A still, well-calibrated board on the ground may legitimately show only a
+        # few distinct values, so the count is set against the estimate's own (the latest
+        # imu/data at each shown stamp; half of it, for the display's lag and rounding).
+        shown_distinct = len(set(tuple(s["rpy"]) for s in samples))
+        estimate_distinct = len(set(tuple(round(v, 1) for v in self.rec.imu_latest(s["stamp"])[1])
+                                    for s in samples if self.rec.imu_latest(s["stamp"]) is not None))
+        rospy.loginfo("distinct angles: shown %d, estimate %d", shown_distinct, estimate_distinct)
+        if estimate_distinct >= 4:
+            self.assertGreaterEqual(shown_distinct, max(2, min(8, estimate_distinct // 2)),
+                                    "the shown angles do not change (estimate: %d distinct values)" % estimate_distinct)
         shown_vs_imu, shown_vs_truth = [], []
         with open(os.path.join(self.out_dir, "attitude_vs_truth.txt"), "w") as f:
             f.write("# stamp, shown filtered rpy, shown raw rpy, imu/data rpy, truth rpy (deg)\n")
