@@ -19,39 +19,30 @@
   <arg name="single_process" default="$(optenv IMU_STACK_SINGLE_PROCESS false)"/>
   <!-- SCHED_FIFO priority of the driver's reader thread (~realtime_priority; 0: normal) -->
   <arg name="realtime_priority" default="0"/>
+  <!-- single_process: the bench's latency probe inside imu_stack (scripts/bench_nodes.py) -->
+  <arg name="latency_probe" default="false"/>
   <arg name="use_nodelets" value="$(eval arg('nodelets') and not arg('single_process'))"/>
 
-  <node unless="$(eval arg('use_nodelets') or arg('single_process'))" pkg="imu_board_driver" type="board_driver_node" name="imu_board_driver" output="screen" required="false">
+  <!-- The driver's parameters, once for every mode, under its node name (in imu_stack too) -->
+  <group ns="imu_board_driver">
     <rosparam command="load" file="$(dirname)/../config/board.yaml"/>
     <param name="port" value="$(arg port)"/>
     <param name="baud" value="$(arg baud)"/>
     <param name="calibration_file" value="$(arg calibration)"/>
     <param name="realtime_priority" value="$(arg realtime_priority)"/>
-  </node>
+  </group>
+
+  <node unless="$(eval arg('use_nodelets') or arg('single_process'))" pkg="imu_board_driver"
+        type="board_driver_node" name="imu_board_driver" output="screen" required="false"/>
 
   <group if="$(arg use_nodelets)">
     <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen">
       <param name="num_worker_threads" value="$(arg manager_threads)"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="imu_board_driver" output="screen"
-          args="load imu_board_driver/BoardDriver $(arg manager)">
-      <rosparam command="load" file="$(dirname)/../config/board.yaml"/>
-      <param name="port" value="$(arg port)"/>
-      <param name="baud" value="$(arg baud)"/>
-      <param name="calibration_file" value="$(arg calibration)"/>
-    <param name="realtime_priority" value="$(arg realtime_priority)"/>
-    </node>
+          args="load imu_board_driver/BoardDriver $(arg manager)"/>
   </group>
-
-  <!-- single_process: the driver's parameters where its node would have them; imu_stack
-       (stack.launch) runs it -->
-  <group if="$(eval arg('single_process') and not arg('use_nodelets'))" ns="imu_board_driver">
-    <rosparam command="load" file="$(dirname)/../config/board.yaml"/>
-    <param name="port" value="$(arg port)"/>
-    <param name="baud" value="$(arg baud)"/>
-    <param name="calibration_file" value="$(arg calibration)"/>
-    <param name="realtime_priority" value="$(arg realtime_priority)"/>
-  </group>
+  <!-- single_process: imu_stack (stack.launch, driver_in_process) runs the driver -->
 
   <include file="$(dirname)/stack.launch">
     <arg name="nodelets" value="$(arg nodelets)"/>
@@ -59,6 +50,7 @@
     <arg name="driver_in_process" value="$(arg single_process)"/>
     <arg name="manager" value="$(arg manager)"/>
     <arg name="start_manager" value="false"/>
+    <arg name="latency_probe" value="$(arg latency_probe)"/>
   </include>
 
   <include if="$(arg record)" file="$(dirname)/record.launch">

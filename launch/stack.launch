@@ -31,80 +31,56 @@
   <arg name="start_manager" default="true"/>
   <!-- worker threads of the manager (nodelet's ~num_worker_threads) -->
   <arg name="manager_threads" default="4"/>
+  <!-- single_process: the bench's latency probe inside imu_stack (scripts/bench_nodes.py) -->
+  <arg name="latency_probe" default="false"/>
 
   <node if="$(eval arg('use_nodelets') and arg('start_manager'))" pkg="nodelet" type="nodelet"
         name="$(arg manager)" args="manager" output="screen">
     <param name="num_worker_threads" value="$(arg manager_threads)"/>
   </node>
 
+  <!-- Parameters, once for every mode: each component reads its private parameters under
+       the node name it has in all three (the node's, the `nodelet load` client's, or its
+       namespace in imu_stack), from one YAML in config/. -->
+  <rosparam ns="static_frames" command="load" file="$(dirname)/../config/frames.yaml"/>
+  <rosparam if="$(arg gps)" ns="gps_nmea_bridge" command="load" file="$(dirname)/../config/gps.yaml"/>
+  <rosparam if="$(arg altitude)" ns="baro_altitude" command="load" file="$(dirname)/../config/altitude.yaml"/>
+  <group if="$(arg ahrs)" ns="ahrs">
+    <rosparam command="load" file="$(dirname)/../config/fusion.yaml"/>
+    <param name="publish_tf" value="$(arg ahrs_tf)"/>
+  </group>
+  <rosparam if="$(arg navigation)" ns="navigation" command="load" file="$(dirname)/../config/navigation.yaml"/>
+
   <!-- Separate processes -->
   <group unless="$(eval arg('use_nodelets') or arg('single_process'))">
-    <node pkg="imu_board_driver" type="static_frames" name="static_frames">
-      <rosparam command="load" file="$(dirname)/../config/frames.yaml"/>
-    </node>
-
-    <node if="$(arg gps)" pkg="gps_nmea_bridge" type="gps_nmea_bridge_node" name="gps_nmea_bridge" output="screen">
-      <rosparam command="load" file="$(dirname)/../config/gps.yaml"/>
-    </node>
-
-    <node if="$(arg altitude)" pkg="baro_altitude" type="baro_altitude_node" name="baro_altitude" output="screen">
-      <rosparam command="load" file="$(dirname)/../config/altitude.yaml"/>
-    </node>
-    <node if="$(arg ahrs)" pkg="imu_fusion" type="ahrs_node" name="ahrs" output="screen">
-      <rosparam command="load" file="$(dirname)/../config/fusion.yaml"/>
-      <param name="publish_tf" value="$(arg ahrs_tf)"/>
-    </node>
-
-    <node if="$(arg navigation)" pkg="imu_fusion" type="navigation_node" name="navigation" output="screen">
-      <rosparam command="load" file="$(dirname)/../config/navigation.yaml"/>
-    </node>
+    <node pkg="imu_board_driver" type="static_frames" name="static_frames"/>
+    <node if="$(arg gps)" pkg="gps_nmea_bridge" type="gps_nmea_bridge_node" name="gps_nmea_bridge" output="screen"/>
+    <node if="$(arg altitude)" pkg="baro_altitude" type="baro_altitude_node" name="baro_altitude" output="screen"/>
+    <node if="$(arg ahrs)" pkg="imu_fusion" type="ahrs_node" name="ahrs" output="screen"/>
+    <node if="$(arg navigation)" pkg="imu_fusion" type="navigation_node" name="navigation" output="screen"/>
   </group>
 
-  <!-- The same in the manager: each `nodelet load` client carries the node's name and
-       private parameters (the nodelet's private namespace is the client's name). -->
+  <!-- The same in the manager (the nodelet's private namespace is its client's name). -->
   <group if="$(arg use_nodelets)">
-    <node pkg="nodelet" type="nodelet" name="static_frames" args="load imu_board_driver/StaticFrames $(arg manager)">
-      <rosparam command="load" file="$(dirname)/../config/frames.yaml"/>
-    </node>
-
+    <node pkg="nodelet" type="nodelet" name="static_frames" args="load imu_board_driver/StaticFrames $(arg manager)"/>
     <node if="$(arg gps)" pkg="nodelet" type="nodelet" name="gps_nmea_bridge" output="screen"
-          args="load gps_nmea_bridge/GpsBridge $(arg manager)">
-      <rosparam command="load" file="$(dirname)/../config/gps.yaml"/>
-    </node>
-
+          args="load gps_nmea_bridge/GpsBridge $(arg manager)"/>
     <node if="$(arg altitude)" pkg="nodelet" type="nodelet" name="baro_altitude" output="screen"
-          args="load baro_altitude/BaroAltitude $(arg manager)">
-      <rosparam command="load" file="$(dirname)/../config/altitude.yaml"/>
-    </node>
+          args="load baro_altitude/BaroAltitude $(arg manager)"/>
     <node if="$(arg ahrs)" pkg="nodelet" type="nodelet" name="ahrs" output="screen"
-          args="load imu_fusion/Ahrs $(arg manager)">
-      <rosparam command="load" file="$(dirname)/../config/fusion.yaml"/>
-      <param name="publish_tf" value="$(arg ahrs_tf)"/>
-    </node>
-
+          args="load imu_fusion/Ahrs $(arg manager)"/>
     <node if="$(arg navigation)" pkg="nodelet" type="nodelet" name="navigation" output="screen"
-          args="load imu_fusion/Navigation $(arg manager)">
-      <rosparam command="load" file="$(dirname)/../config/navigation.yaml"/>
-    </node>
+          args="load imu_fusion/Navigation $(arg manager)"/>
   </group>
 
-  <!-- One process, one thread: each component reads its parameters from the node name
-       it has as a separate process. -->
-  <group if="$(eval arg('single_process') and not arg('use_nodelets'))">
-    <rosparam ns="static_frames" command="load" file="$(dirname)/../config/frames.yaml"/>
-    <rosparam if="$(arg gps)" ns="gps_nmea_bridge" command="load" file="$(dirname)/../config/gps.yaml"/>
-    <rosparam if="$(arg altitude)" ns="baro_altitude" command="load" file="$(dirname)/../config/altitude.yaml"/>
-    <group if="$(arg ahrs)" ns="ahrs">
-      <rosparam command="load" file="$(dirname)/../config/fusion.yaml"/>
-      <param name="publish_tf" value="$(arg ahrs_tf)"/>
-    </group>
-    <rosparam if="$(arg navigation)" ns="navigation" command="load" file="$(dirname)/../config/navigation.yaml"/>
-    <node pkg="imu_fusion" type="imu_stack" name="imu_stack" output="screen">
-      <param name="driver" value="$(arg driver_in_process)"/>
-      <param name="gps" value="$(arg gps)"/>
-      <param name="altitude" value="$(arg altitude)"/>
-      <param name="ahrs" value="$(arg ahrs)"/>
-      <param name="navigation" value="$(arg navigation)"/>
-    </node>
-  </group>
+  <!-- One process, one thread. -->
+  <node if="$(eval arg('single_process') and not arg('use_nodelets'))" pkg="imu_fusion" type="imu_stack"
+        name="imu_stack" output="screen">
+    <param name="driver" value="$(arg driver_in_process)"/>
+    <param name="gps" value="$(arg gps)"/>
+    <param name="altitude" value="$(arg altitude)"/>
+    <param name="ahrs" value="$(arg ahrs)"/>
+    <param name="navigation" value="$(arg navigation)"/>
+    <param name="latency_probe" value="$(arg latency_probe)"/>
+  </node>
 </launch>

@@ -137,8 +137,11 @@ class PtyBoard:
                 gga = nmea("GPGGA,%s,5213.0000,N,02100.0000,E,1,09,0.9,110.0,M,34.0,M,," % hms)
                 rmc = nmea("GPRMC,%s,A,5213.0000,N,02100.0000,E,0.0,0.0,%s,,," % (hms, u.strftime("%d%m%y")))
                 out += "$PCG" + gga + "*\r\n$PCG" + rmc + "*\r\n"
-            os.write(self.master, out.encode())
+            data = out.encode()
+            # The time before the write: a reader on the other core can publish (and an
+            # in-process probe receive) before os.write returns to this loop.
             writes.append(time.time())
+            os.write(self.master, data)
         import array
         with open(self.log, "wb") as fh:
             array.array("d", writes).tofile(fh)
@@ -218,7 +221,8 @@ def inner(args):
     if args.source == "pty":
         board = PtyBoard(pty)
         cmd = ["roslaunch", "-p", str(port), os.path.join(ROOT, "launch/board.launch"), "port:=" + pty,
-               "manager_threads:=%d" % args.manager_threads, "realtime_priority:=%d" % args.realtime_priority]
+               "manager_threads:=%d" % args.manager_threads, "realtime_priority:=%d" % args.realtime_priority,
+               "latency_probe:=%s" % ("true" if args.mode == "single" else "false")]
     else:
         cmd = ["roslaunch", "-p", str(port), os.path.join(ROOT, "launch/virtual_board.launch"),
          "port:=" + pty, "duration_s:=%d" % max(150, 2 * args.duration + args.warmup + 60), "loop:=true", "required:=false"]
@@ -283,6 +287,12 @@ def inner(args):
                 [find_node("nodelet", "nodelet"), "load", "imu_fusion/LatencyProbe", "imu_stack_manager",
                  "__name:=latency_probe_in_manager", "_output:=" + probe_files["in_manager"]],
                 env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)))
+        if args.mode == "single" and args.source == "pty":
+            # imu_stack's own probe (~latency_probe, launched with the stack, idle until
+            # now): served with the estimators right after each publish, so its receive
+            # time is the publishing time, "frame written -> imu/data published".
+            probe_files["in_process"] = tag + ".probe_in_process"
+            master.setParam("/latency_probe_in_process/output", probe_files["in_process"])
         time.sleep(3.0)  # the probes connect
         nodes_probed, w0, w1, wall2 = window()
         time.sleep(1.5)  # the probes flush every 0.5 s
@@ -317,7 +327,7 @@ def inner(args):
                 proc.wait(5)
             except subprocess.TimeoutExpired:
                 proc.kill()
-        for suffix in (".probe_external", ".probe_in_manager"):
+        for suffix in (".probe_external", ".probe_in_manager", ".probe_in_process"):
             if os.path.exists(tag + suffix):
                 os.remove(tag + suffix)
 
@@ -378,7 +388,8 @@ def print_live(live):
                                                    ", reader and probe SCHED_FIFO %d" % rt if rt else ""))
     for view, lat in sorted(live["latency_ms"].items()):
         label = {"external": "external probe (own process, TCP)",
-                 "in_manager": "probe in the manager (intra-process)"}[view]
+                 "in_manager": "probe in the manager (intra-process)",
+                 "in_process": "probe in imu_stack (served with the estimators: the publishing time)"}[view]
         print("  latency, %s:" % label)
         for k, goal in (("imu_data_from_write", "frame written -> imu/data received (goal p99 <= 1 ms)"),
                         ("imu_data", "imu/data received - header stamp"), ("tf", "tf odom->base_link received - stamp")):

@@ -28,6 +28,16 @@ bool LatencyProbe::start(ros::NodeHandle nh, ros::NodeHandle pnh, std::string& e
   return true;
 }
 
+void LatencyProbe::startWhenConfigured(ros::NodeHandle nh, ros::NodeHandle pnh) {
+  configured_timer_ = nh.createWallTimer(ros::WallDuration(0.5), [this, nh, pnh](const ros::WallTimerEvent&) {
+    std::string path;
+    if (!pnh.getParamCached("output", path) || path.empty()) return;
+    configured_timer_.stop();
+    std::string error;
+    if (!start(nh, pnh, error)) ROS_ERROR("%s", error.c_str());
+  });
+}
+
 LatencyProbe::~LatencyProbe() {
   flush();
   if (out_) std::fclose(out_);

@@ -6,7 +6,9 @@
 // flushed every ~flush_period_s (the script reads the file while the probe runs and keeps
 // the lines inside its own measuring window). As the latency_probe executable it is an
 // external subscriber (TCP, tcpNoDelay); loaded into the stack's nodelet manager
-// (imu_fusion/LatencyProbe) it sees the messages as the stack's own nodelets do.
+// (imu_fusion/LatencyProbe) it sees the messages as the stack's own nodelets do; in
+// imu_stack (~latency_probe true) it is served with the estimators right after each
+// publish, so its receive time is the publishing time.
 #pragma once
 
 #include <cstdio>
@@ -24,6 +26,10 @@ class LatencyProbe {
  public:
   // false with a message when ~output is missing or cannot be opened.
   bool start(ros::NodeHandle nh, ros::NodeHandle pnh, std::string& error);
+  // start() once ~output is set (looked up every 0.5 s, cached): imu_stack creates the
+  // probe with the stack, and the bench sets ~output when its measuring window begins, so
+  // the window before it measures the stack without the probe's subscriptions.
+  void startWhenConfigured(ros::NodeHandle nh, ros::NodeHandle pnh);
   ~LatencyProbe();
 
  private:
@@ -40,7 +46,7 @@ class LatencyProbe {
   std::FILE* out_ = nullptr;
   std::string tf_child_ = "base_link";
   ros::Subscriber imu_sub_, tf_sub_;
-  ros::WallTimer flush_timer_;
+  ros::WallTimer flush_timer_, configured_timer_;
 };
 
 }  // namespace imu_fusion

@@ -442,14 +442,19 @@ void AhrsRos::publish(const sensor_msgs::Imu& in, const Vec3<double>& gyr) {
   imu_pub_.publish(out_ptr);
   ++count_.published;
 
-  const geometry_msgs::Vector3Stamped::Ptr rpy_ptr = boost::make_shared<geometry_msgs::Vector3Stamped>();
-  geometry_msgs::Vector3Stamped& rpy = *rpy_ptr;
-  rpy.header = out.header;
-  const Euler<double> e = orientation::eulerFromQuat(q);
-  rpy.vector.x = e.roll_rad;
-  rpy.vector.y = e.pitch_rad;
-  rpy.vector.z = e.yaw_rad;
-  rpy_pub_.publish(rpy_ptr);
+  // imu/rpy is for people watching (rqt_plot, the ground station): with nobody
+  // subscribed, the message, its frame-name copy and the Euler conversion (two atan2, an
+  // asin) are skipped.
+  if (rpy_pub_.getNumSubscribers() > 0) {
+    const geometry_msgs::Vector3Stamped::Ptr rpy_ptr = boost::make_shared<geometry_msgs::Vector3Stamped>();
+    geometry_msgs::Vector3Stamped& rpy = *rpy_ptr;
+    rpy.header = out.header;
+    const Euler<double> e = orientation::eulerFromQuat(q);
+    rpy.vector.x = e.roll_rad;
+    rpy.vector.y = e.pitch_rad;
+    rpy.vector.z = e.yaw_rad;
+    rpy_pub_.publish(rpy_ptr);
+  }
 
   if (!publish_tf_) return;
   const tf2_msgs::TFMessage::Ptr tf_msg = boost::make_shared<tf2_msgs::TFMessage>();

@@ -15,6 +15,9 @@
 //                                 come from elsewhere, e.g. a bag; the main thread then
 //                                 serves the estimators)
 //   ~static_frames, ~gps, ~altitude, ~ahrs, ~navigation (bool, true)  which components run
+//   ~latency_probe (bool, false)  the bench's latency probe in the process, served with the
+//                                 estimators (scripts/bench_nodes.py); it records once
+//                                 /latency_probe_in_process/output is set
 //
 // The trade-off against separate processes: one fault stops all, the raw data included.
 #include <memory>
@@ -23,6 +26,7 @@
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 
+#include "../bench/latency_probe.h"
 #include "ahrs_ros.h"
 #include "baro_altitude/baro_altitude_ros.h"
 #include "gps_nmea_bridge/gps_bridge_ros.h"
@@ -45,13 +49,14 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "imu_stack");
   ros::NodeHandle pnh("~");
   bool with_driver = true, with_frames = true, with_gps = true, with_altitude = true,
-       with_ahrs = true, with_navigation = true;
+       with_ahrs = true, with_navigation = true, with_probe = false;
   pnh.param("driver", with_driver, with_driver);
   pnh.param("static_frames", with_frames, with_frames);
   pnh.param("gps", with_gps, with_gps);
   pnh.param("altitude", with_altitude, with_altitude);
   pnh.param("ahrs", with_ahrs, with_ahrs);
   pnh.param("navigation", with_navigation, with_navigation);
+  pnh.param("latency_probe", with_probe, with_probe);
 
   // Every estimator's handles use this queue; the driver's own (services, diagnostics,
   // ~gather waiting for samples) stay on the global queue and its spinner threads.
@@ -70,6 +75,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<baro_altitude::BaroAltitudeRos> altitude;
   std::unique_ptr<imu_fusion::AhrsRos> ahrs;
   std::unique_ptr<imu_fusion::NavigationRos> navigation;
+  std::unique_ptr<imu_fusion::LatencyProbe> probe;
   std::unique_ptr<imu_board::BoardDriverRos> driver;
   try {
     if (with_frames) {
@@ -95,6 +101,10 @@ int main(int argc, char** argv) {
     }
     if (with_ahrs) ahrs = std::make_unique<imu_fusion::AhrsRos>(nh, handle("ahrs"));
     if (with_navigation) navigation = std::make_unique<imu_fusion::NavigationRos>(nh, handle("navigation"));
+    if (with_probe) {
+      probe = std::make_unique<imu_fusion::LatencyProbe>();
+      probe->startWhenConfigured(nh, handle("latency_probe_in_process"));
+    }
 
     if (with_driver) {
       driver = std::make_unique<imu_board::BoardDriverRos>(
