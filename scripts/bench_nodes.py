@@ -310,6 +310,7 @@ def inner(args):
                    "imu_data_rate_hz": len(imu) / wall2}
             if writes is not None:
                 lat["imu_data_from_write"] = latency_from_write(imu, writes)
+                lat["tf_from_write"] = latency_from_write(tf, writes)
             result["latency_ms"][view] = lat
         return result
     finally:
@@ -392,7 +393,9 @@ def print_live(live):
                  "in_process": "probe in imu_stack (served with the estimators: the publishing time)"}[view]
         print("  latency, %s:" % label)
         for k, goal in (("imu_data_from_write", "frame written -> imu/data received (goal p99 <= 1 ms)"),
-                        ("imu_data", "imu/data received - header stamp"), ("tf", "tf odom->base_link received - stamp")):
+                        ("imu_data", "imu/data received - header stamp"),
+                        ("tf_from_write", "frame written -> tf odom->base_link received (goal p99 <= 1 ms)"),
+                        ("tf", "tf odom->base_link received - stamp")):
             v = lat.get(k)
             if v is None:
                 continue
