@@ -79,6 +79,9 @@ orientation_update_period_s: 0.1
 orientation_yaw_offset_rad: 0.0
 
 # Time
+covariance_rate_hz: 100.0          # covariance propagation rate (the nominal state runs at every IMU
+                                   # sample; updates and outputs always bring it up to date first);
+                                   # <= 0: every sample
 max_imu_dt_s: 0.1
 time_jump_back_tolerance_s: 0.1
 max_measurement_age_s: 0.5

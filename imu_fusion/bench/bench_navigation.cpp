@@ -1,4 +1,5 @@
-// Navigation filter cost: the error-state filter's strapdown predict and its GPS
+// Navigation filter cost: the error-state filter's strapdown predict (covariance at the
+// default or a given covariance_rate_hz) and its GPS
 // position (3 rows), baro altitude (1 row) and magnetometer yaw (1 row) updates, and the
 // whole Navigator over a simulated flight (400 Hz IMU, 75 Hz mag, 30 Hz baro, 1 Hz GPS):
 // ns per IMU sample of the full pipeline, i.e. the offline throughput.
@@ -31,18 +32,27 @@ ErrorStateFilter flyingFilter() {
 // the state drifts over millions of iterations (timing paused, amortised).
 constexpr int kRestore = 4096;
 
-void BM_Predict(benchmark::State& state) {
-  const ErrorStateFilter start = flyingFilter();
+// ns per predict, averaged over the samples: the nominal state every sample, the
+// covariance at `cov_rate_hz` (<= 0: every sample, as before covariance_rate_hz), so
+// every Nth call also carries the Phi P Phi' + Q propagation.
+void predictAt(benchmark::State& state, double cov_rate_hz) {
+  ErrorStateFilter start = flyingFilter();
+  start.setCovarianceInterval(cov_rate_hz > 0.0 ? 1.0 / cov_rate_hz : 0.0);
   ErrorStateFilter f = start;
   const Vec3 fb(0.3, -0.2, 9.9), wb(0.05, -0.02, 0.3);
   int k = 0;
   for (auto _ : state) {
     f.predict(fb, wb, 1.0 / 400.0);
-    benchmark::DoNotOptimize(f.covariance().data());
+    benchmark::DoNotOptimize(f);  // not covariance(): that would propagate every call
     if (++k == kRestore) { state.PauseTiming(); f = start; k = 0; state.ResumeTiming(); }
   }
   state.SetItemsProcessed(state.iterations());
 }
+
+// With the Navigator's default covariance_rate_hz (the headline figure).
+void BM_Predict(benchmark::State& state) { predictAt(state, nav::NavigatorConfig().covariance_rate_hz); }
+// Argument: covariance rate in Hz at 400 Hz IMU (400 = every sample).
+void BM_PredictCovarianceRate(benchmark::State& state) { predictAt(state, static_cast<double>(state.range(0))); }
 
 template <int M>
 void runUpdate(benchmark::State& state, const Eigen::Matrix<double, M, kErrorStates>& H,
@@ -81,12 +91,12 @@ void BM_UpdateMagYaw(benchmark::State& state) {
 // The whole Navigator (input checks, lever arms, gating, odom/map frames, naive
 // integrator) over a simulated flight; items = IMU samples, so items/s over 400 is the
 // multiple of real time.
-void BM_NavigatorFlight(benchmark::State& state) {
+void navigatorFlight(benchmark::State& state, const nav::NavigatorConfig& cfg) {
   static const nav_sim::FlightSim sim{nav_sim::SimConfig{}};
   std::size_t imu = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    nav::Navigator navr;
+    nav::Navigator navr(cfg);
     state.ResumeTiming();
     for (const nav_sim::Event& e : sim.events()) {
       switch (e.type) {
@@ -104,11 +114,21 @@ void BM_NavigatorFlight(benchmark::State& state) {
   state.counters["sim_duration_s"] = sim.duration();
 }
 
+void BM_NavigatorFlight(benchmark::State& state) { navigatorFlight(state, nav::NavigatorConfig()); }
+// Argument: covariance_rate_hz (400 = every IMU sample).
+void BM_NavigatorFlightCovarianceRate(benchmark::State& state) {
+  nav::NavigatorConfig cfg;
+  cfg.covariance_rate_hz = static_cast<double>(state.range(0));
+  navigatorFlight(state, cfg);
+}
+
 BENCHMARK(BM_Predict);
+BENCHMARK(BM_PredictCovarianceRate)->Arg(400)->Arg(200)->Arg(100)->Arg(50)->Arg(25);
 BENCHMARK(BM_UpdateGpsPosition);
 BENCHMARK(BM_UpdateBaro);
 BENCHMARK(BM_UpdateMagYaw);
 BENCHMARK(BM_NavigatorFlight)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NavigatorFlightCovarianceRate)->Arg(400)->Arg(100)->Arg(50)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -75,7 +75,9 @@ RunStats run(const nav_sim::FlightSim& sim, nav::Navigator& navr, double score_a
     }
     if (!navr.running()) continue;
     if (st.t_init_s < 0.0) st.t_init_s = e.t_s;
-    const nav::NavOutput o = navr.output();
+    // Without forcing the covariance up to date at every sample (that would propagate it
+    // at 400 Hz whatever covariance_rate_hz says); the NEES epochs below take it exact.
+    const nav::NavOutput o = navr.output(/*sync_covariance=*/e.type == EventType::kGpsVel);
     st.last = o;
     if (!o.state.position_m.allFinite() || !o.state.velocity_mps.allFinite() || !o.covariance.allFinite() ||
         !o.odom_position_m.allFinite()) {
@@ -202,7 +204,7 @@ TEST(NavigationSim, TenSecondGpsOutageThenSmoothReturn) {
     return !((e.type == EventType::kGpsFix || e.type == EventType::kGpsVel) && e.t_s >= t_out && e.t_s < t_back);
   };
   auto watch = [&](const Event& e, const nav::Navigator& n) {
-    const nav::NavOutput o = n.output();
+    const nav::NavOutput o = n.output(/*sync_covariance=*/false);  // at most 10 ms old
     const double trace = o.positionCovariance().trace();
     if (trace_start < 0.0 && e.t_s >= t_out) trace_start = trace;
     if (e.t_s < t_back) {
@@ -472,6 +474,191 @@ TEST(NavigationSim, DatumFromFirstFixAndGeodeticRoundTrip) {
   d.toGeodetic(Vec3(123.0, -45.0, 6.0), &lat, &lon, &alt);
   EXPECT_NEAR((d.toEnu(lat, lon, alt) - Vec3(123.0, -45.0, 6.0)).norm(), 0.0, 1e-6);
   EXPECT_NEAR(d.normalGravityMps2(), 9.8107, 2e-3);
+}
+
+// ---- Covariance propagated over accumulated intervals (covariance_rate_hz) ----
+
+namespace {
+
+using nav::ErrorCovariance;
+using nav::ErrorStateFilter;
+
+/// A turning, accelerating body: specific force and rate change every sample.
+Vec3 testForce(double t) { return Vec3(0.3 + std::sin(t), -0.2 + std::cos(2.0 * t), 9.9 + 0.5 * std::sin(5.0 * t)); }
+Vec3 testRate(double t) { return Vec3(0.5 * std::sin(3.0 * t), 0.2, 0.3 * std::cos(t)); }
+
+ErrorStateFilter testFilter(const nav::ProcessNoise& noise, double interval_s) {
+  ErrorStateFilter f;
+  f.setProcessNoise(noise);
+  f.setCovarianceInterval(interval_s);
+  nav::NominalState x;
+  x.velocity_mps = Vec3(15.0, 2.0, 0.5);
+  x.orientation = nav::Quat(Eigen::AngleAxisd(0.3, Vec3::UnitZ()) * Eigen::AngleAxisd(0.1, Vec3::UnitX()));
+  x.gyro_bias_rps = Vec3(0.01, -0.02, 0.005);
+  x.accel_bias_mps2 = Vec3(0.1, 0.05, -0.2);
+  // A dense, well-conditioned covariance: every cross term takes part.
+  Eigen::Matrix<double, nav::kErrorStates, nav::kErrorStates> A;
+  for (int i = 0; i < nav::kErrorStates; ++i)
+    for (int j = 0; j < nav::kErrorStates; ++j) A(i, j) = std::sin(1.0 + 3.0 * i + 7.0 * j);
+  f.initialise(x, 0.01 * A * A.transpose() + 0.01 * ErrorCovariance::Identity());
+  return f;
+}
+
+/// The first-order error-state transition of one predict, written out densely from the
+/// equations (independent of the filter's sparse, accumulated form).
+ErrorCovariance denseTransition(const ErrorStateFilter& f, const Vec3& f_meas, const Vec3& w_meas, double dt,
+                                double gps_tau_s) {
+  const nav::NominalState& x = f.state();
+  const nav::Mat3 R = x.orientation.toRotationMatrix();
+  const Vec3 fb = f_meas - x.accel_bias_mps2, wb = w_meas - x.gyro_bias_rps;
+  ErrorCovariance F = ErrorCovariance::Identity();
+  F.block<3, 3>(ErrorStateFilter::kPos, ErrorStateFilter::kVel) = nav::Mat3::Identity() * dt;
+  F.block<3, 3>(ErrorStateFilter::kVel, ErrorStateFilter::kAtt) = -R * nav::skew(fb) * dt;
+  F.block<3, 3>(ErrorStateFilter::kVel, ErrorStateFilter::kAccelBias) = -R * dt;
+  F.block<3, 3>(ErrorStateFilter::kAtt, ErrorStateFilter::kAtt) = nav::quatExp(wb * dt).toRotationMatrix().transpose();
+  F.block<3, 3>(ErrorStateFilter::kAtt, ErrorStateFilter::kGyroBias) = -nav::Mat3::Identity() * dt;
+  F.block<3, 3>(ErrorStateFilter::kGpsBias, ErrorStateFilter::kGpsBias) = nav::Mat3::Identity() * std::exp(-dt / gps_tau_s);
+  return F;
+}
+
+double relativeDifference(const ErrorCovariance& a, const ErrorCovariance& b) {
+  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+}
+
+nav::ProcessNoise noNoise() {
+  nav::ProcessNoise n;
+  n.accel_noise_density_mps2_rthz = n.gyro_noise_density_rps_rthz = 0.0;
+  n.accel_bias_random_walk_mps3_rthz = n.gyro_bias_random_walk_rps2_rthz = 0.0;
+  n.baro_bias_random_walk_m_rthz = 0.0;
+  n.gps_bias_stddev_h_m = n.gps_bias_stddev_v_m = 0.0;  // the GPS error still decays (tau 60 s)
+  return n;
+}
+
+}  // namespace
+
+// Without process noise, the accumulated transition is the per-sample propagation
+// exactly: every 4th sample (100 Hz at 400 Hz) both equal F_k ... F_1 P F_1' ... F_k'
+// computed densely, and the steps in between stay pending.
+TEST(NavigationCovarianceRate, AccumulatedTransitionEqualsDensePerSamplePropagation) {
+  const double dt = 1.0 / 400.0;
+  const nav::ProcessNoise noise = noNoise();
+  ErrorStateFilter every = testFilter(noise, 0.0), accumulated = testFilter(noise, 0.01);
+  ErrorCovariance P_ref = every.covariance();
+  double worst_every = 0.0, worst_accumulated = 0.0;
+  for (int k = 1; k <= 2000; ++k) {
+    const double t = k * dt;
+    const ErrorCovariance F = denseTransition(every, testForce(t), testRate(t), dt, noise.gps_bias_time_constant_s);
+    P_ref = (F * P_ref * F.transpose()).eval();
+    every.predict(testForce(t), testRate(t), dt);
+    accumulated.predict(testForce(t), testRate(t), dt);
+    ASSERT_EQ(every.pendingSteps(), 0);
+    ASSERT_EQ(accumulated.pendingSteps(), k % 4) << "sample " << k;
+    worst_every = std::max(worst_every, relativeDifference(every.covariance(), P_ref));
+    if (k % 4 == 0) worst_accumulated = std::max(worst_accumulated, relativeDifference(accumulated.propagatedCovariance(), P_ref));
+  }
+  std::printf("covariance vs dense F P F' over 2000 samples: every sample %.1e, every 4th %.1e (relative)\n",
+              worst_every, worst_accumulated);
+  EXPECT_LT(worst_every, 1e-10);
+  EXPECT_LT(worst_accumulated, 1e-10);
+  // The nominal state is integrated at every sample either way.
+  EXPECT_EQ((every.state().position_m - accumulated.state().position_m).norm(), 0.0);
+}
+
+// With the default noise, only where the noise enters differs (Q of the interval at its
+// end): far below the covariance itself.
+TEST(NavigationCovarianceRate, ProcessNoiseOverTheIntervalMatchesPerSampleNoise) {
+  const double dt = 1.0 / 400.0;
+  for (const double interval_s : {0.01, 0.04}) {
+    ErrorStateFilter every = testFilter(nav::ProcessNoise(), 0.0), accumulated = testFilter(nav::ProcessNoise(), interval_s);
+    for (int k = 1; k <= 4000; ++k) {
+      every.predict(testForce(k * dt), testRate(k * dt), dt);
+      accumulated.predict(testForce(k * dt), testRate(k * dt), dt);
+    }
+    double worst_diag = 0.0;
+    for (int i = 0; i < nav::kErrorStates; ++i) {
+      worst_diag = std::max(worst_diag, std::fabs(accumulated.covariance()(i, i) / every.covariance()(i, i) - 1.0));
+    }
+    std::printf("default noise, covariance every %.0f ms vs every sample after 10 s: worst diagonal %.1e (relative)\n",
+                1e3 * interval_s, worst_diag);
+    EXPECT_LT(worst_diag, 1e-4);
+    EXPECT_LT(relativeDifference(accumulated.covariance(), every.covariance()), 1e-4);
+  }
+}
+
+// Updates, seeds and reseeds act on the covariance of their own instant: mid-interval
+// (3 of 4 steps pending) each gives the result of the per-sample filter, and leaves
+// nothing pending.
+TEST(NavigationCovarianceRate, EveryUpdateAndReseedSeesTheCovarianceOfItsInstant) {
+  const double dt = 1.0 / 400.0;
+  const nav::ProcessNoise noise = noNoise();
+  ErrorStateFilter every = testFilter(noise, 0.0), accumulated = testFilter(noise, 0.01);
+  int k = 0;
+  auto step3 = [&]() {
+    for (int i = 0; i < 3; ++i, ++k) {
+      every.predict(testForce(k * dt), testRate(k * dt), dt);
+      accumulated.predict(testForce(k * dt), testRate(k * dt), dt);
+    }
+    ASSERT_EQ(accumulated.pendingSteps(), 3);
+  };
+  auto same = [&](const char* what) {
+    EXPECT_EQ(accumulated.pendingSteps(), 0) << what;
+    EXPECT_LT(relativeDifference(accumulated.propagatedCovariance(), every.covariance()), 1e-10) << what;
+    EXPECT_LT((accumulated.state().position_m - every.state().position_m).norm(), 1e-9) << what;
+    EXPECT_LT((accumulated.state().velocity_mps - every.state().velocity_mps).norm(), 1e-9) << what;
+  };
+  // Baro (1 row): position-height and baro offset.
+  Eigen::Matrix<double, 1, nav::kErrorStates> Hb = Eigen::Matrix<double, 1, nav::kErrorStates>::Zero();
+  Hb(0, ErrorStateFilter::kPos + 2) = 1.0;
+  Hb(0, ErrorStateFilter::kBaroBias) = 1.0;
+  step3();
+  const nav::UpdateOutcome ob_e = every.update<1>(Eigen::Matrix<double, 1, 1>(0.3), Hb, Eigen::Matrix<double, 1, 1>(0.04), 0.0);
+  const nav::UpdateOutcome ob_a = accumulated.update<1>(Eigen::Matrix<double, 1, 1>(0.3), Hb, Eigen::Matrix<double, 1, 1>(0.04), 0.0);
+  EXPECT_TRUE(ob_a.accepted);
+  EXPECT_NEAR(ob_a.mahalanobis2, ob_e.mahalanobis2, 1e-9 * ob_e.mahalanobis2);
+  same("baro update");
+  // GPS position (3 rows), gated out: the covariance is still brought up to date.
+  Eigen::Matrix<double, 3, nav::kErrorStates> Hg = Eigen::Matrix<double, 3, nav::kErrorStates>::Zero();
+  Hg.block<3, 3>(0, ErrorStateFilter::kPos).setIdentity();
+  Hg.block<3, 3>(0, ErrorStateFilter::kGpsBias).setIdentity();
+  step3();
+  const nav::UpdateOutcome og_a = accumulated.update<3>(Vec3(500.0, 0.0, 0.0), Hg, nav::Mat3::Identity(), 16.0);
+  every.update<3>(Vec3(500.0, 0.0, 0.0), Hg, nav::Mat3::Identity(), 16.0);
+  EXPECT_FALSE(og_a.accepted);
+  same("gated GPS update");
+  step3();
+  every.seedBaroBias(1.5, 0.3);
+  accumulated.seedBaroBias(1.5, 0.3);
+  same("baro offset seed");
+  step3();
+  every.reseedPositionVelocity(Vec3(1.0, 2.0, 3.0), nav::Mat3::Identity() * 4.0, nullptr, nullptr);
+  accumulated.reseedPositionVelocity(Vec3(1.0, 2.0, 3.0), nav::Mat3::Identity() * 4.0, nullptr, nullptr);
+  same("GPS reseed");
+  step3();
+  every.bridgeGap(0.3);
+  accumulated.bridgeGap(0.3);
+  same("gap bridged");
+  step3();
+  (void)accumulated.covariance();  // reading it (a node publishing) propagates too
+  same("covariance read");
+}
+
+// The whole Navigator at 100 Hz (default) and at every sample: same accuracy and
+// consistency on the default flight (the accuracy tests above run at the default).
+TEST(NavigationCovarianceRate, NavigatorAccuracyAtTheDefaultRateEqualsEverySample) {
+  const nav_sim::FlightSim& sim = defaultFlight();
+  nav::NavigatorConfig every_cfg = configFor(sim.config());
+  every_cfg.covariance_rate_hz = 0.0;
+  nav::Navigator every(every_cfg), deflt(configFor(sim.config()));
+  ASSERT_DOUBLE_EQ(deflt.filter().covarianceInterval(), 0.01);
+  const RunStats a = run(sim, every, 20.0), b = run(sim, deflt, 20.0);
+  std::printf("covariance every sample / at %.0f Hz: horizontal %.4f / %.4f m, 3-D %.4f / %.4f m, velocity "
+              "%.5f / %.5f m/s, NEES inside %.1f / %.1f %%\n",
+              configFor(sim.config()).covariance_rate_hz, a.rmsePosH(), b.rmsePosH(), a.rmsePos3d(), b.rmsePos3d(),
+              a.rmseVel(), b.rmseVel(), 100.0 * a.nees_inside / a.nees_epochs, 100.0 * b.nees_inside / b.nees_epochs);
+  EXPECT_NEAR(b.rmsePosH(), a.rmsePosH(), 0.01 * a.rmsePosH());
+  EXPECT_NEAR(b.rmsePos3d(), a.rmsePos3d(), 0.01 * a.rmsePos3d());
+  EXPECT_NEAR(b.rmseVel(), a.rmseVel(), 0.01 * a.rmseVel());
+  EXPECT_NEAR(b.nees_inside, a.nees_inside, 2);
 }
 
 int main(int argc, char** argv) {

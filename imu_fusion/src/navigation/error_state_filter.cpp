@@ -31,6 +31,7 @@ void ErrorStateFilter::initialise(const NominalState& x, const ErrorCovariance& 
   x_ = x;
   x_.orientation.normalize();
   P_ = 0.5 * (P + P.transpose());
+  pending_ = PendingTransition();  // P is the covariance at the filter time
   last_rate_body_rps_.setZero();
   last_accel_world_mps2_.setZero();
 }
@@ -40,34 +41,93 @@ void ErrorStateFilter::predict(const Vec3& f_meas, const Vec3& w_meas, double dt
   const Vec3 w = w_meas - x_.gyro_bias_rps;
   const Mat3 R = x_.orientation.toRotationMatrix();
   const Vec3 a_world = R * f + gravityVector();
+  const Quat dq = quatExp(w * dt);
 
-  // Nominal state: position with the constant-acceleration term, attitude by the
-  // exact exponential of the (assumed constant) rate over the step.
+  // Nominal state, at every sample: position with the constant-acceleration term,
+  // attitude by the exact exponential of the (assumed constant) rate over the step.
   x_.position_m += x_.velocity_mps * dt + 0.5 * a_world * dt * dt;
   x_.velocity_mps += a_world * dt;
-  x_.orientation = (x_.orientation * quatExp(w * dt)).normalized();
+  x_.orientation = (x_.orientation * dq).normalized();
   last_rate_body_rps_ = w;
   last_accel_world_mps2_ = a_world;
-
-  // Error-state transition F = I + A dt (first order). F is sparse, so F P F' is done
-  // as two in-place left multiplications by F (F P F' = F (F P)'), touching only the
-  // rows F changes: ~10x cheaper than the dense 19x19 products at 400 Hz.
-  const Mat3 F_va = -R * skew(f) * dt;           // dv <- dtheta
-  const Mat3 F_vba = -R * dt;                    // dv <- dba
-  const Mat3 F_aa = quatExp(w * dt).toRotationMatrix().transpose();  // dtheta <- dtheta
   const double gm_phi = std::exp(-dt / std::max(noise_.gps_bias_time_constant_s, 1e-3));
   x_.gps_bias_m *= gm_phi;
-  auto leftMultiplyF = [&](ErrorCovariance& M) {
+
+  // Error-state transition of this step, F = I + A dt (first order), multiplied into the
+  // pending product: Phi <- F Phi. Of F only these blocks differ from I:
+  //   pos <- vel: dt I;  vel <- att: -R [f]x dt;  vel <- ba: -R dt;
+  //   att <- att: Exp(w dt)';  att <- bg: -dt I;  GPS error <- itself: gm_phi.
+  // Why the product and not one F of the interval's mean specific force and rate: the
+  // product is the per-sample propagation exactly (the covariance after N steps is the
+  // same as before, up to where the process noise enters, below), while a mean would drop
+  // the attitude's change within the interval against the specific force (turns,
+  // vibration) at first order; and it costs six 3x3 products per sample.
+  const Mat3 F_va = -R * skew(f) * dt;
+  const Mat3 F_aa = dq.toRotationMatrix().transpose();
+  PendingTransition& T = pending_;
+  // Row order matters: position reads the old velocity rows, velocity the old attitude rows.
+  T.pa += dt * T.va;
+  T.pbg += dt * T.vbg;
+  T.pba += dt * T.vba;
+  T.va += F_va * T.aa;
+  T.vbg += F_va * T.abg;
+  T.vba -= R * dt;                         // ba row of Phi is I
+  T.aa = (F_aa * T.aa).eval();
+  T.abg = (F_aa * T.abg).eval() - dt * Mat3::Identity();  // bg row of Phi is I
+  T.gm_phi *= gm_phi;
+  T.dt_s += dt;
+  ++T.steps;
+  // Half a step of tolerance: jittered stamps still give N steps per interval, not N+1.
+  if (T.dt_s + 0.5 * dt >= cov_interval_s_) syncCovariance();
+}
+
+void ErrorStateFilter::syncCovariance() const {
+  PendingTransition& T = pending_;
+  if (T.steps == 0) return;
+  const double dt = T.dt_s;
+  // P <- Phi P Phi' by blocks. C = position, velocity, attitude (the rows Phi mixes),
+  // U = the rest (Phi there is I, the GPS error scaled by gm_phi). Then
+  //   M = Phi P: only the C rows change (and the GPS rows scale);
+  //   P'[C,U] = M[C,U] D_U, P'[U,U] = D_U P[U,U] D_U: the GPS columns of M scaled;
+  //   P'[U,C] = P'[C,U]';  P'[C,C] = M[C,:] Phi_C' (9x9), from M's C rows alone.
+  // About 2/3 of the two full passes F (F P)' would cost.
+  constexpr int kC = 9;  // kPos, kVel, kAtt are the first nine states
+  static_assert(kPos == 0 && kVel == 3 && kAtt == 6, "C block must be the leading nine states");
+  // Left multiplication by Phi's C rows, in place on the C rows of any matrix whose rows
+  // are indexed by the error state (reads rows bg and ba, not changed by Phi).
+  auto leftMultiplyPhiC = [&](auto& X) {
     // Row order matters: each block row uses rows that are not yet overwritten.
-    M.middleRows<3>(kPos) += dt * M.middleRows<3>(kVel);
-    M.middleRows<3>(kVel) += F_va * M.middleRows<3>(kAtt) + F_vba * M.middleRows<3>(kAccelBias);
-    M.middleRows<3>(kAtt) = F_aa * M.middleRows<3>(kAtt) - dt * M.middleRows<3>(kGyroBias);
-    M.middleRows<3>(kGpsBias) *= gm_phi;
+    X.template middleRows<3>(kPos) += dt * X.template middleRows<3>(kVel) + T.pa * X.template middleRows<3>(kAtt) +
+                                      T.pbg * X.template middleRows<3>(kGyroBias) +
+                                      T.pba * X.template middleRows<3>(kAccelBias);
+    X.template middleRows<3>(kVel) += T.va * X.template middleRows<3>(kAtt) +
+                                      T.vbg * X.template middleRows<3>(kGyroBias) +
+                                      T.vba * X.template middleRows<3>(kAccelBias);
+    X.template middleRows<3>(kAtt) = T.aa * X.template middleRows<3>(kAtt) + T.abg * X.template middleRows<3>(kGyroBias);
   };
-  leftMultiplyF(P_);
-  P_.transposeInPlace();
-  leftMultiplyF(P_);
-  addMarkovNoise(dt, gm_phi);
+  // One step pending (IMU at or below covariance_rate_hz, or a sync right after one
+  // step): Phi = F, whose pos <- att, bg, ba and vel <- bg blocks are zero and att <- bg
+  // is -dt I.
+  auto leftMultiplyF = [&](auto& X) {
+    X.template middleRows<3>(kPos) += dt * X.template middleRows<3>(kVel);
+    X.template middleRows<3>(kVel) += T.va * X.template middleRows<3>(kAtt) + T.vba * X.template middleRows<3>(kAccelBias);
+    X.template middleRows<3>(kAtt) = T.aa * X.template middleRows<3>(kAtt) - dt * X.template middleRows<3>(kGyroBias);
+  };
+  const bool single = T.steps == 1;
+  if (single) leftMultiplyF(P_); else leftMultiplyPhiC(P_);  // C rows of M
+  P_.middleRows<3>(kGpsBias) *= T.gm_phi;            // GPS rows of M
+  P_.middleCols<3>(kGpsBias) *= T.gm_phi;            // M[:,U] D_U (C rows and U rows)
+  P_.bottomLeftCorner<kErrorStates - kC, kC>() = P_.topRightCorner<kC, kErrorStates - kC>().transpose();
+  // P'[C,C]' = Phi_C M[C,:]': the same row operations on M[C,:]' (19 x 9), C rows kept.
+  Eigen::Matrix<double, kErrorStates, kC> N = P_.topRows<kC>().transpose();
+  if (single) leftMultiplyF(N); else leftMultiplyPhiC(N);
+  const Eigen::Matrix<double, kC, kC> Pcc = N.topRows<kC>();
+  P_.topLeftCorner<kC, kC>() = 0.5 * (Pcc + Pcc.transpose());
+  // Process noise of the interval, Q = Qc * (sum dt), added once at its end. Exactly,
+  // each step's noise would also pass through the later steps' F; that part is third
+  // order in the interval (gyro noise into velocity: g^2 qg T^3 / 3 = 3e-11 m^2/s^2 per
+  // 10 ms against accelerometer noise qa T = 1.6e-7), far below anything measurable.
+  addMarkovNoise(dt, T.gm_phi);
   const double qa = noise_.accel_noise_density_mps2_rthz * noise_.accel_noise_density_mps2_rthz * dt;
   const double qg = noise_.gyro_noise_density_rps_rthz * noise_.gyro_noise_density_rps_rthz * dt;
   const double qbg = noise_.gyro_bias_random_walk_rps2_rthz * noise_.gyro_bias_random_walk_rps2_rthz * dt;
@@ -78,10 +138,12 @@ void ErrorStateFilter::predict(const Vec3& f_meas, const Vec3& w_meas, double dt
     P_(kGyroBias + i, kGyroBias + i) += qbg;
     P_(kAccelBias + i, kAccelBias + i) += qba;
   }
-  P_ = (0.5 * (P_ + P_.transpose())).eval();  // eval: no aliasing with the transpose
+  // Symmetric by construction: C x C symmetrised above, the rest copied or scaled alike.
+  T = PendingTransition();
 }
 
 void ErrorStateFilter::bridgeGap(double dt) {
+  syncCovariance();
   x_.position_m += x_.velocity_mps * dt;
   ErrorCovariance F = ErrorCovariance::Identity();
   F.block<3, 3>(kPos, kVel) = Mat3::Identity() * dt;
@@ -102,7 +164,7 @@ void ErrorStateFilter::bridgeGap(double dt) {
   P_ = (0.5 * (P_ + P_.transpose())).eval();  // eval: no aliasing with the transpose
 }
 
-void ErrorStateFilter::addMarkovNoise(double dt, double gm_phi) {
+void ErrorStateFilter::addMarkovNoise(double dt, double gm_phi) const {
   const double qbb = noise_.baro_bias_random_walk_m_rthz * noise_.baro_bias_random_walk_m_rthz * dt;
   P_(kBaroBias, kBaroBias) += qbb;
   // Discrete Gauss-Markov: keeps the stationary variance sigma^2.
@@ -114,6 +176,7 @@ void ErrorStateFilter::addMarkovNoise(double dt, double gm_phi) {
 }
 
 void ErrorStateFilter::seedBaroBias(double b, double var) {
+  syncCovariance();
   x_.baro_bias_m = b;
   P_.row(kBaroBias).setZero();
   P_.col(kBaroBias).setZero();
@@ -121,6 +184,7 @@ void ErrorStateFilter::seedBaroBias(double b, double var) {
 }
 
 void ErrorStateFilter::reseedPositionVelocity(const Vec3& p, const Mat3& Pp, const Vec3* v, const Mat3* Pv) {
+  syncCovariance();
   x_.position_m = p;
   P_.block<3, kErrorStates>(kPos, 0).setZero();
   P_.block<kErrorStates, 3>(0, kPos).setZero();

@@ -67,6 +67,7 @@ void Navigator::setConfig(const NavigatorConfig& config) {
   gate2_ = chiSquareQuantile(cfg_.gate_probability, 2);
   gate3_ = chiSquareQuantile(cfg_.gate_probability, 3);
   filter_.setProcessNoise(cfg_.process_noise);
+  filter_.setCovarianceInterval(cfg_.covariance_rate_hz > 0.0 ? 1.0 / cfg_.covariance_rate_hz : 0.0);
   filter_.setGravity(cfg_.gravity_from_latitude && datum_.isSet() ? datum_.normalGravityMps2() : cfg_.gravity_mps2);
 }
 
@@ -611,11 +612,11 @@ InputResult Navigator::addMag(const MagSample& m) {
                                                   : InputResult::kRejectedGate);
 }
 
-NavOutput Navigator::output() const {
+NavOutput Navigator::output(bool sync_covariance) const {
   NavOutput o;
   o.t_s = last_imu_t_s_;
   o.state = filter_.state();
-  o.covariance = filter_.covariance();
+  o.covariance = sync_covariance ? filter_.covariance() : filter_.propagatedCovariance();
   o.angular_rate_body_rps = filter_.lastAngularRate();
   o.odom_position_m = odom_.position();
   o.odom_orientation = odom_.orientation(o.state.orientation);

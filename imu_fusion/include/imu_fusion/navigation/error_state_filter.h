@@ -52,11 +52,24 @@ class ErrorStateFilter {
   void setGravity(double g_mps2) { gravity_mps2_ = g_mps2; }
   double gravity() const { return gravity_mps2_; }
 
+  /// Interval over which the covariance is propagated in one step (s); <= 0: at every
+  /// predict. The nominal state is integrated at every predict regardless.
+  void setCovarianceInterval(double interval_s) { cov_interval_s_ = interval_s; }
+  double covarianceInterval() const { return cov_interval_s_; }
+
   void initialise(const NominalState& x, const ErrorCovariance& P);
 
   /// Strapdown step. Inputs are the body-frame specific force (lever-arm term already
-  /// removed) and angular rate, both still containing the sensor biases.
+  /// removed) and angular rate, both still containing the sensor biases. The error-state
+  /// transition of the step is multiplied into a pending one; the covariance itself is
+  /// propagated once the pending interval reaches covarianceInterval(), or earlier when
+  /// anything needs it (see covariance()).
   void predict(const Vec3& specific_force_body_mps2, const Vec3& angular_rate_body_rps, double dt_s);
+
+  /// Applies the pending transition and process noise to the covariance now.
+  void syncCovariance() const;
+  /// IMU steps whose transition is pending (not yet in the covariance).
+  int pendingSteps() const { return pending_.steps; }
 
   /// Grow the covariance over a gap without IMU data (the state moves at constant
   /// velocity, attitude held).
@@ -76,7 +89,15 @@ class ErrorStateFilter {
   void seedBaroBias(double b_m, double var_m2);
 
   const NominalState& state() const { return x_; }
-  const ErrorCovariance& covariance() const { return P_; }
+  /// The covariance at the filter time: the pending transition is applied first, so it
+  /// is always exact in timing (every update, seed and reseed goes through here too).
+  /// Not thread-safe even though const (it may propagate); the filter has one user.
+  const ErrorCovariance& covariance() const {
+    if (pending_.steps > 0) syncCovariance();
+    return P_;
+  }
+  /// The covariance as last propagated, without the pending IMU steps.
+  const ErrorCovariance& propagatedCovariance() const { return P_; }
   Vec3 gravityVector() const { return Vec3(0.0, 0.0, -gravity_mps2_); }
   /// Bias-corrected angular rate of the last prediction, body frame.
   const Vec3& lastAngularRate() const { return last_rate_body_rps_; }
@@ -84,12 +105,28 @@ class ErrorStateFilter {
   const Vec3& lastAccelerationWorld() const { return last_accel_world_mps2_; }
 
  private:
-  void addMarkovNoise(double dt_s, double gm_phi);
+  /// Product Phi = F_k ... F_1 of the first-order transitions F = I + A dt of the pending
+  /// IMU steps. F only changes the position, velocity, attitude and GPS-error rows, and
+  /// the product keeps F's pattern: Phi = I except pos <- vel ((sum dt) I), the blocks
+  /// below and the GPS error's scalar decay. Extending it costs six 3x3 products per
+  /// step instead of the 19x19 F P F'.
+  struct PendingTransition {
+    int steps = 0;
+    double dt_s = 0.0;      ///< sum of the steps' dt (pos <- vel block is dt_s I)
+    Mat3 pa = Mat3::Zero(), pbg = Mat3::Zero(), pba = Mat3::Zero();  ///< pos <- att, bg, ba
+    Mat3 va = Mat3::Zero(), vbg = Mat3::Zero(), vba = Mat3::Zero();  ///< vel <- att, bg, ba
+    Mat3 aa = Mat3::Identity(), abg = Mat3::Zero();                  ///< att <- att, bg
+    double gm_phi = 1.0;    ///< GPS error <- GPS error (scalar decay)
+  };
+  void addMarkovNoise(double dt_s, double gm_phi) const;
   void inject(const Eigen::Matrix<double, kErrorStates, 1>& dx);
   bool finite() const;
 
   NominalState x_;
-  ErrorCovariance P_ = ErrorCovariance::Identity();
+  // mutable: covariance() const brings the covariance up to date on demand.
+  mutable ErrorCovariance P_ = ErrorCovariance::Identity();
+  mutable PendingTransition pending_;
+  double cov_interval_s_ = 0.0;
   ProcessNoise noise_;
   double gravity_mps2_ = 9.80665;
   Vec3 last_rate_body_rps_ = Vec3::Zero();
@@ -113,6 +150,7 @@ UpdateOutcome ErrorStateFilter::update(const Eigen::Matrix<double, M, 1>& y,
                                        const Eigen::Matrix<double, M, kErrorStates>& H,
                                        const Eigen::Matrix<double, M, M>& R, double gate_m2) {
   UpdateOutcome out;
+  syncCovariance();  // the update acts on the covariance at the measurement's time
   const Eigen::Matrix<double, kErrorStates, M> PHt = P_ * H.transpose();
   const Eigen::Matrix<double, M, M> S = H * PHt + R;
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);

@@ -94,6 +94,13 @@ struct NavigatorConfig {
   double orientation_yaw_offset_rad = 0.0;  ///< added to the AHRS yaw (e.g. declination)
 
   // Time.
+  /// Rate at which the error covariance is propagated (Hz; <= 0 or above the IMU rate:
+  /// at every IMU sample). The nominal state is integrated at every sample; the
+  /// transitions of the samples in between are multiplied together and applied at once,
+  /// and always before any measurement update, reseed or published output, so updates
+  /// see the covariance of their own instant. 100 Hz: a quarter of the 400 Hz
+  /// propagations, same accuracy (README, navigation section).
+  double covariance_rate_hz = 100.0;
   double max_imu_dt_s = 0.1;                ///< larger gaps are bridged, not integrated
   double time_jump_back_tolerance_s = 0.1;  ///< older IMU stamps: skipped; beyond: reset
   double max_measurement_age_s = 0.5;       ///< |t_meas - t_filter| allowed for aids
@@ -136,7 +143,11 @@ class Navigator {
 
   NavPhase phase() const { return phase_; }
   bool running() const { return phase_ == NavPhase::kRunning; }
-  NavOutput output() const;
+  /// Everything a node publishes. With `sync_covariance` (the default) the covariance is
+  /// first brought up to the filter time (propagating the pending IMU steps); without,
+  /// `covariance` is the last propagated one, at most 1 / covariance_rate_hz old (for
+  /// callers that only want the state at every sample and should not force propagation).
+  NavOutput output(bool sync_covariance = true) const;
   const ErrorStateFilter& filter() const { return filter_; }
   const LocalDatum& datum() const { return datum_; }
   const InputCounters& counters() const { return counters_; }
