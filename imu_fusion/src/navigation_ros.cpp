@@ -177,6 +177,7 @@ void NavigationRos::loadParameters() {
   pnh_.param("orientation_update_period_s", c.orientation_update_period_s, c.orientation_update_period_s);
   pnh_.param("orientation_yaw_offset_rad", c.orientation_yaw_offset_rad, c.orientation_yaw_offset_rad);
   pnh_.param("max_imu_dt_s", c.max_imu_dt_s, c.max_imu_dt_s);
+  pnh_.param("covariance_rate_hz", c.covariance_rate_hz, c.covariance_rate_hz);
   pnh_.param("time_jump_back_tolerance_s", c.time_jump_back_tolerance_s, c.time_jump_back_tolerance_s);
   pnh_.param("max_measurement_age_s", c.max_measurement_age_s, c.max_measurement_age_s);
 }
