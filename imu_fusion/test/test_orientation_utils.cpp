@@ -42,6 +42,34 @@ TEST(Quaternion, FastExpMatchesExact) {
   }
 }
 
+// halfAngleCosSin's shortest series (|angle/2| < 1e-4) must give the same bits as the
+// longer Estrin series it replaces there (the terms it drops are below half an ulp), in
+// double and in float, and both must match cos/sin.
+template <typename S>
+void checkHalfAngleShortSeries() {
+  // Up to 0.05 rad: a threshold set too high would drop terms that change the bits there.
+  for (double a = 1e-12; a < 0.05; a *= 1.3) {
+    for (double sign : {1.0, -1.0}) {
+      const S angle = S(sign * a);
+      S c, s;
+      halfAngleCosSin(angle, &c, &s);
+      const S h = S(0.5) * angle, h2 = h * h, h4 = h2 * h2;
+      const S c_long = (S(1) - h2 * S(0.5)) + h4 * (S(1) / 24 - h2 * (S(1) / 720));
+      const S s_long = h * ((S(1) - h2 * (S(1) / 6)) + h4 * (S(1) / 120 - h2 * (S(1) / 5040)));
+      EXPECT_EQ(c, c_long) << "angle " << a;
+      EXPECT_EQ(s, s_long) << "angle " << a;
+      EXPECT_NEAR(static_cast<double>(c), std::cos(0.5 * static_cast<double>(angle)), 1e-15 + 1e-7 * (sizeof(S) == 4));
+      EXPECT_NEAR(static_cast<double>(s), std::sin(0.5 * static_cast<double>(angle)),
+                  (sizeof(S) == 4 ? 1e-7 : 4e-16) * a);
+    }
+  }
+}
+
+TEST(Quaternion, HalfAngleShortSeriesSameBits) {
+  checkHalfAngleShortSeries<double>();
+  checkHalfAngleShortSeries<float>();
+}
+
 TEST(Quaternion, AccMagAlignment) {
   const Quat<double> truth = quatFromEuler(Euler<double>{0.4, -0.3, 2.0});
   const Vec3<double> acc = truth.rotateInverse(Vec3<double>(0, 0, 9.81));

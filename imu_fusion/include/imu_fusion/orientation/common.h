@@ -201,6 +201,37 @@ struct InputLimits {
   bool accOk(S a2) const { return a2 > S(1e-6) && a2 <= acc2; }
 };
 
+// The gate each filter's update opens with: the time step positive and finite, clamped to
+// max_dt_s, and the gyro reading valid (|g|^2 against the squared limit: NaN and Inf
+// fail). Returns false when the update must be skipped; otherwise *dt is clamped, *g2 is
+// |g|^2 (the filters reuse it) and *new_step says whether dt is more than 1 % (sample
+// jitter) from designed_dt_s, the step the filter's coefficients were designed for (then
+// they must be designed again).
+// One helper rather than a copy per filter, so that the filters reject exactly the same
+// inputs (the NaN/Inf/dt <= 0/huge dt cases of test_orientation_filters) and this order of
+// tests, tuned for the per-sample path, lives in one place: dt's finiteness is tested only
+// above max_dt_s or on a new step (an infinite dt fails sameStep against any designed,
+// finite step), so a common step costs two comparisons and sameStep. Inline: it is the
+// first thing on the hot path, and its branches fold into the caller's.
+template <typename S>
+IMU_FUSION_HOT_INLINE bool acceptStepAndGyro(S* dt, S max_dt_s, S designed_dt_s, const InputLimits<S>& lim,
+                                             const Vec3<S>& g, S* g2, bool* new_step) {
+  S d = *dt;
+  if (!(d > S(0))) return false;
+  if (d > max_dt_s) {
+    if (!sm::isFinite(d)) return false;
+    d = max_dt_s;
+  }
+  const bool fresh = !sameStep(d, designed_dt_s);
+  if (fresh && !sm::isFinite(d)) return false;
+  const S n2 = g.squaredNorm();
+  if (!lim.gyroOk(n2)) return false;
+  *dt = d;
+  *g2 = n2;
+  *new_step = fresh;
+  return true;
+}
+
 // Per-step constants of AccelPreprocessor.
 template <typename S>
 struct AccelPreprocessorCoefficients {
@@ -334,7 +365,10 @@ class AccelPreprocessor {
     // The filters design c whenever their parameters change, so c.r is p's lever arm.
     if (c.lever_active) {
       const Vec3<S> gr = gyr.cross(c.r);
-      if (have_prev_ && dt > S(0)) {
+      // The first sample (no previous one): with prev_gr_ = gr the step below leaves
+      // omega_dot_r_ at the 0 it was reset to (0 * keep + 0 * kid), as skipping it would.
+      if (!have_prev_) prev_gr_ = gr;
+      if (dt > S(0)) {
         // The exact step for the derivative (the cached k/dt only when dt is that step).
         const S kid = dt == c.dt ? c.k_omega_dot_inv_dt : c.k_omega_dot / dt;
         omega_dot_r_ = omega_dot_r_ * c.keep_omega_dot + (gr - prev_gr_) * kid;

@@ -232,19 +232,12 @@ class Decoupled {
   void setForwardSpeed(S speed_mps) { pre_.setForwardSpeed(speed_mps); }
 
   void update(const S* gyr, const S* acc, S dt) {
-    // dt: positive and finite (an infinite one fails sameStep, which every designed,
-    // finite step passes: the finiteness test only runs on a new step), clamped to
-    // max_dt_s; the readings against the squared limits (validGyro, validAcc).
-    if (!(dt > S(0))) return;
-    if (dt > p_.common.max_dt_s) {
-      if (!sm::isFinite(dt)) return;
-      dt = p_.common.max_dt_s;
-    }
-    const bool new_step = !sameStep(dt, c_.dt);  // jitter < 1 %: keep the coefficients
-    if (new_step && !sm::isFinite(dt)) return;
+    // dt positive, finite and clamped, the gyro valid (common.h); validAcc against the
+    // squared limit.
     const Vec3<S> g = Vec3<S>::fromArray(gyr);
-    const S g2 = g.squaredNorm();
-    if (!pc_.lim.gyroOk(g2)) return;
+    S g2;
+    bool new_step;
+    if (!acceptStepAndGyro(&dt, p_.common.max_dt_s, c_.dt, pc_.lim, g, &g2, &new_step)) return;
     const Vec3<S> acc_raw = Vec3<S>::fromArray(acc);
     const bool acc_ok = pc_.lim.accOk(acc_raw.squaredNorm());
     if (!s_.initialised) {
@@ -311,8 +304,15 @@ class Decoupled {
         s_.acc_lp_i.step(c_.acc_lp, a_i);
       }
       // Its output suffices: a non-finite rate makes y non-finite in the same step
-      // (y += v dt, dt > 0), and the start-up average sets the rate to 0.
-      if (!s_.acc_lp_i.y.isFinite()) s_.acc_lp_i.init(a_i);
+      // (y += v dt, dt > 0), and the start-up average sets the rate to 0. Tested through
+      // |y|^2, which the tilt correction needs anyway (a non-finite y makes it non-finite;
+      // a finite n2 also means a finite y): the test of y itself only runs when n2 is not
+      // finite.
+      S n2 = s_.acc_lp_i.y.squaredNorm();
+      if (!(n2 <= sm::largest<S>()) && !s_.acc_lp_i.y.isFinite()) {
+        s_.acc_lp_i.init(a_i);
+        n2 = s_.acc_lp_i.y.squaredNorm();
+      }
       // Tilt correction: make the filtered gravity direction v (in E') vertical. The
       // shortest arc from v/|v| to z is (1 + d, c) normalised, d = v.z/|v|,
       // c = (v.y, -v.x, 0)/|v|; scaled by |v| it is (|v| + v.z, v.y, -v.x, 0), whose norm
@@ -323,10 +323,9 @@ class Decoupled {
       // -> magnetometer step).
       const Vec3<S>& y = s_.acc_lp_i.y;
       const Vec3<S> v = s_.q_tilt.rotate(y);
-      const S n2 = y.squaredNorm();
       s_.acc_lp2 = n2;  // the next update's tilt hold tests the same y
       Quat<S> tg_new = q_tg;  // corr * q_tg when the correction is applied
-      if (n2 > S(0) && sm::isFinite(n2)) {
+      if (n2 > S(0) && n2 <= sm::largest<S>()) {  // positive and finite
         const S n = sm::sqrt(n2);
         const S sum = n + v.z;
         const Quat<S>& t = s_.q_tilt;
@@ -356,14 +355,15 @@ class Decoupled {
           // Persistent correction = drift: feed the bias (the correction's rotation
           // vector, small angle, seen from the sensor frame).
           if (c_.inv_bias_tau > S(0) && !resting) {
-            // theta_e = 2 (corr.x, corr.y, 0) taken back to the sensor frame: R(q_tg)^T theta_e
-            // = ex * (first row of R) + ey * (second row), with the 1/bias_tau_s folded in.
+            // theta_e = 2 (corr.x, corr.y, 0) taken back to the sensor frame, R(q_tg)^T theta_e,
+            // with the 1/bias_tau_s folded in: conj(u) rotating (ex, ey, 0) by
+            // theta + w t + u' x t, t = 2 u' x theta, u' = -(u.x, u.y, u.z), written out
+            // with theta.z = 0 (29 operations instead of the 37 of the two matrix rows).
             const S ex = corr.x * (S(2) * c_.inv_bias_tau), ey = corr.y * (S(2) * c_.inv_bias_tau);
-            const S ww = u.w, xx = u.x, yy = u.y, zz = u.z;
-            const S xy = xx * yy, wz = ww * zz, xz = xx * zz, wy = ww * yy, yz = yy * zz, wx = ww * xx;
-            s_.bias -= Vec3<S>(ex * (S(1) - S(2) * (yy * yy + zz * zz)) + ey * (S(2) * (xy + wz)),
-                               ex * (S(2) * (xy - wz)) + ey * (S(1) - S(2) * (xx * xx + zz * zz)),
-                               ex * (S(2) * (xz + wy)) + ey * (S(2) * (yz - wx)));
+            const S ex2 = S(2) * ex, ey2 = S(2) * ey;
+            const S tx = u.z * ey2, ty = -(u.z * ex2), tz = u.y * ex2 - u.x * ey2;
+            s_.bias -= Vec3<S>((ex + u.w * tx) + (u.z * ty - u.y * tz), (ey + u.w * ty) + (u.x * tz - u.z * tx),
+                               u.w * tz + (u.y * tx - u.x * ty));
           }
         }
       }
@@ -422,10 +422,12 @@ class Decoupled {
     w *= inv;
     z *= inv;
     if (w < S(0)) { w = -w; z = -z; }  // delta back into [-pi, pi], as wrapAngle did
-    if ((w - w) + (z - z) == S(0)) {  // both finite (x - x is NaN for Inf/NaN)
-      s_.heading_w = w;
-      s_.heading_z = z;
-    }
+    // Always finite, so stored without a test: hw, hz are (a unit quaternion), me is (|m|^2
+    // < 1e30, q_tg unit), so err is in [-pi, pi], and k = 1 - exp(-dt / tau) in [0, 1]
+    // for any dt >= 0 and tau (lowPassGain gives 1 for tau <= 0 or NaN, 0 for an infinite
+    // tau / f).
+    s_.heading_w = w;
+    s_.heading_z = z;
     // The heading correction is not fed into the bias: magnetometer heading errors
     // (calibration, field gradients) are larger than what a gyro bias drifts.
   }

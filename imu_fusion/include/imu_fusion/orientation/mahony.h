@@ -117,7 +117,7 @@ class Mahony {
     S rejected_time_s = S(0);   // how long the accelerometer has been rejected
     S boost_remaining_s = S(0); // recovery boost time left
     S time_since_mag_s = S(0);  // gyro time since the last magnetometer reading
-    Vec3<S> last_gyr;
+    S last_gyr2 = S(0);         // |gyro|^2 of the last step (updateMag's gains and motion test)
     bool initialised = false;
     bool heading_aligned = false;
   };
@@ -187,7 +187,7 @@ class Mahony {
   void updateMag(const S* mag) {
     if (!s_.initialised || !validMag(mag)) return;
     const Vec3<S> m = Vec3<S>::fromArray(mag);
-    if (!s_.heading_aligned && !alignHeading(m)) return;
+    if (!s_.heading_aligned && !alignHeading(mag)) return;
     S dt = s_.time_since_mag_s;
     s_.time_since_mag_s = S(0);
     if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
@@ -195,7 +195,7 @@ class Mahony {
     const S rate = p_.mag.mag_new_field_min_rate_rad_s;
     const Quat<S>& q = s_.q_nwu;
     const S q_products[4] = {q.x * q.x, q.z * q.z, q.y * q.z, q.w * q.x};
-    if (!magError(m, m.squaredNorm(), dt, q.rotateInverseUnitZ(), s_.last_gyr.squaredNorm() > rate * rate, q_products, &e) ||
+    if (!magError(m, m.squaredNorm(), dt, q.rotateInverseUnitZ(), s_.last_gyr2 > rate * rate, q_products, &e) ||
         !(dt > S(0)))
       return;
     const S gain = gainFactor();
@@ -219,21 +219,12 @@ class Mahony {
   // check, the integral's rate condition, the fast-rotation gain and the magnetometer
   // monitor's motion test.
   void step(const S* gyr_in, const S* acc_in, const S* mag_in, S dt) {
-    // dt: positive and finite (an infinite one fails sameStep, which every designed,
-    // finite step passes: the finiteness test only runs on a new step), clamped to
-    // max_dt_s.
-    if (!(dt > S(0))) return;
-    if (dt > p_.common.max_dt_s) {
-      if (!sm::isFinite(dt)) return;
-      dt = p_.common.max_dt_s;
-    }
-    const bool new_step = !sameStep(dt, c_.dt);  // jitter < 1 %: keep the coefficients
-    if (new_step && !sm::isFinite(dt)) return;
+    // dt positive, finite and clamped, the gyro valid (common.h); validAcc against the
+    // squared limit (NaN fails the comparison, and the limit is finite, so Inf fails it too).
     const Vec3<S> g = Vec3<S>::fromArray(gyr_in);
-    const S g2 = g.squaredNorm();
-    // validGyro / validAcc against the squared limits (NaN fails the comparison, and
-    // the limits are finite, so Inf fails it too).
-    if (!pc_.lim.gyroOk(g2)) return;
+    S g2;
+    bool new_step;
+    if (!acceptStepAndGyro(&dt, p_.common.max_dt_s, c_.dt, pc_.lim, g, &g2, &new_step)) return;
     const Vec3<S> acc_raw = Vec3<S>::fromArray(acc_in);
     const bool acc_ok = pc_.lim.accOk(acc_raw.squaredNorm());
     // validMag, keeping |m|^2 for the magnetometer error.
@@ -244,11 +235,11 @@ class Mahony {
       mag_ok = m2 > S(0) && m2 < S(1e30);
     }
     if (!s_.initialised) {
-      if (acc_ok) initialise(g, acc_in, mag_ok ? mag_in : nullptr);
+      if (acc_ok) initialise(g2, acc_in, mag_ok ? mag_in : nullptr);
       return;  // start with the first valid accelerometer sample
     }
     if (new_step) updateCoefficients(dt);
-    s_.last_gyr = g;
+    s_.last_gyr2 = g2;
     s_.time_since_mag_s += dt;
     const Quat<S>& q = s_.q_nwu;
     // Estimated direction of gravity (up) in the sensor frame, eq. 3.14.
@@ -267,7 +258,7 @@ class Mahony {
     Vec3<S> em_full;
     if (mag_ok) {
       const Vec3<S> m = Vec3<S>::fromArray(mag_in);
-      if (s_.heading_aligned || alignHeading(m)) {
+      if (s_.heading_aligned || alignHeading(mag_in)) {
         const S dt_m = s_.time_since_mag_s;
         s_.time_since_mag_s = S(0);
         Vec3<S> em;
@@ -360,7 +351,7 @@ class Mahony {
 #if defined(__GNUC__)
   __attribute__((noinline))
 #endif
-  void initialise(const Vec3<S>& g, const S* acc_in, const S* mag_in) {
+  void initialise(S g2, const S* acc_in, const S* mag_in) {
     const Vec3<S> a = Vec3<S>::fromArray(acc_in);
     const bool mag_ok = mag_in != nullptr;
     const Vec3<S> m = mag_ok ? Vec3<S>::fromArray(mag_in) : Vec3<S>();
@@ -374,7 +365,7 @@ class Mahony {
       mag_mon_.update(p_.mag, m.norm(), h.z, S(0), false);
       unc_.magAccepted();
     }
-    s_.last_gyr = g;
+    s_.last_gyr2 = g2;
   }
 
   // Magnetometer error (eqs. 3.12, 3.13, 3.15), heading-only when configured, zero when
@@ -434,7 +425,8 @@ class Mahony {
 #if defined(__GNUC__)
   __attribute__((noinline))
 #endif
-  bool alignHeading(const Vec3<S>& m) {
+  bool alignHeading(const S* mag) {
+    const Vec3<S> m = Vec3<S>::fromArray(mag);
     Quat<S> q_enu = quaternion();
     const Vec3<S> me = q_enu.rotate(m);
     if (!(me.x * me.x + me.y * me.y > S(0))) return false;
@@ -450,7 +442,7 @@ class Mahony {
 
   S gainFactor() const {
     const S t = p_.fast_rotation_threshold_rad_s;
-    return (t > S(0) && s_.last_gyr.squaredNorm() > t * t) ? p_.fast_rotation_factor : S(1);
+    return (t > S(0) && s_.last_gyr2 > t * t) ? p_.fast_rotation_factor : S(1);
   }
 
   void applyCorrection(const Vec3<S>& p_term, const Vec3<S>& i_term, S dt) {

@@ -155,9 +155,18 @@ S atan2SmallAngle(S s, S c) {
 
 // cos and sin of angle/2 (a rotation about one axis by `angle`), by their series while
 // |angle| < 0.5 rad (error < 1e-9, as Quat::fromRotationVectorFast), else the library.
+// Below |angle/2| = 1e-4 (h^2 < 1e-8: the default filter's heading steps, err * k, are
+// ~1e-5) the terms from h^4 on are below half a unit in the last place of the sums they
+// join (h^4 / 24 < 5e-18 against 1, in double as in float), so dropping them gives the
+// same bits for fewer operations.
 template <typename S>
 void halfAngleCosSin(S angle, S* c, S* s) {
   const S h = S(0.5) * angle, h2 = h * h;
+  if (h2 < S(1e-8)) {
+    *c = S(1) - h2 * S(0.5);
+    *s = h * (S(1) - h2 * (S(1) / 6));
+    return;
+  }
   if (h2 < S(0.0625)) {
     // Estrin's form of the same series (see atan2SmallAngle).
     const S h4 = h2 * h2;
