@@ -76,18 +76,19 @@ class BroadAccuracy : public ::testing::Test {
 std::vector<BroadTrial>* BroadAccuracy::trials_ = nullptr;
 std::string BroadAccuracy::skip_reason_;
 
-// Measured 2.32 / 0.785 deg (targets 3.3 / 0.75: the inclination target is missed by
-// 0.035 deg; VQF: 3.43 / 0.78 on the same trials; tau_acc_damping 0.5: 2.34 / 0.756).
+// Measured 2.27 / 0.722 deg (targets 3.3 / 0.75; VQF: 3.43 / 0.78 on the same trials;
+// 2.32 / 0.785 with the readings rotated by the orientation at the end of the gyro
+// step instead of its middle, decoupled.h "Sample instant").
 TEST_F(BroadAccuracy, DefaultFilter9D) {
   const BroadScore m = mean("decoupled", true);
-  EXPECT_LT(m.total_rmse_deg, 2.45);
-  EXPECT_LT(m.inclination_rmse_deg, 0.80);
+  EXPECT_LT(m.total_rmse_deg, 2.40);
+  EXPECT_LT(m.inclination_rmse_deg, 0.75);
 }
 
-// Measured inclination 0.785 deg (target 0.75).
+// Measured inclination 0.722 deg (target 0.75).
 TEST_F(BroadAccuracy, DefaultFilter6D) {
   const BroadScore m = mean("decoupled", false);
-  EXPECT_LT(m.inclination_rmse_deg, 0.80);
+  EXPECT_LT(m.inclination_rmse_deg, 0.75);
 }
 
 // Measured 4.12 deg (target 5.0).

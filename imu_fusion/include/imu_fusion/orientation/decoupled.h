@@ -30,12 +30,25 @@
 // Low-pass damping: the second-order low-pass follows a drifting gravity direction (a
 // ramp: gyro errors during rotation) with a lag of 2 zeta / wc while attenuating what
 // lies above wc by (wc/w)^2 whatever zeta. The default stays Butterworth's 0.707: 0.5
-// cuts that lag by 30 % (BROAD inclination 0.785 -> 0.756 deg) but lets a sustained
+// cuts that lag by 30 % (BROAD inclination 0.722 -> 0.697 deg) but lets a sustained
 // linear acceleration (an aircraft's take-off run, a climb) tilt the estimate sooner
 // (virtual flight: pitch RMSE 4.29 -> 4.92 deg, worst 13.8 -> 16.4 deg).
 //
 // Coordinated turns and the lever arm are handled by the shared AccelPreprocessor; the
 // accelerometer's trust factor slows the low-pass (trusting it less).
+//
+// Sample instant: the gyro step integrates each sample's rate over the whole step
+// (rectangle rule), so q_gyr after the step is half a step ahead of the instant the
+// sample's accelerometer and magnetometer readings belong to, whether the sensor
+// reports point samples (the rectangle rule then runs half a step ahead of the
+// trapezoid) or averages over the step (centred mid-step). The readings are therefore
+// rotated by the orientation at the middle of the step, q_gyr * exp(theta/2) before
+// the step (the strapdown velocity update's rotation compensation, C (1 + [theta/2 x])
+// dv). Rotated by the orientation at the step's end, a reading is tilted by half a
+// step's rotation, a tilt correlated with the motion that the low-pass averages into a
+// bias. BROAD (5-8 rad/s at 286 Hz: 0.5-0.8 deg per half step): inclination 0.785 ->
+// 0.722 deg, heading 2.15 -> 2.13 deg (the magnetometer's horizontal projection feels
+// the same tilt, times tan(dip)); the output's timing is unchanged.
 //
 // Speed (the same maths, fewer operations): every gain is designed once per time step
 // change (Coefficients); the heading correction is kept as the quaternion about z it
@@ -165,6 +178,9 @@ class Decoupled {
     // Heading correction E' -> ENU: the rotation by delta about z, kept as the unit
     // quaternion (cos(delta/2), 0, 0, sin(delta/2)) with w >= 0 (delta in [-pi, pi]).
     S heading_w = S(1), heading_z = S(0);
+    // Half of the last gyro step, exp(theta/2) (sensor frame): q_tg * conj(half_step) is
+    // the orientation at the middle of that step, the instant of its readings.
+    Quat<S> half_step;
     LowPass2Vec3<S> acc_lp_i;  // low-passed specific force in I, m/s^2
     S acc_lp2 = S(0);          // |acc_lp_i.y|^2 (formed by the tilt correction)
     Vec3<S> bias;           // gyro bias estimate, rad/s
@@ -265,11 +281,18 @@ class Decoupled {
         else gc -= g_perp * sm::sqrt(b2 / n2);
       }
     }
-    // p: the product before renormalisation, unit to rounding (the series of
-    // fromRotationVectorFast is unit to < 1e-9 even at its 0.5 rad limit). The
-    // accelerometer is rotated into I by p itself, so that the renormalisation is not on
-    // the loop-carried chain q_gyr -> a_i -> acc_lp -> tilt correction -> bias -> q_gyr.
-    const Quat<S> p = s_.q_gyr * Quat<S>::fromRotationVectorFast(gc * dt);
+    // The half step h = exp(theta/2) and the whole step h*h = (2 h.w^2 - 1, 2 h.w h.xyz)
+    // (the same axis: no series of its own). p: the step's product before
+    // renormalisation, unit to rounding (the series of fromRotationVectorFast is unit to
+    // < 1e-9 even at its 0.5 rad limit); mid = q_gyr * h: the orientation at the middle
+    // of the step, the instant of the accelerometer and magnetometer readings (header),
+    // formed alongside p from the old q_gyr, so that neither the renormalisation nor p is
+    // on the loop-carried chain q_gyr -> a_i -> acc_lp -> tilt correction -> bias -> q_gyr.
+    const Quat<S> h = Quat<S>::fromRotationVectorFast(gc * (S(0.5) * dt));
+    s_.half_step = h;
+    const S hw2 = S(2) * h.w;
+    const Quat<S> p = s_.q_gyr * Quat<S>(hw2 * h.w - S(1), hw2 * h.x, hw2 * h.y, hw2 * h.z);
+    const Quat<S> mid = s_.q_gyr * h;
     // renormalized() always returns a finite quaternion (normalized() gives the identity
     // for a non-finite one), so neither q_gyr nor q_tilt below needs a finiteness test.
     s_.q_gyr = p.renormalized();
@@ -295,8 +318,9 @@ class Decoupled {
       // average (accelerations along gravity are the ones dropped). Trust < 1 (turning
       // without a known speed) pulls the input towards the current output instead.
       const S w_a = trust;
-      // Low-pass of the specific force in the almost-inertial frame.
-      Vec3<S> a_i = p.rotate(a);
+      // Low-pass of the specific force in the almost-inertial frame, the reading rotated
+      // by the orientation at its instant (the middle of the step).
+      Vec3<S> a_i = mid.rotate(a);
       if (trust < S(1)) a_i = s_.acc_lp_i.y + (a_i - s_.acc_lp_i.y) * trust;
       if (s_.startup_time_s < p_.tau_acc_s) {
         startupAverage(a_i, dt);
@@ -381,7 +405,9 @@ class Decoupled {
     const S n2 = m.squaredNorm();
     if (!(n2 > S(0) && n2 < S(1e30))) return;
     const S n = sm::sqrt(n2);
-    const Vec3<S> me = s_.q_tg.rotate(m);
+    // Rotated by the orientation at the reading's instant, the middle of the last gyro
+    // step (as the accelerometer, header): q_tg * conj(half_step).
+    const Vec3<S> me = (s_.q_tg * s_.half_step.conjugate()).rotate(m);
     const S horiz2 = me.x * me.x + me.y * me.y;
     if (!(horiz2 > S(1e-6) * n2)) return;
     S dt = s_.time_since_mag_s;
