@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <random>
 
 namespace nav = imu_fusion::navigation;
 using nav::Vec3;
@@ -660,6 +661,246 @@ TEST(NavigationCovarianceRate, NavigatorAccuracyAtTheDefaultRateEqualsEverySampl
   EXPECT_NEAR(b.rmseVel(), a.rmseVel(), 0.01 * a.rmseVel());
   EXPECT_NEAR(b.nees_inside, a.nees_inside, 2);
 }
+
+// ---- Measurement update: Joseph form from P H', reset on the attitude rows only ----
+
+namespace {
+
+template <int Rows, int Cols>
+Eigen::Matrix<double, Rows, Cols> randomMatrix(std::mt19937& rng, double scale) {
+  std::normal_distribution<double> n(0.0, scale);
+  Eigen::Matrix<double, Rows, Cols> m;
+  for (int i = 0; i < Rows; ++i)
+    for (int j = 0; j < Cols; ++j) m(i, j) = n(rng);
+  return m;
+}
+
+/// Random symmetric positive definite covariance with mixed scales (1e-4 to 1e2 in
+/// variance, as attitude, biases and position are), exactly symmetric.
+ErrorCovariance randomCovariance(std::mt19937& rng) {
+  const ErrorCovariance A = randomMatrix<nav::kErrorStates, nav::kErrorStates>(rng, 1.0);
+  std::uniform_real_distribution<double> log_sd(-2.0, 1.0);
+  Eigen::Matrix<double, nav::kErrorStates, 1> sd;
+  for (int i = 0; i < nav::kErrorStates; ++i) sd(i) = std::pow(10.0, log_sd(rng));
+  ErrorCovariance P = sd.asDiagonal() * (A * A.transpose() / nav::kErrorStates + 0.05 * ErrorCovariance::Identity()) *
+                      sd.asDiagonal();
+  return (0.5 * (P + P.transpose())).eval();
+}
+
+/// Measurement Jacobian: dense, or nonzero in a few random states only (as the real
+/// ones: baro 2, magnetometer 3, GPS 6-12 of the 19).
+template <int M>
+Eigen::Matrix<double, M, nav::kErrorStates> randomJacobian(std::mt19937& rng, bool sparse) {
+  Eigen::Matrix<double, M, nav::kErrorStates> H = randomMatrix<M, nav::kErrorStates>(rng, 1.0);
+  if (!sparse) return H;
+  std::uniform_int_distribution<int> n_cols(1, 6), col(0, nav::kErrorStates - 1);
+  Eigen::Matrix<double, M, nav::kErrorStates> Hs = Eigen::Matrix<double, M, nav::kErrorStates>::Zero();
+  for (int c = n_cols(rng); c > 0; --c) {
+    const int j = col(rng);
+    Hs.col(j) = H.col(j);
+  }
+  return Hs;
+}
+
+double maxRelative(const ErrorCovariance& a, const ErrorCovariance& b) {
+  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+}
+
+/// Two chains from one random P over `steps` updates with random H, R and a gain K that
+/// is deliberately not the optimal one (each entry off by up to 30 %, plus noise): the
+/// dense Joseph form (I - K H) P (I - K H)' + K R K' against josephUpdate from P H'.
+/// Q is added after every step so the covariance does not collapse. Worst relative
+/// difference (max abs / max abs of the dense result) over all steps.
+template <int M>
+double josephChainWorst(std::mt19937& rng, int steps, bool sparse, bool* symmetric) {
+  ErrorCovariance P_dense = randomCovariance(rng), P_fast = P_dense;
+  std::uniform_real_distribution<double> off(-0.3, 0.3);
+  double worst = 0.0;
+  *symmetric = true;
+  for (int k = 0; k < steps; ++k) {
+    const Eigen::Matrix<double, M, nav::kErrorStates> H = randomJacobian<M>(rng, sparse);
+    const Eigen::Matrix<double, M, M> B = randomMatrix<M, M>(rng, 0.3);
+    const Eigen::Matrix<double, M, M> R = B * B.transpose() + 0.01 * Eigen::Matrix<double, M, M>::Identity();
+    // The gain: from the dense chain, perturbed, used by both chains.
+    const Eigen::Matrix<double, nav::kErrorStates, M> PHt_d = P_dense * H.transpose();
+    const Eigen::Matrix<double, M, M> S_d = H * PHt_d + R;
+    Eigen::Matrix<double, nav::kErrorStates, M> K = PHt_d * S_d.inverse();
+    for (int i = 0; i < nav::kErrorStates; ++i)
+      for (int j = 0; j < M; ++j) K(i, j) = K(i, j) * (1.0 + off(rng)) + 0.01 * off(rng);
+    const ErrorCovariance IKH = ErrorCovariance::Identity() - K * H;
+    P_dense = (IKH * P_dense * IKH.transpose() + K * R * K.transpose()).eval();
+    // The fast chain from its own P H' and S.
+    const Eigen::Matrix<double, nav::kErrorStates, M> PHt_f = P_fast * H.transpose();
+    const Eigen::Matrix<double, M, M> S_f = H * PHt_f + R;
+    nav::josephUpdate<M>(P_fast, K, PHt_f, S_f);
+    worst = std::max(worst, maxRelative(P_fast, P_dense));
+    if (!(P_fast.array() == P_fast.transpose().array()).all()) *symmetric = false;
+    const ErrorCovariance Q = 0.01 * P_dense.diagonal().asDiagonal();
+    P_dense += Q;
+    P_fast += Q;
+  }
+  return worst;
+}
+
+}  // namespace
+
+// The expanded Joseph form from P H' is the dense one, for any gain, over long chains
+// of updates, and it leaves P exactly symmetric.
+TEST(NavigationUpdate, JosephFormFromPHtEqualsDenseJosephForAnyGain) {
+  std::mt19937 rng(20261215);
+  for (const bool sparse : {false, true}) {
+    bool sym1 = false, sym2 = false, sym3 = false;
+    const double w1 = josephChainWorst<1>(rng, 1000, sparse, &sym1);
+    const double w2 = josephChainWorst<2>(rng, 1000, sparse, &sym2);
+    const double w3 = josephChainWorst<3>(rng, 1000, sparse, &sym3);
+    std::printf("Joseph form from P H' vs dense, 1000 updates, %s H, any gain: M=1 %.1e, M=2 %.1e, M=3 %.1e (relative)\n",
+                sparse ? "sparse" : "dense", w1, w2, w3);
+    EXPECT_LT(w1, 1e-12);
+    EXPECT_LT(w2, 1e-12);
+    EXPECT_LT(w3, 1e-12);
+    EXPECT_TRUE(sym1 && sym2 && sym3) << "josephUpdate must leave P exactly symmetric";
+  }
+}
+
+// The reset after an injection, on the attitude rows and columns only, is the dense
+// G P G' (G = I except I - skew(dtheta / 2)); every other entry is left bit for bit.
+TEST(NavigationUpdate, AttitudeResetEqualsDenseAndTouchesOnlyTheAttitude) {
+  std::mt19937 rng(7);
+  double worst = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    const ErrorCovariance P = randomCovariance(rng);
+    const Vec3 dtheta = randomMatrix<3, 1>(rng, k % 2 ? 0.01 : 0.3);
+    ErrorCovariance G = ErrorCovariance::Identity();
+    G.block<3, 3>(ErrorStateFilter::kAtt, ErrorStateFilter::kAtt) = nav::Mat3::Identity() - nav::skew(0.5 * dtheta);
+    ErrorCovariance P_dense = G * P * G.transpose();
+    P_dense = (0.5 * (P_dense + P_dense.transpose())).eval();
+    ErrorCovariance P_fast = P;
+    nav::resetAttitudeError(P_fast, dtheta);
+    worst = std::max(worst, maxRelative(P_fast, P_dense));
+    ASSERT_TRUE((P_fast.array() == P_fast.transpose().array()).all()) << "not exactly symmetric, step " << k;
+    for (int i = 0; i < nav::kErrorStates; ++i)
+      for (int j = 0; j < nav::kErrorStates; ++j) {
+        const bool att = (i >= ErrorStateFilter::kAtt && i < ErrorStateFilter::kAtt + 3) ||
+                         (j >= ErrorStateFilter::kAtt && j < ErrorStateFilter::kAtt + 3);
+        if (!att) {
+          ASSERT_EQ(P_fast(i, j), P(i, j)) << "entry " << i << "," << j << " changed, step " << k;
+        }
+      }
+  }
+  std::printf("attitude reset on 3 rows/columns vs dense G P G', 1000 random P: %.1e (relative)\n", worst);
+  EXPECT_LT(worst, 1e-14);
+}
+
+// The filter's update as a whole (sparse P H', K through S^-1, expanded Joseph form,
+// reset on the attitude rows) against the dense formulas it replaced, at every one of
+// 600 updates along a turning, accelerating trajectory: the navigator's own Jacobians
+// (GPS position with lag and lever arm, GPS velocity 3 and 2 rows, baro, magnetometer,
+// AHRS attitude) and random sparse ones, with predictions in between.
+TEST(NavigationUpdate, FilterUpdateEqualsTheDenseFormulas) {
+  const double dt = 1.0 / 400.0;
+  ErrorStateFilter f = testFilter(nav::ProcessNoise(), 0.01);
+  std::mt19937 rng(11);
+  int step = 0;
+  double worst_P = 0.0, worst_d2 = 0.0, worst_p = 0.0, worst_q = 0.0;
+  int accepted = 0;
+  auto check = [&](auto y, auto H, auto R) {
+    constexpr int M = decltype(y)::RowsAtCompileTime;
+    const ErrorCovariance P0 = f.covariance();
+    const nav::NominalState x0 = f.state();
+    // The dense formulas (the filter's code before it exploited the structure).
+    const Eigen::Matrix<double, nav::kErrorStates, M> PHt = P0 * H.transpose();
+    const Eigen::Matrix<double, M, M> S = H * PHt + R;
+    const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
+    const double d2 = y.dot(llt.solve(y));
+    const Eigen::Matrix<double, nav::kErrorStates, M> K = llt.solve(PHt.transpose()).transpose();
+    const Eigen::Matrix<double, nav::kErrorStates, 1> dx = K * y;
+    const ErrorCovariance IKH = ErrorCovariance::Identity() - K * H;
+    ErrorCovariance P_ref = IKH * P0 * IKH.transpose() + K * R * K.transpose();
+    ErrorCovariance G = ErrorCovariance::Identity();
+    G.block<3, 3>(ErrorStateFilter::kAtt, ErrorStateFilter::kAtt) =
+        nav::Mat3::Identity() - nav::skew(0.5 * dx.template segment<3>(ErrorStateFilter::kAtt));
+    P_ref = (G * P_ref * G.transpose()).eval();
+    P_ref = (0.5 * (P_ref + P_ref.transpose())).eval();
+    const nav::Quat q_ref = (x0.orientation * nav::quatExp(dx.template segment<3>(ErrorStateFilter::kAtt))).normalized();
+
+    const nav::UpdateOutcome o = f.update<M>(y, H, R, 0.0);
+    ASSERT_TRUE(o.accepted) << "update " << accepted;
+    ++accepted;
+    worst_d2 = std::max(worst_d2, std::fabs(o.mahalanobis2 / d2 - 1.0));
+    worst_P = std::max(worst_P, maxRelative(f.propagatedCovariance(), P_ref));
+    worst_p = std::max(worst_p, (f.state().position_m - (x0.position_m + dx.template segment<3>(ErrorStateFilter::kPos))).norm());
+    worst_q = std::max(worst_q, f.state().orientation.angularDistance(q_ref));
+    const ErrorCovariance& P = f.propagatedCovariance();
+    ASSERT_TRUE((P.array() == P.transpose().array()).all()) << "not exactly symmetric after update " << accepted;
+  };
+  std::normal_distribution<double> small(0.0, 0.05);
+  for (int u = 0; u < 600; ++u) {
+    for (int i = 0; i < 3; ++i, ++step) f.predict(testForce(step * dt), testRate(step * dt), dt);
+    const nav::Mat3 Rb = f.state().orientation.toRotationMatrix();
+    const Vec3 y3(small(rng), small(rng), small(rng));
+    using H3 = Eigen::Matrix<double, 3, nav::kErrorStates>;
+    using H1 = Eigen::Matrix<double, 1, nav::kErrorStates>;
+    switch (u % 7) {
+      case 0: {  // GPS position, 50 ms lag, lever arm
+        H3 H = H3::Zero();
+        H.block<3, 3>(0, ErrorStateFilter::kPos).setIdentity();
+        H.block<3, 3>(0, ErrorStateFilter::kVel) = -0.05 * nav::Mat3::Identity();
+        H.block<3, 3>(0, ErrorStateFilter::kGpsBias).setIdentity();
+        H.block<3, 3>(0, ErrorStateFilter::kAtt) = -Rb * nav::skew(Vec3(0.3, 0.0, 0.1));
+        check(y3, H, nav::Mat3(Eigen::Vector3d(0.25, 0.25, 0.8).asDiagonal()));
+        break;
+      }
+      case 1: {  // GPS velocity, 3 and 2 rows
+        H3 H = H3::Zero();
+        H.block<3, 3>(0, ErrorStateFilter::kVel).setIdentity();
+        H.block<3, 3>(0, ErrorStateFilter::kAtt) = 0.05 * nav::skew(Rb * testForce(step * dt)) * Rb;
+        H.block<3, 3>(0, ErrorStateFilter::kAccelBias) = 0.05 * Rb;
+        if (u % 2) check(y3, H, nav::Mat3(nav::Mat3::Identity() * 0.01));
+        else check(Eigen::Vector2d(y3.head<2>()), Eigen::Matrix<double, 2, nav::kErrorStates>(H.topRows<2>()),
+                   Eigen::Matrix2d(Eigen::Matrix2d::Identity() * 0.01));
+        break;
+      }
+      case 2: {  // baro
+        H1 H = H1::Zero();
+        H(0, ErrorStateFilter::kPos + 2) = 1.0;
+        H(0, ErrorStateFilter::kBaroBias) = 1.0;
+        check(Eigen::Matrix<double, 1, 1>(y3.x()), H, Eigen::Matrix<double, 1, 1>(0.04));
+        break;
+      }
+      case 3: {  // magnetometer heading (tilt-dependent Jacobian)
+        H1 H = H1::Zero();
+        H.block<1, 3>(0, ErrorStateFilter::kAtt) = Eigen::RowVector3d(0.1, -0.2, 1.0) * Rb;
+        check(Eigen::Matrix<double, 1, 1>(0.1 * y3.x()), H, Eigen::Matrix<double, 1, 1>(0.003));
+        break;
+      }
+      case 4: {  // AHRS attitude
+        H3 H = H3::Zero();
+        H.block<3, 3>(0, ErrorStateFilter::kAtt).setIdentity();
+        check(Vec3(0.1 * y3), H, nav::Mat3(nav::Mat3::Identity() * 1e-3));
+        break;
+      }
+      case 5: {  // random sparse, 1 row
+        H1 H = randomJacobian<1>(rng, true);
+        if (H.isZero()) H(0, 0) = 1.0;
+        check(Eigen::Matrix<double, 1, 1>(y3.x()), H, Eigen::Matrix<double, 1, 1>(0.1));
+        break;
+      }
+      default: {  // random dense, 3 rows
+        check(y3, randomJacobian<3>(rng, false), nav::Mat3(nav::Mat3::Identity() * 0.1));
+        break;
+      }
+    }
+    if (HasFatalFailure()) return;
+  }
+  std::printf("filter update vs the dense formulas, %d updates: covariance %.1e (relative), y'S^-1y %.1e, "
+              "position %.1e m, attitude %.1e rad\n",
+              accepted, worst_P, worst_d2, worst_p, worst_q);
+  EXPECT_LT(worst_P, 1e-12);
+  EXPECT_LT(worst_d2, 1e-12);
+  EXPECT_LT(worst_p, 1e-9);
+  EXPECT_LT(worst_q, 1e-12);
+}
+
 
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);

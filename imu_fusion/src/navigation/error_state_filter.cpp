@@ -213,18 +213,32 @@ void ErrorStateFilter::inject(const Eigen::Matrix<double, kErrorStates, 1>& dx) 
   x_.baro_bias_m += dx(kBaroBias);
   x_.gps_bias_m += dx.segment<3>(kGpsBias);
   // Reset of the error state: the attitude error is now expressed about the corrected
-  // nominal attitude, G = I - skew(dtheta / 2) on that block.
-  ErrorCovariance G = ErrorCovariance::Identity();
-  G.block<3, 3>(kAtt, kAtt) = Mat3::Identity() - skew(0.5 * dtheta);
-  P_ = G * P_ * G.transpose();
-  P_ = (0.5 * (P_ + P_.transpose())).eval();  // eval: no aliasing with the transpose
+  // nominal attitude (P exactly symmetric here: josephUpdate mirrors its triangle).
+  resetAttitudeError(P_, dtheta);
+}
+
+void resetAttitudeError(ErrorCovariance& P, const Vec3& dtheta) {
+  constexpr int kAtt = ErrorStateFilter::kAtt;
+  const Mat3 G = Mat3::Identity() - skew(0.5 * dtheta);
+  // G P G' changes only the attitude rows (G P[att, :]) and columns (their transpose);
+  // the attitude block gets G on both sides, symmetrised (3 x 3).
+  // lazyProduct: coefficient-wise, not Eigen's blocked GEMM path (packing costs more
+  // than the 171 products themselves).
+  const Eigen::Matrix<double, 3, kErrorStates> rows = G.lazyProduct(P.middleRows<3>(kAtt));
+  const Mat3 Paa = rows.middleCols<3>(kAtt) * G.transpose();
+  P.middleRows<3>(kAtt) = rows;
+  P.middleCols<3>(kAtt) = rows.transpose();
+  P.block<3, 3>(kAtt, kAtt) = 0.5 * (Paa + Paa.transpose());
 }
 
 bool ErrorStateFilter::finite() const {
   return x_.position_m.allFinite() && x_.velocity_mps.allFinite() &&
          x_.orientation.coeffs().allFinite() && x_.gyro_bias_rps.allFinite() &&
          x_.accel_bias_mps2.allFinite() && std::isfinite(x_.baro_bias_m) && x_.gps_bias_m.allFinite() &&
-         P_.allFinite();
+         // A NaN or infinity anywhere makes the sum non-finite: one vectorised pass instead
+         // of a test and branch per entry (a quarter of an update's time). Finite entries
+         // can only overflow it beyond 1e306, where the covariance is broken anyway.
+         std::isfinite(P_.sum());
 }
 
 }  // namespace navigation
