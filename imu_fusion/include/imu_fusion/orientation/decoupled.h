@@ -281,18 +281,23 @@ class Decoupled {
         else gc -= g_perp * sm::sqrt(b2 / n2);
       }
     }
-    // The half step h = exp(theta/2) and the whole step h*h = (2 h.w^2 - 1, 2 h.w h.xyz)
-    // (the same axis: no series of its own). p: the step's product before
-    // renormalisation, unit to rounding (the series of fromRotationVectorFast is unit to
-    // < 1e-9 even at its 0.5 rad limit); mid = q_gyr * h: the orientation at the middle
-    // of the step, the instant of the accelerometer and magnetometer readings (header),
-    // formed alongside p from the old q_gyr, so that neither the renormalisation nor p is
-    // on the loop-carried chain q_gyr -> a_i -> acc_lp -> tilt correction -> bias -> q_gyr.
+    // The half step h = exp(theta/2); mid = q_gyr * h: the orientation at the middle of
+    // the step, the instant of the accelerometer and magnetometer readings (header). The
+    // whole step is h*h = (2 h.w^2 - 1, 2 h.w h.xyz) = 2 h.w h - 1 (the same axis: no
+    // series of its own), so the step's product p = q_gyr * h*h = 2 h.w mid - q_gyr
+    // comes from mid by 4 products and 4 differences instead of a second quaternion
+    // product (the same value but for rounding). p: before renormalisation, unit to
+    // rounding (the series of fromRotationVectorFast is unit to < 1e-9 even at its 0.5 rad
+    // limit). The accelerometer is rotated by mid, formed from the old q_gyr, so that
+    // neither p nor its renormalisation is on the loop-carried chain q_gyr -> a_i ->
+    // acc_lp -> tilt correction -> bias -> q_gyr (q_gyr's own chain grows by one product
+    // and one difference).
     const Quat<S> h = Quat<S>::fromRotationVectorFast(gc * (S(0.5) * dt));
     s_.half_step = h;
+    const Quat<S>& q0 = s_.q_gyr;
+    const Quat<S> mid = q0 * h;
     const S hw2 = S(2) * h.w;
-    const Quat<S> p = s_.q_gyr * Quat<S>(hw2 * h.w - S(1), hw2 * h.x, hw2 * h.y, hw2 * h.z);
-    const Quat<S> mid = s_.q_gyr * h;
+    const Quat<S> p(hw2 * mid.w - q0.w, hw2 * mid.x - q0.x, hw2 * mid.y - q0.y, hw2 * mid.z - q0.z);
     // renormalized() always returns a finite quaternion (normalized() gives the identity
     // for a non-finite one), so neither q_gyr nor q_tilt below needs a finiteness test.
     s_.q_gyr = p.renormalized();
@@ -406,8 +411,17 @@ class Decoupled {
     if (!(n2 > S(0) && n2 < S(1e30))) return;
     const S n = sm::sqrt(n2);
     // Rotated by the orientation at the reading's instant, the middle of the last gyro
-    // step (as the accelerometer, header): q_tg * conj(half_step).
-    const Vec3<S> me = (s_.q_tg * s_.half_step.conjugate()).rotate(m);
+    // step (as the accelerometer, header), q_tg * conj(half_step): first back by the half
+    // step in the sensor frame, m' = conj(h) m conj(h)* = m - h.w t + h.xyz x t with
+    // t = 2 h.xyz x m (rotate() with the conjugate's signs written in), then by q_tg.
+    // Two rotations cost what a product and a rotation do (two operations more), but the
+    // first needs neither q_tg nor anything else the update's end produces, so only one
+    // rotation follows the tilt correction on the update's longest chain (as before the
+    // mid-step readings).
+    const Quat<S>& hs = s_.half_step;
+    const Vec3<S> hu(hs.x, hs.y, hs.z);
+    const Vec3<S> ht = hu.cross(m) * S(2);
+    const Vec3<S> me = s_.q_tg.rotate(m - ht * hs.w + hu.cross(ht));
     const S horiz2 = me.x * me.x + me.y * me.y;
     if (!(horiz2 > S(1e-6) * n2)) return;
     S dt = s_.time_since_mag_s;
