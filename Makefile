@@ -27,7 +27,7 @@ build: configure
 	@$(MAKE) --no-print-directory -C $(BUILD_DIR) -j$(JOBS)
 
 # Every test: gtests of the ROS-free cores, rostests of the nodes. Ends with
-# "N passed, M failed" and fails when anything failed.
+# "N passed, M failed, K skipped" (the skipped ones named) and fails when anything failed.
 test: build
 	@./scripts/run_tests.sh $(BUILD_DIR)
 
@@ -52,7 +52,7 @@ fuzz: setup
 	@FUZZ_SECONDS=$(FUZZ_SECONDS) ./scripts/fuzz.sh build/fuzz
 
 # The ROS-free gtests under AddressSanitizer + UndefinedBehaviorSanitizer; ends with
-# "N passed, M failed" (test/sanitize, issue 10).
+# "N passed, M failed, K skipped" (test/sanitize).
 .PHONY: test-sanitize
 test-sanitize: setup
 	@JOBS=$(JOBS) ./scripts/test_sanitize.sh build/sanitize

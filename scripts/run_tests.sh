@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Builds and runs every test of the workspace (gtests and rostests), then prints the
-# failures and a closing line "N passed, M failed". Exits non-zero on any failure:
+# failures, the skipped tests and a closing line "N passed, M failed, K skipped". Exits non-zero on any failure:
 # catkin's run_tests target itself exits 0 even when tests fail, so the verdict comes
 # from the JUnit results, cross-checked with catkin_test_results.
 set -uo pipefail
@@ -12,7 +12,7 @@ rm -rf "$results"
 if ! make --no-print-directory -C "$build_dir" -j"${JOBS:-2}" tests > "$build_dir/tests_build.log" 2>&1; then
   tail -n 60 "$build_dir/tests_build.log"
   echo "test build failed (full log: $build_dir/tests_build.log)"
-  echo "0 passed, 1 failed"
+  echo "0 passed, 1 failed, 0 skipped"
   exit 1
 fi
 # catkin runs every test in the environment it snapshotted at configure time
@@ -20,7 +20,7 @@ fi
 # configured before its first message generation would hide the workspace's Python
 # messages from the tests. Re-run the configure step (cheap) so the snapshot has them.
 if ! grep -q "dist-packages" "$build_dir/catkin_generated/setup_cached.sh" 2>/dev/null; then
-  cmake "$build_dir" > "$build_dir/reconfigure.log" 2>&1 || { cat "$build_dir/reconfigure.log"; echo "0 passed, 1 failed"; exit 1; }
+  cmake "$build_dir" > "$build_dir/reconfigure.log" 2>&1 || { cat "$build_dir/reconfigure.log"; echo "0 passed, 1 failed, 0 skipped"; exit 1; }
 fi
 # The tests' own scripts import the workspace's messages and call its tools (frame_dump,
 # nmea_dump): give them the devel space's environment, as a user's shell would have.

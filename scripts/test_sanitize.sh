@@ -2,7 +2,7 @@
 # `make test-sanitize`: builds the ROS-free cores of the four packages and every
 # ROS-free gtest (test/sanitize, found from the packages' cmake files) with
 # AddressSanitizer + UndefinedBehaviorSanitizer (+ LeakSanitizer), replays the fuzzers'
-# regression inputs, runs everything, and ends with "N passed, M failed" (gtest cases;
+# regression inputs, runs everything, and ends with "N passed, M failed, K skipped" (gtest cases;
 # a test program that crashes, reports a sanitizer error or does not build counts as a
 # failure). Exits non-zero on any failure or sanitizer report.
 #
@@ -26,7 +26,7 @@ if ! cmake -S "$repo/test/sanitize" -B "$build" -DCMAKE_CXX_COMPILER="$cxx" \
     ${IMU_STACK_DATA_DIR:+-DIMU_STACK_DATA_DIR="$IMU_STACK_DATA_DIR"} > "$build/configure.log" 2>&1; then
   tail -n 40 "$build/configure.log"
   echo "sanitize: configure failed (log: $build/configure.log)"
-  echo "0 passed, 1 failed"
+  echo "0 passed, 1 failed, 0 skipped"
   exit 1
 fi
 # -k: one test that does not build must not hide the others (it counts as failed).
@@ -89,6 +89,7 @@ for t in names:
             passed += 1
         elif verdict == "skipped":
             skipped += 1
+            problems.append("SKIPPED %s: %s" % (t, name))
         else:
             failed += 1
             problems.append("%s: %s failed" % (t, name))
@@ -107,8 +108,6 @@ for t in names:
             problems.append("    " + l)
 for p in problems:
     print(p)
-if skipped:
-    print("(%d skipped)" % skipped)
-print("%d passed, %d failed" % (passed, failed))
+print("%d passed, %d failed, %d skipped" % (passed, failed, skipped))
 sys.exit(1 if failed else 0)
 EOF

@@ -27,4 +27,8 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t ${mcu_tests})
     add_rostest(${t})
   endforeach()
+  # The test counter itself (scripts/test_summary.py): no ROS graph, so no rostest.
+  catkin_run_tests_target("rosunit" "test_summary" "rosunit-test_summary.xml"
+    COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_summary_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/rosunit-test_summary.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tools)
 endif()

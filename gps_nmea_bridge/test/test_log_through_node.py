@@ -26,11 +26,17 @@ def dump(log):
     return [json.loads(l) for l in lines[:-1]], json.loads(lines[-1])
 
 
+def skip(test, reason):
+    """Skips `test`, marked for scripts/test_summary.py (rosunit records a skip as a pass)."""
+    print("SKIPPED %s: %s" % (test._testMethodName, reason))
+    test.skipTest(reason)
+
+
 class LogThroughNode(unittest.TestCase):
     def test_same_fixes_as_nmea_dump(self):
         log = rospy.get_param('~log')
         if not os.path.exists(log):
-            self.skipTest('no data: %s (set IMU_STACK_DATA_DIR)' % log)
+            skip(self, 'no data: %s (set IMU_STACK_DATA_DIR)' % log)
         expected, counters = dump(log)
         self.assertGreater(len(expected), 10)
         fixes, vels, diags = [], [], []

@@ -20,6 +20,12 @@ def log_lines(path):
     return [l + b'\r\n' for l in re.split(rb'\r\n|\r|\n', data) if l and not l.startswith(b'#')]
 
 
+def skip(test, reason):
+    """Skips `test`, marked for scripts/test_summary.py (rosunit records a skip as a pass)."""
+    print("SKIPPED %s: %s" % (test._testMethodName, reason))
+    test.skipTest(reason)
+
+
 class SerialReconnect(unittest.TestCase):
     def plug(self):
         master, slave = os.openpty()
@@ -45,7 +51,7 @@ class SerialReconnect(unittest.TestCase):
     def test_fixes_resume_after_replug(self):
         log = rospy.get_param('~log')
         if not os.path.exists(log):
-            self.skipTest('no data: %s (set IMU_STACK_DATA_DIR)' % log)
+            skip(self, 'no data: %s (set IMU_STACK_DATA_DIR)' % log)
         self.link = rospy.get_param('~port')
         lines = log_lines(log)
         fixes = []

@@ -25,12 +25,18 @@ def vec(v):
     return (v.x, v.y, v.z)
 
 
+def skip(test, reason):
+    """Skips `test`, marked for scripts/test_summary.py (rosunit records a skip as a pass)."""
+    print("SKIPPED %s: %s" % (test._testMethodName, reason))
+    test.skipTest(reason)
+
+
 class ReplayThroughDriver(unittest.TestCase):
     def test_values_equal_bag(self):
         rospy.init_node("driver_replay_test")
         path = rospy.get_param("bag")
         if not os.path.exists(path):
-            self.skipTest("%s not found (set IMU_STACK_DATA_DIR): replay test skipped" % path)
+            skip(self, "%s not found (set IMU_STACK_DATA_DIR): replay test skipped" % path)
         expected_imu, expected_mag = [], []
         with rosbag.Bag(path) as bag:
             for topic, msg, _ in bag.read_messages(topics=["/imu/data_raw", "/imu/mag"]):

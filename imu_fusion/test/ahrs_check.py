@@ -21,7 +21,7 @@ next to the repository); the files are given relative to it.
       explain; the one-time heading alignment at the first valid magnetometer reading of a
       filter whose heading was still unknown, variance pi^2, is not a flip).
 
-A missing data file makes the test pass with a printed "SKIPPED" (rostest cannot skip).
+A missing data file skips the test (marked for scripts/test_summary.py).
 """
 import json
 import math
@@ -41,6 +41,12 @@ from sensor_msgs.msg import Imu
 PKG = 'imu_fusion'
 MODE = None
 ARGS = []
+
+
+def skip(test, reason):
+    """Skips `test`, marked for scripts/test_summary.py (rosunit records a skip as a pass)."""
+    print("SKIPPED %s: %s" % (test._testMethodName, reason))
+    test.skipTest(reason)
 
 
 class Collector:
@@ -107,8 +113,7 @@ class AhrsCheck(unittest.TestCase):
 
     def check_broad(self, hdf5, start, duration, workdir):
         if not os.path.exists(hdf5):
-            print('SKIPPED: BROAD trial %s not found' % hdf5)
-            return
+            skip(self, 'BROAD trial %s not found' % hdf5)
         scripts = os.path.join(rospkg.RosPack().get_path(PKG), 'scripts')
         sys.path.insert(0, scripts)
         import broad_hdf5
@@ -149,8 +154,7 @@ class AhrsCheck(unittest.TestCase):
 
     def check_upside_down(self, bag):
         if not os.path.exists(bag):
-            print('SKIPPED: %s not found' % bag)
-            return
+            skip(self, '%s not found' % bag)
         import rosbag
         acc = np.array([(m.header.stamp.to_sec(), m.linear_acceleration.x, m.linear_acceleration.y,
                          m.linear_acceleration.z) for _, m, _ in rosbag.Bag(bag).read_messages(['/imu/data_raw'])])
@@ -194,8 +198,7 @@ class AhrsCheck(unittest.TestCase):
 
     def check_shaken(self, bag):
         if not os.path.exists(bag):
-            print('SKIPPED: %s not found' % bag)
-            return
+            skip(self, '%s not found' % bag)
         col = Collector()
         play(bag, 2, col)
         out = col.array()

@@ -22,11 +22,17 @@ def horizontal_distance_m(lat1, lon1, lat2, lon2):
     return EARTH_RADIUS_M * math.hypot(x, y)
 
 
+def skip(test, reason):
+    """Skips `test`, marked for scripts/test_summary.py (rosunit records a skip as a pass)."""
+    print("SKIPPED %s: %s" % (test._testMethodName, reason))
+    test.skipTest(reason)
+
+
 class NavigationBagCheck(unittest.TestCase):
     def test_track_follows_gps(self):
         bag = rospy.get_param("~bag", "")
         if not os.path.isfile(bag):
-            self.skipTest("real data not found: %s (set IMU_STACK_DATA_DIR)" % bag)
+            skip(self, "real data not found: %s (set IMU_STACK_DATA_DIR)" % bag)
         odoms, bad_odoms = [0], [0]
         latest_estimate = [None]
         diffs = []

@@ -16,6 +16,12 @@ import rostest
 ROOT = os.path.realpath(os.path.join(os.path.dirname(os.path.realpath(__file__)), '..', '..'))
 
 
+def skip(test, reason):
+    """Skips `test`, marked for scripts/test_summary.py (rosunit records a skip as a pass)."""
+    print("SKIPPED %s: %s" % (test._testMethodName, reason))
+    test.skipTest(reason)
+
+
 class McuImage(unittest.TestCase):
     def test_image_matches_host(self):
         frame_dump = shutil.which('frame_dump')
@@ -41,7 +47,7 @@ class McuImage(unittest.TestCase):
         print(log)
         skipped = re.search(r'^mcu: SKIPPED: (.*)$', log, re.M)
         if skipped:
-            self.skipTest(skipped.group(1))
+            skip(self, skipped.group(1))
         self.assertEqual(p.returncode, 0, log)
         self.assertRegex(log, r'(?m)^mcu: OK$')
         for name in ('mahony', 'decoupled', 'mahony_6d'):
