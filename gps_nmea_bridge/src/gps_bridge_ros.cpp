@@ -266,6 +266,7 @@ void GpsBridgeRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("proprietary", p.proprietary);
   stat.add("unknown", p.unknown);
   stat.add("malformed", p.malformed);
+  stat.add("repaired", p.repaired);
   stat.add("truncated", s.truncated);
   stat.add("over-long", s.overlong);
   stat.add("noise bytes", s.noise_bytes);

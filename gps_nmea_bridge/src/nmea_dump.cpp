@@ -54,9 +54,10 @@ int main(int argc, char** argv) {
       static_cast<unsigned long long>(stream.assembler().counters().epochs));
   // The finer counters go to stderr so that stdout keeps the documented format.
   std::fprintf(stderr,
-               "nmea_dump: decoded %llu, proprietary %llu, unknown %llu, malformed %llu, "
+               "nmea_dump: decoded %llu (repaired %llu), proprietary %llu, unknown %llu, malformed %llu, "
                "too short %llu, truncated %llu, over-long %llu, noise bytes %llu, late %llu\n",
                static_cast<unsigned long long>(p.decoded),
+               static_cast<unsigned long long>(p.repaired),
                static_cast<unsigned long long>(p.proprietary),
                static_cast<unsigned long long>(p.unknown),
                static_cast<unsigned long long>(p.malformed),

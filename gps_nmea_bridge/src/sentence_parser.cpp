@@ -85,6 +85,7 @@ ParseOutcome SentenceParser::parse(std::string_view frame, Sentence* out) {
     return ParseOutcome::kMalformed;
   }
   ++counters_.decoded;
+  if (type == SentenceType::kRMC && out->rmc.repaired) ++counters_.repaired;
   return ParseOutcome::kDecoded;
 }
 

@@ -82,22 +82,46 @@ bool decode_gga(const Fields& f, Gga* o) {
          in_range(o->sats_used, 0, 255) && non_negative(o->hdop) && non_negative(o->dgps_age_s);
 }
 
+// A mode indicator letter (NMEA 2.3+): autonomous, differential, estimated, float RTK,
+// manual, not valid, precise, RTK, simulator.
+bool is_mode_letter(std::string_view s) {
+  return s.size() == 1 && std::string_view("ADEFMNPRS").find(s[0]) != std::string_view::npos;
+}
+
 bool decode_rmc(const Fields& f, Rmc* o) {
   *o = Rmc{};
+  // Receivers that leave out a field put the mode indicator one or two places early:
+  //   ...,ddmmyy,magvar,mode*hh  (Motorola T805: no magnetic-variation direction)
+  //   ...,ddmmyy,mode*hh         (no magnetic variation at all)
+  // A letter that cannot be a number or an E/W direction there is unambiguous. The fields
+  // before it are the standard ones, so such a sentence is decoded and marked repaired.
+  std::string_view magvar_field = f[10], direction = f[11], mode = f[12], nav_status = f[13];
+  if (f.count == 12 && direction != "E" && direction != "W" && is_mode_letter(direction)) {
+    direction = {};
+    mode = f[11];
+    o->repaired = true;
+  } else if (f.count == 11 && is_mode_letter(f[10])) {
+    magvar_field = {};
+    direction = {};
+    mode = f[10];
+    o->repaired = true;
+  }
   std::optional<double> magvar;
   if (!(parse_time_of_day(f[1], &o->time_s) && parse_char(f[2], &o->status) &&
         parse_angle(f[3], f[4], true, &o->lat_deg) &&
         parse_angle(f[5], f[6], false, &o->lon_deg) && parse_double(f[7], &o->speed_knots) &&
         parse_double(f[8], &o->course_deg) && parse_ddmmyy(f[9], &o->date) &&
-        parse_double(f[10], &magvar) && parse_char(f[12], &o->mode) &&
-        parse_char(f[13], &o->nav_status) && non_negative(o->speed_knots) &&
+        parse_double(magvar_field, &magvar) && parse_char(mode, &o->mode) &&
+        parse_char(nav_status, &o->nav_status) && non_negative(o->speed_knots) &&
         in_range(o->course_deg, 0.0, 360.0))) {
     return false;
   }
   if (magvar) {
-    if (f[11] == "W") o->magvar_deg = -*magvar;
-    else if (f[11] == "E" || f[11].empty()) o->magvar_deg = magvar;
-    else return false;
+    if (direction == "W") o->magvar_deg = -*magvar;
+    else if (direction == "E") o->magvar_deg = magvar;
+    else if (!direction.empty()) return false;
+    // Without a direction only a zero variation has a known sign.
+    else if (!o->repaired || *magvar == 0.0) o->magvar_deg = magvar;
   }
   return true;
 }

@@ -287,3 +287,21 @@ TEST(Epochs, QualityFromRmcModeWithoutGga) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Epochs, RepairedRmcGivesVelocityAndDate) {
+  // Motorola T805: no magnetic-variation direction, the mode in its place.
+  SentenceFeed run;
+  run.feed({"$GPRMC,212614.879,A,4839.9488,N,00214.8863,E,0.56,344.41,181207,0,A"});
+  run.finish();
+  ASSERT_EQ(run.fixes.size(), 1u);
+  ASSERT_TRUE(run.fixes[0].speed_mps);
+  EXPECT_NEAR(*run.fixes[0].speed_mps, 0.56 * 1852.0 / 3600.0, 1e-9);
+  EXPECT_DOUBLE_EQ(*run.fixes[0].course_deg, 344.41);
+  ASSERT_TRUE(run.fixes[0].date);
+  EXPECT_EQ(run.fixes[0].date->year, 2007);
+  EXPECT_EQ(run.stream.parser().counters().repaired, 1u);
+}
+
+}  // namespace

@@ -289,3 +289,82 @@ TEST(Splitter, CommentLinesAreSkipped) {
 }
 
 }  // namespace
+
+namespace {
+
+// RMC as some receivers send it, with a field left out before the mode indicator.
+TEST(LenientRmc, ModeInTheDirectionPlaceIsRepaired) {
+  // Motorola T805 (gpsd's regression logs): magnetic variation "0", no E/W, then the mode.
+  SentenceParser parser;
+  Sentence s;
+  ASSERT_EQ(parser.parse("$GPRMC,212614.879,A,4839.9488,N,00214.8863,E,0.56,344.41,181207,0,A*77", &s),
+            ParseOutcome::kDecoded);
+  EXPECT_TRUE(s.rmc.repaired);
+  EXPECT_EQ(s.rmc.mode, 'A');
+  EXPECT_DOUBLE_EQ(*s.rmc.speed_knots, 0.56);
+  EXPECT_DOUBLE_EQ(*s.rmc.course_deg, 344.41);
+  ASSERT_TRUE(s.rmc.date);
+  EXPECT_EQ(s.rmc.date->year, 2007);
+  EXPECT_EQ(s.rmc.date->month, 12);
+  EXPECT_EQ(s.rmc.date->day, 18);
+  ASSERT_TRUE(s.rmc.magvar_deg);
+  EXPECT_EQ(*s.rmc.magvar_deg, 0.0);
+  EXPECT_EQ(parser.counters().repaired, 1u);
+  EXPECT_EQ(parser.counters().malformed, 0u);
+}
+
+TEST(LenientRmc, ModeInTheVariationPlaceIsRepaired) {
+  SentenceParser parser;
+  Sentence s;
+  ASSERT_EQ(parser.parse(with_checksum("$GPRMC,212614.879,A,4839.9488,N,00214.8863,E,0.56,344.41,181207,D"), &s),
+            ParseOutcome::kDecoded);
+  EXPECT_TRUE(s.rmc.repaired);
+  EXPECT_EQ(s.rmc.mode, 'D');
+  EXPECT_FALSE(s.rmc.magvar_deg);
+  EXPECT_EQ(parser.counters().repaired, 1u);
+}
+
+TEST(LenientRmc, StandardLayoutsAreNotRepaired) {
+  SentenceParser parser;
+  Sentence s;
+  // NMEA 2.0 without a mode, variation east (Magellan eC-10, gpsd's logs).
+  ASSERT_EQ(parser.parse("$GPRMC,205206.00,A,4405.556,N,12118.398,W,000.0,000.0,090605,0.0,E*49", &s),
+            ParseOutcome::kDecoded);
+  EXPECT_FALSE(s.rmc.repaired);
+  EXPECT_EQ(s.rmc.mode, '\0');
+  // Variation west: its sign is kept.
+  ASSERT_EQ(parser.parse(with_checksum("$GPRMC,212614.879,A,4839.9488,N,00214.8863,E,0.56,344.41,181207,3.5,W,A"), &s),
+            ParseOutcome::kDecoded);
+  EXPECT_FALSE(s.rmc.repaired);
+  EXPECT_DOUBLE_EQ(*s.rmc.magvar_deg, -3.5);
+  EXPECT_EQ(parser.counters().repaired, 0u);
+}
+
+TEST(LenientRmc, AVariationWithoutDirectionHasNoSign) {
+  Sentence s;
+  ASSERT_EQ(parse(with_checksum("$GPRMC,212614.879,A,4839.9488,N,00214.8863,E,0.56,344.41,181207,2.5,A"), &s),
+            ParseOutcome::kDecoded);
+  EXPECT_TRUE(s.rmc.repaired);
+  EXPECT_FALSE(s.rmc.magvar_deg);  // east or west is unknown: dropped, the rest kept
+  EXPECT_DOUBLE_EQ(*s.rmc.speed_knots, 0.56);
+}
+
+TEST(LenientRmc, WhatIsReallyMalformedStaysRefused) {
+  SentenceParser parser;
+  Sentence s;
+  const std::string head = "$GPRMC,212614.879,A,4839.9488,N,00214.8863,E,0.56,344.41,181207,";
+  for (const char* tail : {"0,X",       // not a direction, not a mode
+                           "0,AA",      // two letters
+                           "x,A",       // variation not a number
+                           "0,Q,A",     // a 13-field sentence with a bad direction
+                           "Z",         // not a mode letter in the variation place
+                           "0,A,A,A,A"}) {
+    EXPECT_EQ(parser.parse(with_checksum(head + tail), &s), ParseOutcome::kMalformed) << tail;
+  }
+  EXPECT_EQ(parser.parse(with_checksum("$GPRMC,212614.879,A,4839.9488,N,00214.8863,E,0.56,361.0,181207,0,A"), &s),
+            ParseOutcome::kMalformed);  // course out of range, repaired or not
+  EXPECT_EQ(parser.counters().repaired, 0u);
+  EXPECT_EQ(parser.counters().malformed, 7u);
+}
+
+}  // namespace

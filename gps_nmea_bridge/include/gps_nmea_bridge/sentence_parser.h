@@ -34,6 +34,7 @@ struct ParserCounters {
   uint64_t proprietary = 0;
   uint64_t unknown = 0;
   uint64_t malformed = 0;
+  uint64_t repaired = 0;      // decoded after accepting a receiver's known field shift
 };
 
 class SentenceParser {

@@ -50,6 +50,7 @@ struct Rmc {
   char mode = '\0';        // NMEA 2.3+: A autonomous, D differential, E dead reckoning,
                            // F float RTK, R RTK, N not valid, ...
   char nav_status = '\0';  // NMEA 4.1+ integrity: S safe, C caution, U unsafe, V none given
+  bool repaired = false;   // a receiver's known field shift accepted (see decode_rmc)
 };
 
 struct Gsa {
