@@ -25,6 +25,8 @@ PACKAGES=(
   clang libclang-rt-14-dev xvfb x11-apps imagemagick rviz
   # ground station: a real browser for its tests, a WebSocket client for its node tests
   chromium python3-websocket
+  # a stepped clock for one process (test/faults/clock_step.test)
+  faketime
   # MCU toolchain and emulator
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   # build tools

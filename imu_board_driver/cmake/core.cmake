@@ -6,7 +6,9 @@ find_package(yaml-cpp REQUIRED)  # Debian's libyaml-cpp-dev
 add_library(imu_board_core
   src/calibration.cpp
   src/stamp_mapper.cpp
-  src/serial_port.cpp)
+  src/serial_port.cpp
+  src/host_clock.cpp
+  src/sensor_watch.cpp)
 target_include_directories(imu_board_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # Debian 12's yaml-cpp 0.7 config defines the yaml-cpp target (and YAML_CPP_LIBRARIES).
 target_link_libraries(imu_board_core PUBLIC yaml-cpp)
@@ -25,6 +27,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_stamp_mapper test/test_stamp_mapper.cpp)
   if(TARGET test_stamp_mapper)
     target_link_libraries(test_stamp_mapper imu_board_core gtest_main)
+  endif()
+  catkin_add_gtest(test_host_health test/test_host_health.cpp)
+  if(TARGET test_host_health)
+    target_link_libraries(test_host_health imu_board_core gtest_main)
   endif()
   catkin_add_gtest(test_serial_port test/test_serial_port.cpp)
   if(TARGET test_serial_port)

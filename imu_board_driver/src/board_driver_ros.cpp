@@ -41,7 +41,8 @@ bool getThree(const DataFields& f, FieldId a, FieldId b, FieldId c, double out[3
   return true;
 }
 
-double wallNow() { return ros::WallTime::now().toSec(); }
+const char* const kSensorNames[] = {"accelerometer/gyroscope", "magnetometer", "barometer", "GPS"};
+
 
 }  // namespace
 
@@ -76,9 +77,19 @@ BoardDriverRos::BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh,
   diagnostics_.setHardwareID("imu_board@" + params_.port);
   diagnostics_.add("connection", this, &BoardDriverRos::diagnoseConnection);
   diagnostics_.add("frames", this, &BoardDriverRos::diagnoseCounters);
-  last_diag_time_ = ros::WallTime::now();
-  diagnostics_timer_ =
-      nh_.createTimer(ros::Duration(0.5), [this](const ros::TimerEvent&) { diagnostics_.update(); });
+  sensors_.assign(kSensors, SensorWatch(params_.sensor_warn_after_s, params_.sensor_error_after_s));
+  sensors_[kSensorGps] = SensorWatch(params_.gps_warn_after_s, params_.gps_error_after_s);
+  for (int i = 0; i < kSensors; ++i) {
+    diagnostics_.add(kSensorNames[i], [this, i](diagnostic_updater::DiagnosticStatusWrapper& stat) {
+      diagnoseSensor(stat, i);
+    });
+  }
+  last_diag_steady_s_ = steadyNowS();
+  // Checked four times a second, published at once when a sensor's state changes, so
+  // that a silent sensor shows within a second (diagnostic_updater alone publishes
+  // every ~diagnostic_period, 1 s).
+  diagnostics_timer_ = nh_.createSteadyTimer(ros::WallDuration(0.25),
+                                             [this](const ros::SteadyTimerEvent&) { updateDiagnostics(); });
 
   // false: a recorder or a test can subscribe everywhere first, then ~set_streaming true
   // starts the board, so that the bag holds the flight from its first sample.
@@ -116,6 +127,21 @@ void BoardDriverRos::loadParameters() {
   pnh_.param("reconnect_max_interval_s", params_.reconnect_max_interval_s,
              params_.reconnect_max_interval_s);
   pnh_.param("no_data_timeout_s", params_.no_data_timeout_s, params_.no_data_timeout_s);
+  pnh_.param("sensor_warn_after_s", params_.sensor_warn_after_s, params_.sensor_warn_after_s);
+  pnh_.param("sensor_error_after_s", params_.sensor_error_after_s, params_.sensor_error_after_s);
+  pnh_.param("gps_warn_after_s", params_.gps_warn_after_s, params_.gps_warn_after_s);
+  pnh_.param("gps_error_after_s", params_.gps_error_after_s, params_.gps_error_after_s);
+  auto checkSilence = [](double& warn, double& error, double warn_default, double error_default,
+                         const char* what) {
+    if (!(warn > 0.0 && error > warn && std::isfinite(error))) {
+      ROS_ERROR("~%s_warn_after_s / ~%s_error_after_s must satisfy 0 < warn < error (got %g, %g); "
+                "using %g, %g", what, what, warn, error, warn_default, error_default);
+      warn = warn_default;
+      error = error_default;
+    }
+  };
+  checkSilence(params_.sensor_warn_after_s, params_.sensor_error_after_s, 0.5, 4.0, "sensor");
+  checkSilence(params_.gps_warn_after_s, params_.gps_error_after_s, 3.0, 10.0, "gps");
   pnh_.param("send_checksum", params_.send_checksum, params_.send_checksum);
   pnh_.param("realtime_priority", params_.realtime_priority, params_.realtime_priority);
   if (params_.realtime_priority < 0 || params_.realtime_priority > 99) {
@@ -193,18 +219,20 @@ void BoardDriverRos::loadParameters() {
 // Reader thread
 
 bool BoardDriverRos::openPort() {
-  if (!port_.open(params_.port, params_.baud)) {
+  std::string error;
+  if (!port_.open(params_.port, params_.baud, &error)) {
     std::lock_guard<std::mutex> lock(stats_mutex_);
-    if (port_.lastError() != last_port_error_) {
-      ROS_WARN("board port %s: %s (retrying)", params_.port.c_str(), port_.lastError().c_str());
-      last_port_error_ = port_.lastError();
+    if (error != last_port_error_) {
+      ROS_WARN("board port %s: %s (retrying)", params_.port.c_str(), error.c_str());
+      last_port_error_ = error;
     }
     return false;
   }
   {
     std::lock_guard<std::mutex> lock(stats_mutex_);
     last_port_error_.clear();
-    last_data_time_ = ros::WallTime::now();
+    last_data_steady_s_ = steadyNowS();
+    for (SensorWatch& w : sensors_) w.restart(last_data_steady_s_);
   }
   decoder_.reset();
   ROS_INFO("board connected on %s at %d baud (%s mode)", params_.port.c_str(), params_.baud,
@@ -255,40 +283,44 @@ void BoardDriverRos::readLoop() {
       }
       connected_ = false;
       if (!openPort()) {
-        const auto until = ros::WallTime::now() + ros::WallDuration(backoff_s);
-        while (!stop_ && ros::WallTime::now() < until) {
+        const double until = steadyNowS() + backoff_s;
+        while (!stop_ && steadyNowS() < until) {
           ros::WallDuration(0.02).sleep();
           if (after_read_) after_read_();
         }
+        checkHostClock();
         backoff_s = std::min(backoff_s * 2.0, params_.reconnect_max_interval_s);
         continue;
       }
       backoff_s = 0.05;
       was_connected = true;
       onConnected();
-      next_poll_s = wallNow();
+      next_poll_s = steadyNowS();
     }
 
     int timeout_ms = 100;
     if (params_.mode == "poll") {
-      const double now = wallNow();
+      const double now = steadyNowS();
       if (now >= next_poll_s) {
         std::string result;
-        if (!gathering_ && !sendCommand(Command{'R', 1}, result))
+        bool gathering;
+        {
+          std::lock_guard<std::mutex> lock(gather_mutex_);
+          gathering = gathering_;
+        }
+        if (!gathering && !sendCommand(Command{'R', 1}, result))
           ROS_WARN_THROTTLE(5.0, "poll request failed: %s", result.c_str());
         next_poll_s = std::max(next_poll_s + poll_period_s, now);
       }
-      timeout_ms = std::max(1, static_cast<int>((next_poll_s - wallNow()) * 1000.0));
+      timeout_ms = std::max(1, static_cast<int>((next_poll_s - steadyNowS()) * 1000.0));
     }
 
-    const ssize_t n = port_.read(buf, sizeof(buf), timeout_ms);
+    std::string read_error;
+    const ssize_t n = port_.read(buf, sizeof(buf), timeout_ms, &read_error);
+    checkHostClock();
     if (n < 0) {
-      ROS_WARN("board port %s lost: %s; reconnecting", params_.port.c_str(),
-               port_.lastError().c_str());
-      {
-        std::lock_guard<std::mutex> lock(write_mutex_);
-        port_.close();
-      }
+      ROS_WARN("board port %s lost: %s; reconnecting", params_.port.c_str(), read_error.c_str());
+      port_.close();
       std::vector<Frame> rest;
       decoder_.finish(rest);  // a partial frame at the cut is counted, not published
       continue;
@@ -296,14 +328,29 @@ void BoardDriverRos::readLoop() {
     if (n == 0) continue;
 
     const double host_time_s = ros::Time::now().toSec();
+    read_steady_s_ = steadyNowS();
     frames_.clear();
     decoder_.feed(buf, static_cast<size_t>(n), frames_);
     for (const Frame& frame : frames_) handleFrame(frame, host_time_s);
     std::lock_guard<std::mutex> lock(stats_mutex_);
     counters_snapshot_ = decoder_.counters();
-    if (!frames_.empty()) last_data_time_ = ros::WallTime::now();
+    if (!frames_.empty()) last_data_steady_s_ = read_steady_s_;
   }
   connected_ = false;
+}
+
+// A step of the wall clock (NTP, a person, a resumed VM) is not a board reset: the
+// mapper starts over on the new host time instead of holding stamps above the old one.
+void BoardDriverRos::checkHostClock() {
+  const double step_s = clock_steps_.update(readClocks());
+  if (step_s == 0) return;
+  stamp_mapper_.reset();
+  have_data_stamp_ = false;
+  ROS_WARN("host clock stepped %s by %.3f s: board stamps re-anchored to the new host time",
+           step_s < 0 ? "back" : "forward", std::fabs(step_s));
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  host_clock_steps_ = clock_steps_.steps();
+  last_host_clock_step_s_ = step_s;
 }
 
 ros::Time BoardDriverRos::stampFor(const DataFields& fields, double host_time_s) {
@@ -316,7 +363,10 @@ ros::Time BoardDriverRos::stampFor(const DataFields& fields, double host_time_s)
     std::lock_guard<std::mutex> lock(stats_mutex_);
     board_resets_ = stamp_mapper_.resetCount();
   }
-  drift_ppm_ = stamp_mapper_.driftPpm();
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    drift_ppm_ = stamp_mapper_.driftPpm();
+  }
   last_data_stamp_ = ros::Time(std::max(stamp, 0.0));
   last_data_host_s_ = host_time_s;
   have_data_stamp_ = true;
@@ -326,7 +376,16 @@ ros::Time BoardDriverRos::stampFor(const DataFields& fields, double host_time_s)
 void BoardDriverRos::handleFrame(const Frame& frame, double host_time_s) {
   switch (frame.code) {
     case 'D':
-      if (decoder_.parseData(frame, fields_)) handleData(fields_, host_time_s);
+      if (decoder_.parseData(frame, fields_)) {
+        if (std::memchr(frame.payload, 's', frame.payload_len)) {
+          BoardStatus status = board_status_;
+          if (status.parsePayload(frame.payload_view())) {
+            std::lock_guard<std::mutex> lock(stats_mutex_);
+            board_status_ = status;
+          }
+        }
+        handleData(fields_, host_time_s);
+      }
       break;
     case 'G': {
       // Published as a shared pointer (here and below): a subscriber in the same nodelet
@@ -344,6 +403,7 @@ void BoardDriverRos::handleFrame(const Frame& frame, double host_time_s) {
       nmea_pub_.publish(msg_ptr);
       std::lock_guard<std::mutex> lock(stats_mutex_);
       ++gps_count_;
+      sensors_[kSensorGps].seen(read_steady_s_);
       break;
     }
     case 'E': {
@@ -425,6 +485,7 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
     imu_pub_.publish(imu_ptr);
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++imu_count_;
+    sensors_[kSensorImu].seen(read_steady_s_);
     if (clipped) ++saturated_;
     if (!(has_accel && has_gyro)) ++incomplete_imu_;
   }
@@ -443,6 +504,7 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
     mag_pub_.publish(mag_ptr);
     std::lock_guard<std::mutex> lock(stats_mutex_);
     ++mag_count_;
+    sensors_[kSensorMag].seen(read_steady_s_);
   }
 
   if (has_temperature) {
@@ -471,6 +533,7 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
       pressure_pub_.publish(p_ptr);
       std::lock_guard<std::mutex> lock(stats_mutex_);
       ++pressure_count_;
+      sensors_[kSensorBaro].seen(read_steady_s_);
     } else {
       ROS_WARN_THROTTLE(5.0, "board sent a non-positive pressure (%g Pa): dropped", p_pa);
     }
@@ -541,8 +604,11 @@ bool BoardDriverRos::sendCommand(const Command& command, std::string& sent_or_er
     sent_or_error = "board not connected (" + params_.port + ")";
     return false;
   }
-  if (!port_.write(frame, len, 500)) {
-    sent_or_error = "write failed: " + port_.lastError();
+  std::string error;
+  if (!port_.write(frame, len, 500, &error)) {
+    sent_or_error = port_.isOpen() || error != "serial port is not open"
+                        ? "write failed: " + error
+                        : "board not connected (" + params_.port + ")";
     return false;
   }
   sent_or_error.assign(frame, len - 2);  // without CR LF, for display
@@ -621,7 +687,8 @@ bool BoardDriverRos::onGather(Gather::Request& req, Gather::Response& res) {
 
 void BoardDriverRos::diagnoseConnection(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   std::lock_guard<std::mutex> lock(stats_mutex_);
-  const double silent_s = (ros::WallTime::now() - last_data_time_).toSec();
+  const double now = steadyNowS();
+  const double silent_s = now - last_data_steady_s_;
   if (!connected_) {
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::ERROR, "disconnected: %s",
                   last_port_error_.empty() ? "opening" : last_port_error_.c_str());
@@ -640,12 +707,13 @@ void BoardDriverRos::diagnoseConnection(diagnostic_updater::DiagnosticStatusWrap
   stat.add("reconnects", reconnects_);
   stat.add("board clock resets", board_resets_);
   stat.add("board clock drift (ppm)", drift_ppm_);
+  stat.add("host clock steps", host_clock_steps_);
+  stat.add("last host clock step (s)", last_host_clock_step_s_);
   stat.add("board errors (E frames)", board_errors_);
   stat.add("last board error", last_board_error_);
   stat.add("board log messages (L frames)", board_logs_);
 
-  const ros::WallTime now = ros::WallTime::now();
-  const double dt = std::max((now - last_diag_time_).toSec(), 1e-3);
+  const double dt = std::max(now - last_diag_steady_s_, 1e-3);
   const uint64_t counts[5] = {imu_count_, mag_count_, pressure_count_, temperature_count_,
                               gps_count_};
   const char* names[5] = {"rate imu (Hz)", "rate mag (Hz)", "rate pressure (Hz)",
@@ -654,7 +722,60 @@ void BoardDriverRos::diagnoseConnection(diagnostic_updater::DiagnosticStatusWrap
     stat.add(names[i], (counts[i] - last_diag_counts_[i]) / dt);
     last_diag_counts_[i] = counts[i];
   }
-  last_diag_time_ = now;
+  last_diag_steady_s_ = now;
+}
+
+// Publishes at once when a sensor's state changed since the last publication.
+void BoardDriverRos::updateDiagnostics() {
+  std::string signature;
+  {
+    std::lock_guard<std::mutex> lock(stats_mutex_);
+    const double now = steadyNowS();
+    for (const SensorWatch& w : sensors_) signature += static_cast<char>('0' + static_cast<int>(w.health(now)));
+    signature.append(board_status_.code, kBoardElements);
+    signature += connected_ ? 'c' : 'd';
+  }
+  // The updater's own period runs on ROS time, which a stepped clock would hold back:
+  // publish on the monotonic clock, every second and at every change.
+  const double now = steadyNowS();
+  if (signature != health_signature_ || now - last_publish_steady_s_ >= 1.0) {
+    health_signature_ = signature;
+    last_publish_steady_s_ = now;
+    diagnostics_.force_update();
+  }
+}
+
+// One sensor: its readings' arrival and, where the firmware sends it, the board's flag.
+void BoardDriverRos::diagnoseSensor(diagnostic_updater::DiagnosticStatusWrapper& stat, int sensor) {
+  static const BoardElement kElement[] = {BoardElement::kAccelerometer, BoardElement::kMagnetometer,
+                                          BoardElement::kBarometer, BoardElement::kGps};
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  const double now = steadyNowS();
+  const SensorWatch& w = sensors_[sensor];
+  const SensorHealth health = w.health(now);
+  // The accelerometer and gyroscope share one message; the board flags them apart.
+  BoardElement element = kElement[sensor];
+  const char* element_name = kSensorNames[sensor];
+  if (sensor == kSensorImu && !board_status_.failed(element) &&
+      board_status_.failed(BoardElement::kGyroscope)) {
+    element = BoardElement::kGyroscope;
+    element_name = "gyroscope";
+  }
+  const char code = board_status_.code[static_cast<int>(element)];
+  using diagnostic_msgs::DiagnosticStatus;
+  if (board_status_.failed(element)) {
+    stat.summaryf(DiagnosticStatus::ERROR, "board reports %s: %s", element_name, BoardStatus::describe(code));
+  } else if (health == SensorHealth::kError) {
+    stat.summaryf(DiagnosticStatus::ERROR, "no readings for %.1f s", w.silentS(now));
+  } else if (health == SensorHealth::kWarn) {
+    stat.summaryf(DiagnosticStatus::WARN, "no readings for %.1f s", w.silentS(now));
+  } else if (health == SensorHealth::kNotSeen) {
+    stat.summary(DiagnosticStatus::WARN, "no readings yet");
+  } else {
+    stat.summary(DiagnosticStatus::OK, "readings arriving");
+  }
+  stat.add("silent (s)", health == SensorHealth::kNotSeen ? -1.0 : w.silentS(now));
+  stat.add("board status", BoardStatus::describe(code));
 }
 
 void BoardDriverRos::diagnoseCounters(diagnostic_updater::DiagnosticStatusWrapper& stat) {

@@ -205,6 +205,7 @@ void FrameDecoder::finish(std::vector<Frame>& out) {
 }
 
 void FrameDecoder::onUnknownField(std::string_view name) {
+  if (name == "st") return;  // the board's status flags: text, read by the driver
   // FNV-1a: distinct names are remembered as 64-bit hashes in a sorted, capped vector
   // (a collision would merely undercount by one).
   uint64_t h = 1469598103934665603ull;

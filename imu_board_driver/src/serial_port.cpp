@@ -40,18 +40,41 @@ std::string errnoText(int e) { return std::strerror(e); }
 
 SerialPort::~SerialPort() { close(); }
 
+bool SerialPort::isOpen() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return fd_ >= 0;
+}
+
+int SerialPort::fd() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return fd_;
+}
+
+std::string SerialPort::path() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return path_;
+}
+
+std::string SerialPort::lastError() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return error_;
+}
+
 bool SerialPort::isSupportedBaud(int baud) {
   speed_t s;
   return speedOf(baud, s);
 }
 
-bool SerialPort::fail(const std::string& what) {
+bool SerialPort::fail(const std::string& what, std::string* error) {
   error_ = what;
+  if (error) *error = what;
   return false;
 }
 
-bool SerialPort::open(const std::string& path, int baud) {
-  close();
+bool SerialPort::open(const std::string& path, int baud, std::string* error) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  closeLocked();
+  auto fail = [&](const std::string& what) { return SerialPort::fail(what, error); };
   speed_t speed;
   if (!speedOf(baud, speed)) {
     return fail("unsupported baud rate " + std::to_string(baud) +
@@ -99,48 +122,58 @@ bool SerialPort::open(const std::string& path, int baud) {
 }
 
 void SerialPort::close() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  closeLocked();
+}
+
+void SerialPort::closeLocked() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
 }
 
-ssize_t SerialPort::read(char* buf, size_t cap, int timeout_ms) {
-  if (fd_ < 0) {
-    error_ = "serial port is not open";
-    return -1;
+ssize_t SerialPort::read(char* buf, size_t cap, int timeout_ms, std::string* error) {
+  int fd;
+  std::string path;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fd = fd_;
+    path = path_;
+    if (fd < 0) {
+      fail("serial port is not open", error);
+      return -1;
+    }
   }
+  // Waiting and reading happen without the lock: only this thread closes the port.
+  auto failed = [&](const std::string& what) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fail(what, error);
+    return ssize_t{-1};
+  };
   if (cap == 0) return 0;
-  struct pollfd p{fd_, POLLIN, 0};
+  struct pollfd p{fd, POLLIN, 0};
   int r;
   do {
     r = ::poll(&p, 1, timeout_ms);
   } while (r < 0 && errno == EINTR);
-  if (r < 0) {
-    error_ = "poll on " + path_ + " failed: " + errnoText(errno);
-    return -1;
-  }
+  if (r < 0) return failed("poll on " + path + " failed: " + errnoText(errno));
   if (r == 0) return 0;
-  if (p.revents & POLLNVAL) {
-    error_ = "serial port " + path_ + " descriptor is invalid";
-    return -1;
-  }
+  if (p.revents & POLLNVAL) return failed("serial port " + path + " descriptor is invalid");
   // Read what is there even when hang-up is also reported (last bytes before unplug).
   ssize_t n;
   do {
-    n = ::read(fd_, buf, cap);
+    n = ::read(fd, buf, cap);
   } while (n < 0 && errno == EINTR);
   if (n > 0) return n;
   if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK) && !(p.revents & (POLLHUP | POLLERR))) {
     return 0;
   }
-  if (n < 0) {
-    error_ = "read from " + path_ + " failed: " + errnoText(errno);
-  } else {
-    error_ = "serial port " + path_ + " hung up (device gone or other end closed)";
-  }
-  return -1;
+  if (n < 0) return failed("read from " + path + " failed: " + errnoText(errno));
+  return failed("serial port " + path + " hung up (device gone or other end closed)");
 }
 
-bool SerialPort::write(const char* data, size_t len, int timeout_ms) {
+bool SerialPort::write(const char* data, size_t len, int timeout_ms, std::string* error) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto fail = [&](const std::string& what) { return SerialPort::fail(what, error); };
   if (fd_ < 0) return fail("serial port is not open");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
   size_t done = 0;

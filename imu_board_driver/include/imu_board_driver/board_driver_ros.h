@@ -26,6 +26,8 @@
 #include "imu_board_driver/command_parser.h"
 #include "imu_board_driver/frame_decoder.h"
 #include "imu_board_driver/frame_encoder.h"
+#include "imu_board_driver/host_clock.h"
+#include "imu_board_driver/sensor_watch.h"
 #include "imu_board_driver/serial_port.h"
 #include "imu_board_driver/stamp_mapper.h"
 
@@ -52,6 +54,12 @@ struct DriverParams {
   double temperature_stddev_degc = 0.5;
   double reconnect_max_interval_s = 1.0;     // back-off cap between reopen attempts
   double no_data_timeout_s = 1.0;            // connected but silent for this long: warn
+  // A sensor whose readings stop: WARN after this much silence, ERROR after the second
+  // (accelerometer/gyroscope, magnetometer, barometer; the GPS, about 1 Hz, has its own).
+  double sensor_warn_after_s = 0.5;
+  double sensor_error_after_s = 4.0;
+  double gps_warn_after_s = 3.0;
+  double gps_error_after_s = 10.0;
   bool send_checksum = false;                // append *HH to the commands we send
   // SCHED_FIFO priority (1..99) of the reader thread, 0: the normal scheduler. With
   // imu_stack the whole estimation chain runs on that thread.
@@ -76,6 +84,7 @@ class BoardDriverRos {
   void handleFrame(const Frame& frame, double host_time_s);
   void handleData(const DataFields& fields, double host_time_s);
   ros::Time stampFor(const DataFields& fields, double host_time_s);
+  void checkHostClock();
 
   // --- commands ------------------------------------------------------------------
   bool sendCommand(const Command& command, std::string& sent_or_error);
@@ -86,6 +95,8 @@ class BoardDriverRos {
   // --- diagnostics ---------------------------------------------------------------
   void diagnoseConnection(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void diagnoseCounters(diagnostic_updater::DiagnosticStatusWrapper& stat);
+  void diagnoseSensor(diagnostic_updater::DiagnosticStatusWrapper& stat, int sensor);
+  void updateDiagnostics();
 
   void loadParameters();
 
@@ -97,11 +108,11 @@ class BoardDriverRos {
       board_imu_pub_, raw_pub_;
   ros::ServiceServer send_frame_srv_, gather_srv_, streaming_srv_;
   diagnostic_updater::Updater diagnostics_;
-  ros::Timer diagnostics_timer_;
+  ros::SteadyTimer diagnostics_timer_;
 
   // Serial port and everything the reader thread owns.
-  SerialPort port_;
-  std::mutex write_mutex_;           // commands come from service threads too
+  SerialPort port_;                  // safe for the reader and the service threads
+  std::mutex write_mutex_;           // one command frame at a time
   FrameDecoder decoder_;
   StampMapper stamp_mapper_;
   std::vector<Frame> frames_;
@@ -109,6 +120,9 @@ class BoardDriverRos {
   // The board reports temperature (0.1 degC) more rarely than pressure: the last one
   // compensates the pressure of frames that carry only p.
   double last_temperature_degc_ = NAN;
+  // Steps of the host's wall clock: the stamp mapper starts over (host_clock.h).
+  WallClockStepDetector clock_steps_;
+  double read_steady_s_ = 0;  // monotonic time of the read being handled
   // Board-clock stamp of the last D frame, for the G frames that follow it.
   ros::Time last_data_stamp_;
   double last_data_host_s_ = 0;
@@ -134,11 +148,19 @@ class BoardDriverRos {
            gps_count_ = 0, board_errors_ = 0, board_logs_ = 0, reconnects_ = 0,
            board_resets_ = 0, saturated_ = 0, incomplete_imu_ = 0;
   uint64_t last_diag_counts_[5] = {0, 0, 0, 0, 0};
-  ros::WallTime last_diag_time_;
+  double last_diag_steady_s_ = 0;
   std::string last_board_error_;
   std::string last_port_error_;
-  ros::WallTime last_data_time_;
+  double last_data_steady_s_ = 0;
   double drift_ppm_ = 0;
+  uint64_t host_clock_steps_ = 0;
+  double last_host_clock_step_s_ = 0;
+  // Per sensor (kSensor*): readings' arrival, and the board's own status flags.
+  enum { kSensorImu, kSensorMag, kSensorBaro, kSensorGps, kSensors };
+  std::vector<SensorWatch> sensors_;
+  BoardStatus board_status_;
+  std::string health_signature_;  // last published per-sensor states
+  double last_publish_steady_s_ = 0;
 };
 
 }  // namespace imu_board
