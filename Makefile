@@ -57,6 +57,12 @@ fuzz: setup
 test-sanitize: setup
 	@JOBS=$(JOBS) ./scripts/test_sanitize.sh build/sanitize
 
+# ThreadSanitizer over the gtests that run threads (serial ports: a reader that reopens
+# the port while commands are written); "N passed, M failed, K skipped".
+.PHONY: test-tsan
+test-tsan: setup
+	@SANITIZER=thread JOBS=$(JOBS) ./scripts/test_sanitize.sh build/tsan
+
 # The portable cores on the board's Cortex-M4F: the bare-metal image of mcu/ run under
 # QEMU (netduinoplus2) against the host build of the same sources in float; prints
 # sizes, stack depth, instruction counts; fails on heap/exception/RTTI/iostream (issue 8).

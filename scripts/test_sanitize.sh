@@ -9,6 +9,9 @@
 #   scripts/test_sanitize.sh [BUILD_DIR]     (default build/sanitize)
 #   CXX=g++ scripts/test_sanitize.sh         (default clang++ when installed)
 #   SANITIZE_TIMEOUT_S=600                   per test program (default 600)
+#   SANITIZER=thread scripts/test_sanitize.sh build/tsan
+#                                            ThreadSanitizer over the threaded gtests
+#                                            (`make test-tsan`)
 set -uo pipefail
 export PATH=/usr/bin:/bin:$PATH
 here=$(cd "$(dirname "$0")" && pwd)
@@ -18,11 +21,12 @@ mkdir -p "$build" && build=$(cd "$build" && pwd)  # absolute: tests run from ins
 jobs=${JOBS:-2}
 timeout_s=${SANITIZE_TIMEOUT_S:-600}
 cxx=${CXX:-$(command -v clang++ || command -v g++)}
+sanitizer=${SANITIZER:-address,undefined}
 start=$(date +%s)
 
 mkdir -p "$repo/build" && touch "$repo/build/CATKIN_IGNORE"
 mkdir -p "$build"
-if ! cmake -S "$repo/test/sanitize" -B "$build" -DCMAKE_CXX_COMPILER="$cxx" \
+if ! cmake -S "$repo/test/sanitize" -B "$build" -DCMAKE_CXX_COMPILER="$cxx" -DSTACK_SANITIZER="$sanitizer" \
     ${IMU_STACK_DATA_DIR:+-DIMU_STACK_DATA_DIR="$IMU_STACK_DATA_DIR"} > "$build/configure.log" 2>&1; then
   tail -n 40 "$build/configure.log"
   echo "sanitize: configure failed (log: $build/configure.log)"
@@ -37,6 +41,7 @@ echo "sanitize: built in $(( $(date +%s) - start )) s ($(grep -c . "$build/gtest
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}
 results=$build/results
 rm -rf "$results" && mkdir -p "$results"
 run_start=$(date +%s)
@@ -65,7 +70,7 @@ names = [l.strip() for l in open(sys.argv[1]) if l.strip()]
 results = sys.argv[2]
 passed = failed = skipped = 0
 problems = []
-report = re.compile(r"ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:|SUMMARY: (Address|Undefined|Leak)")
+report = re.compile(r"ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:|SUMMARY: (Address|Undefined|Leak|Thread)|WARNING: ThreadSanitizer")
 for t in names:
     log = open(os.path.join(results, t + ".log"), errors="replace").read()
     rc_path = os.path.join(results, t + ".rc")

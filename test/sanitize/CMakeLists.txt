@@ -1,5 +1,7 @@
 # The ROS-free cores of the four packages and their ROS-free gtests, built from their
-# sources with AddressSanitizer + UndefinedBehaviorSanitizer (plain CMake, no catkin).
+# sources with AddressSanitizer + UndefinedBehaviorSanitizer (plain CMake, no catkin);
+# with -DSTACK_SANITIZER=thread, ThreadSanitizer over the gtests that run threads
+# (STACK_TSAN_TESTS: serial ports, the driver's reader/command pattern).
 # Driven by scripts/test_sanitize.sh (`make test-sanitize`); the sources, tools and
 # gtests are found in the packages' own cmake files (StackSources.cmake), so a file
 # added there is picked up here without an edit.
@@ -26,10 +28,23 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/StackSources.cmake)
 # root); the environment variable of the same name wins at run time in the tests.
 set(IMU_STACK_DATA_DIR "${IMU_STACK_ROOT}/../shared/data" CACHE PATH "real sensor data for tests")
 
-set(STACK_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer
-    -fno-sanitize-recover=all)
+set(STACK_SANITIZER "address,undefined" CACHE STRING "address,undefined or thread")
+set(STACK_TSAN_TESTS "test_serial_port|test_serial_line|test_host_health" CACHE STRING
+    "regex of the gtests run under ThreadSanitizer")
+if(STACK_SANITIZER STREQUAL "thread")
+  set(STACK_SANITIZE_FLAGS -fsanitize=thread -fno-omit-frame-pointer)
+else()
+  set(STACK_SANITIZE_FLAGS -fsanitize=${STACK_SANITIZER} -fno-omit-frame-pointer
+      -fno-sanitize-recover=all)
+endif()
 add_compile_options(${STACK_SANITIZE_FLAGS} -Wall -Wextra)
-add_link_options(-fsanitize=address,undefined)
+# The packages built: all; under ThreadSanitizer those whose cores run threads (serial
+# ports), the others being single-threaded.
+set(STACK_BUILT_PACKAGES ${IMU_STACK_PACKAGES})
+if(STACK_SANITIZER STREQUAL "thread")
+  set(STACK_BUILT_PACKAGES imu_board_driver gps_nmea_bridge)
+endif()
+add_link_options(-fsanitize=${STACK_SANITIZER})
 
 find_package(Threads REQUIRED)
 find_package(GTest REQUIRED)
@@ -47,7 +62,7 @@ include_directories(${_includes})
 # One static library per package with every ROS-free library source; a test links all
 # of them and takes the objects it needs.
 set(STACK_LIBS "")
-foreach(pkg ${IMU_STACK_PACKAGES})
+foreach(pkg ${STACK_BUILT_PACKAGES})
   stack_library_sources(${pkg} _srcs)
   if(_srcs)
     add_library(san_${pkg} STATIC ${_srcs})
@@ -61,7 +76,7 @@ set(STACK_LINK -Wl,--start-group ${STACK_LIBS} -Wl,--end-group
 
 # ROS-free tools some gtests run (frame_dump, calibrate_tool, ...): built on demand.
 set(STACK_TOOLS "")
-foreach(pkg ${IMU_STACK_PACKAGES})
+foreach(pkg ${STACK_BUILT_PACKAGES})
   stack_tools(${pkg} T)
   foreach(exe IN LISTS T_NAMES)
     add_executable(${exe} EXCLUDE_FROM_ALL ${T_${exe}})
@@ -93,10 +108,13 @@ endwhile()
 set(STACK_FUZZ_DIR ${IMU_STACK_ROOT}/test/fuzz)
 
 set(STACK_GTESTS "")
-foreach(pkg ${IMU_STACK_PACKAGES})
+foreach(pkg ${STACK_BUILT_PACKAGES})
   stack_gtests(${pkg} _tests)
   foreach(src IN LISTS _tests)
     get_filename_component(stem ${src} NAME_WE)
+    if(STACK_SANITIZER STREQUAL "thread" AND NOT stem MATCHES "^(${STACK_TSAN_TESTS})$")
+      continue()
+    endif()
     set(t ${pkg}__${stem})
     add_executable(${t} ${src})
     target_compile_definitions(${t} PRIVATE ${STACK_TEST_DEFINITIONS})
@@ -115,7 +133,7 @@ endforeach()
 
 # Replays every file in test/fuzz/regressions/<target>/ through the fuzz target's code.
 foreach(f fuzz_frame_decoder fuzz_nmea_parser fuzz_calibration_loader)
-  if(EXISTS ${STACK_FUZZ_DIR}/${f}.cpp)
+  if(EXISTS ${STACK_FUZZ_DIR}/${f}.cpp AND NOT STACK_SANITIZER STREQUAL "thread")
     set(t fuzz__${f}_regressions)
     add_executable(${t} ${STACK_FUZZ_DIR}/${f}.cpp ${STACK_FUZZ_DIR}/regression_main.cpp)
     target_compile_definitions(${t} PRIVATE
