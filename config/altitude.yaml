@@ -23,7 +23,7 @@ use_measured_temperature: false    # ISA reference temperature from the sensor i
 # two. The virtual board's BMP085 (3 Pa/K from 20 degC, virtual_board
 # --print_truth_calibration) is set in config/virtual_board_site.yaml. Default 0 / 25
 temperature_coeff_pa_per_k: 0.0    # from `scripts/calibrate baro` on your board (the virtual board's is in config/virtual_board_site.yaml)
-temperature_ref_c: 20.0
+temperature_ref_c: 20.0          # degC at which the coefficient gives no correction. Default 25
 
 # GPS: NavSatFix.altitude is ellipsoidal (REP/system.md); MSL = altitude - geoid_separation_m.
 gps_altitude_reference: ellipsoid  # ellipsoid | msl. Default ellipsoid

@@ -36,10 +36,10 @@ lever_arm_z_m: 0.0
 airspeed_mps: 0.0            # configured forward speed when gps/vel is missing, 0 = unknown
 speed_timeout_s: 2.0
 forward_accel_compensation: 1  # 1: also remove the forward acceleration dv/dt of the gps/vel speed (take-off run, climb); 0 off. Default 1
-turn_rate_threshold_rad_s: 0.1
+turn_rate_threshold_rad_s: 0.1  # rad/s, on for the aircraft. Default 0 (off)
 turn_rate_tau_s: 2.0
 
-# Default filter (decoupled)
+# decoupled (the default filter)
 tau_acc_s: 3.0               # accelerometer low-pass in the almost-inertial frame, s
 tau_mag_s: 15.0              # heading correction, s
 bias_tau_s: 300.0            # gyro bias from persistent tilt corrections, s
