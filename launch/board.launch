@@ -8,8 +8,8 @@
   <!-- the web page on http://127.0.0.1:8080/ (launch/ground_station.launch) -->
   <arg name="ground_station" default="false"/>
 
-  <!-- true: the driver and the estimators as nodelets in one manager (stack.launch, README
-       "Performance"); the default comes from IMU_STACK_NODELETS (unset: false) -->
+  <!-- true: the driver and the estimators as nodelets in one manager (stack.launch,
+       docs/performance.md); the default comes from IMU_STACK_NODELETS (unset: false) -->
   <arg name="nodelets" default="$(optenv IMU_STACK_NODELETS false)"/>
   <arg name="manager" default="imu_stack_manager"/>
   <!-- worker threads of the manager (nodelet's ~num_worker_threads) -->

@@ -2,7 +2,7 @@
      replayed). Included by board.launch, virtual_board.launch and replay.launch.
      Each node's parameters come from one YAML in config/ (documented there and in the
      package READMEs).
-     nodelets:=true runs them as nodelets in one nodelet manager (README "Performance"):
+     nodelets:=true runs them as nodelets in one nodelet manager (docs/performance.md):
      the same node names, parameters, topics and services, but the 400 Hz messages pass
      between them as shared pointers in one process instead of through TCP. The default
      comes from the environment variable IMU_STACK_NODELETS (unset: false, separate

@@ -18,7 +18,7 @@
   <arg name="required" default="true"/>
   <!-- the web page on http://127.0.0.1:8080/ (launch/ground_station.launch) -->
   <arg name="ground_station" default="false"/>
-  <!-- how the stack runs (board.launch, README "Performance"): separate processes by
+  <!-- how the stack runs (board.launch, docs/performance.md): separate processes by
        default, nodelets:=true in one nodelet manager, single_process:=true in imu_stack -->
   <arg name="nodelets" default="$(optenv IMU_STACK_NODELETS false)"/>
   <arg name="single_process" default="$(optenv IMU_STACK_SINGLE_PROCESS false)"/>
