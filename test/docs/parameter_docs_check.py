@@ -13,8 +13,9 @@ into). Against it the test checks
   defaults, and each parameter's "[filters]" list equal to the filters whose visit()
   reaches it; the README's filter table gives the same filters.
 
-Run: rostest imu_stack_tests parameter_docs.test, or directly
-/usr/bin/python3 test/docs/parameter_docs_check.py (prints what it compared)."""
+Run by `make test` (rosunit, no ROS graph), or directly:
+/usr/bin/python3 test/docs/parameter_docs_check.py (with the devel space sourced, so that
+virtual_board_capture is found)."""
 import glob
 import math
 import os
@@ -575,8 +576,8 @@ class ParameterDocs(unittest.TestCase):
 
 
 if __name__ == '__main__':
-    if '--rostest' in sys.argv or any(a.startswith('--gtest_output') for a in sys.argv):
-        import rostest
-        rostest.rosrun('imu_stack_tests', 'parameter_docs', ParameterDocs)
+    if any(a.startswith('--gtest_output') for a in sys.argv):   # catkin's run_tests
+        import rosunit
+        rosunit.unitrun('imu_stack_tests', 'parameter_docs', ParameterDocs)
     else:
         unittest.main()
