@@ -66,7 +66,8 @@ FILTER_STRUCTS = {'decoupled': 'DecoupledParams', 'mahony': 'MahonyParams',
                   'kalman': 'KalmanAngleParams'}
 
 UNSET = object()      # a parameter without a default (required, or "unset")
-UNKNOWN = object()    # a default the test cannot read from the code
+UNKNOWN = object()    # a default the code gives in code, not as a literal (getParam + fallback)
+UNREADABLE = object() # a param() default this test failed to read: the test must be taught
 
 
 def read(rel):
@@ -110,8 +111,8 @@ def normalise(text):
 
 
 def same(a, b):
-    if a is UNKNOWN or b is UNKNOWN:
-        return True
+    if a is UNKNOWN or b is UNKNOWN or a is UNREADABLE or b is UNREADABLE:
+        return True                                        # (UNREADABLE is reported apart)
     if isinstance(a, float) and isinstance(b, float):
         return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12)
     if isinstance(a, bool) and isinstance(b, float):   # 0/1 for a bool
@@ -280,6 +281,8 @@ def code_parameters(node):
                 params[name] = resolve_default(args[1], inits)
             elif len(args) >= 3:
                 params[name] = resolve_default(args[2], inits)
+            if fn != 'getParam' and params[name] is UNKNOWN:
+                params[name] = UNREADABLE
     return params
 
 
@@ -299,15 +302,16 @@ def struct_bodies(code):
 def filter_parameters():
     """(name -> default, name -> set of filters) from the orientation headers' visit()."""
     code = ''.join(strip_comments(read(os.path.relpath(p, ROOT))) for p in
-                   sorted(glob.glob(os.path.join(ROOT, 'imu_fusion/include/imu_fusion/orientation/*.h'))))
+                   sorted(glob.glob(os.path.join(ROOT, 'imu_fusion/include/imu_fusion/orientation/**/*.h'),
+                                 recursive=True)))
     structs = struct_bodies(code)
 
     def visit(struct, seen=()):
         body = structs.get(struct)
         if body is None or struct in seen:
             raise AssertionError('orientation: no struct %s with a visit()' % struct)
-        fields = {m.group(1): m.group(2) for m in
-                  re.finditer(r'\bS\s+(\w+)\s*=\s*([^;]+);', body)}
+        fields = {m.group(1): m.group(2) if m.group(2) is not None else m.group(3) for m in
+                  re.finditer(r'\b(?:S|Scalar|bool|int|double|float)\s+(\w+)\s*(?:=\s*([^;]+)|\{([^{};]*)\});', body)}
         members = {m.group(2): m.group(1) for m in
                    re.finditer(r'\b(\w+)<S>\s+(\w+)\s*;', body)}
         vm = re.search(r'void\s+visit\s*\(\s*V\s*&&\s*v\s*\)\s*\{(.*?)\n\s*\}', body, re.S)
@@ -316,7 +320,10 @@ def filter_parameters():
         result = {}
         for c in re.finditer(r'\bv\(\s*"(\w+)"\s*,\s*(\w+)|\b(\w+)\.visit\(\s*v\s*\)', vm.group(1)):
             if c.group(1):
-                result[c.group(1)] = normalise(fields.get(c.group(2), 'unknown!'))
+                if c.group(2) not in fields:
+                    raise AssertionError('orientation: cannot read the default of %s (%s::%s)'
+                                         % (c.group(1), struct, c.group(2)))
+                result[c.group(1)] = normalise(fields[c.group(2)])
             else:
                 result.update(visit(members[c.group(3)], seen + (struct,)))
         return result
@@ -343,6 +350,8 @@ def options_table_parameters(rel):
             if os.access(cand, os.X_OK):
                 exe = cand
                 break
+    if exe is None:
+        return {n: UNREADABLE for n in names}              # defaults come from the program
     if exe:
         out = subprocess.run([exe, '--help'], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                              text=True, timeout=30).stdout
@@ -491,6 +500,11 @@ class ParameterDocs(unittest.TestCase):
                 fdoc = readme_rows(frows)
                 self.check_filters(filt, fdoc, frows)
         for name, d in sorted(code.items()):
+            if d is UNREADABLE:
+                self.problems.append('%s: ~%s: the default cannot be read from the code (%s)' % (
+                    where, name, 'build virtual_board_capture and source the devel space'
+                    if 'options_table' in node else 'teach parameter_docs_check.py its form'))
+                continue
             if name not in doc:
                 self.problems.append('%s: ~%s (default %s) has no README row' % (where, name, show(d)))
             elif not same(d, doc[name][0]):
