@@ -31,4 +31,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("rosunit" "test_summary" "rosunit-test_summary.xml"
     COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/test_summary_test.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/rosunit-test_summary.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+  # Each parameter documented once: the code against the READMEs, config/*.yaml and
+  # Orientation.cfg (test/docs). No ROS graph either.
+  catkin_run_tests_target("rosunit" "parameter_docs" "rosunit-parameter_docs.xml"
+    COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/parameter_docs_check.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/rosunit-parameter_docs.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/docs)
 endif()
