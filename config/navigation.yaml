@@ -42,6 +42,7 @@ init_accel_bias_stddev_mps2: 0.3
 
 # Gating and GPS
 gate_probability: 0.9995
+accel_clip_mps2: 150.0              # m/s^2; an accelerometer axis at or beyond it is clipped: sample dropped (0 = off). Default 150
 gps_reacquire_after_rejections: 10
 gps_delay_s: 0.05                  # s from the GPS epoch to the fix's stamp (the bridge stamps the first
                                    # NMEA sentence's arrival): fix and velocity are compared with the state

@@ -147,6 +147,7 @@ void NavigationRos::loadParameters() {
 
   pnh_.param("gate_probability", c.gate_probability, c.gate_probability);
   pnh_.param("gps_reacquire_after_rejections", c.gps_reacquire_after_rejections, c.gps_reacquire_after_rejections);
+  pnh_.param("accel_clip_mps2", c.accel_clip_mps2, c.accel_clip_mps2);
   pnh_.param("gps_delay_s", c.gps_delay_s, c.gps_delay_s);
   if (!std::isfinite(c.gps_delay_s) || c.gps_delay_s < 0.0 || c.gps_delay_s > 1.0) {
     ROS_WARN("navigation: ~gps_delay_s %.3f outside [0, 1] s, using 0.05", c.gps_delay_s);
@@ -422,6 +423,7 @@ void NavigationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
   stat.add("position sigma m", std::sqrt(std::max(0.0, nav_->filter().covariance().block<3, 3>(0, 0).trace())));
   stat.add("covariance trace", nav_->filter().covariance().trace());
   stat.add("resets", nav_->resetCount());
+  stat.add("history entries", nav_->historySize());
   stat.add("gps mahalanobis^2 (last)", nav_->lastGpsMahalanobis2());
   for (int s = 0; s < nav::kSensorCount; ++s) {
     const nav::Sensor sensor = static_cast<nav::Sensor>(s);

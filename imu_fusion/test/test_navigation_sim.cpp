@@ -449,6 +449,26 @@ TEST(NavigationSim, TimeJumpsBackwardResetAndGapsAreBridged) {
   EXPECT_LE(second.rmsePosH(), 1.6);  // the second session is as good as the first
 }
 
+TEST(NavigationSim, HistoryStaysBoundedWhenStampsCrawl) {
+  // A clock held still (stamps 1 ns apart, as a stamp mapper holding them above the last
+  // one would give): the history's time horizon is never passed, its count bound holds.
+  const nav_sim::FlightSim& sim = defaultFlight();
+  nav::Navigator navr(configFor(sim.config()));
+  run(sim, navr, 20.0);
+  ASSERT_TRUE(navr.running());
+  nav::ImuSample s;
+  s.accel_mps2 = nav::Vec3(0.0, 0.0, 9.80665);
+  s.gyro_rps = nav::Vec3::Zero();
+  double t = 1000.0;
+  for (int i = 0; i < 3 * static_cast<int>(nav::Navigator::kMaxHistory); ++i) {
+    s.t_s = t;
+    t += 1e-9;
+    navr.addImu(s);
+  }
+  EXPECT_LE(navr.historySize(), nav::Navigator::kMaxHistory);
+  EXPECT_TRUE(navr.filter().state().position_m.allFinite());
+}
+
 TEST(NavigationSim, WithoutMagnetometerTheCourseOverGroundGivesHeading) {
   const nav_sim::FlightSim& sim = defaultFlight();
   nav::NavigatorConfig cfg = configFor(sim.config());

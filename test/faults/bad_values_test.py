@@ -23,6 +23,7 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from rosgraph_msgs.msg import Log
+from nav_msgs.msg import Odometry
 from sensor_msgs.msg import FluidPressure, Imu, MagneticField, NavSatFix
 
 from imu_board_driver.msg import NmeaSentence
@@ -86,7 +87,8 @@ class BadValues(unittest.TestCase):
     def test_bad_values(self):
         rospy.init_node("faults_bad_values_test")
         lock = threading.Lock()
-        out = {"imu/data": [], "imu/rpy": [], "altitude": [], "gps/fix": []}
+        out = {"imu/data": [], "imu/rpy": [], "altitude": [], "gps/fix": [], "odometry/filtered": [],
+               "gps/filtered": []}
         problems = []
         warnings = []  # (wall time, node, text)
         baro_diag = {}
@@ -94,7 +96,7 @@ class BadValues(unittest.TestCase):
         def keep(topic):
             def cb(m):
                 bad = list(non_finite(m))
-                if topic == "gps/fix":  # NaN altitude is the documented 2D-fix value, nothing else may be
+                if topic in ("gps/fix", "gps/filtered"):  # NaN altitude: the documented 2D-fix value
                     bad = [b for b in bad if b != "msg.altitude"]
                 with lock:
                     out[topic].append((time.time(), m))
@@ -106,17 +108,24 @@ class BadValues(unittest.TestCase):
         rospy.Subscriber("imu/rpy", Vector3Stamped, keep("imu/rpy"), queue_size=None)
         rospy.Subscriber("altitude", Altitude, keep("altitude"), queue_size=None)
         rospy.Subscriber("gps/fix", NavSatFix, keep("gps/fix"), queue_size=None)
+        rospy.Subscriber("odometry/filtered", Odometry, keep("odometry/filtered"), queue_size=None)
+        rospy.Subscriber("gps/filtered", NavSatFix, keep("gps/filtered"), queue_size=None)
 
         def on_log(m):
             if m.level >= Log.WARN:
                 with lock:
                     warnings.append((time.time(), m.name, m.msg))
 
+        nav_diag = {}
+
         def on_diag(m):
             for s in m.status:
                 if s.name.startswith("baro_altitude"):
                     with lock:
                         baro_diag.update({kv.key: kv.value for kv in s.values})
+                if s.name.startswith("navigation"):
+                    with lock:
+                        nav_diag.update({kv.key: kv.value for kv in s.values})
 
         rospy.Subscriber("/rosout", Log, on_log, queue_size=1000)
         rospy.Subscriber("/diagnostics", DiagnosticArray, on_diag, queue_size=50)
@@ -197,13 +206,18 @@ class BadValues(unittest.TestCase):
                 rate.sleep()
 
         run(20.0)  # align, barometer reference, GPS fixes: the altitude settles
-        self.assertTrue(out["imu/data"] and out["altitude"] and out["gps/fix"],
+        self.assertTrue(out["imu/data"] and out["altitude"] and out["gps/fix"] and out["odometry/filtered"],
                         "no output: %s" % {t: len(v) for t, v in out.items()})
+
+        def position(m):
+            p = m.pose.pose.position
+            return (p.x, p.y, p.z)
         results = []
         for name, seconds in PHASES:
             with lock:
                 q_before = out["imu/data"][-1][1].orientation
                 alt_before = out["altitude"][-1][1].altitude_msl_m
+                pos_before = position(out["odometry/filtered"][-1][1])
                 t0 = time.time()
                 diag_before = dict(baro_diag)
             state["bad"] = name
@@ -214,20 +228,28 @@ class BadValues(unittest.TestCase):
                 during = [m for t, m in out["imu/data"] if t > t0]
                 alts = [m.altitude_msl_m for t, m in out["altitude"] if t > t0]
                 fixes = [m for t, m in out["gps/fix"] if t0 < t < t0 + seconds + 0.5]
+                odoms = [position(m) for t, m in out["odometry/filtered"] if t > t0]
                 warned = [(n, w) for t, n, w in warnings if t > t0]
                 diag_after = dict(baro_diag)
             turn = max([quat_angle_deg(q_before, m.orientation) for m in during] or [0.0])
             alt_move = max([abs(a - alt_before) for a in alts] or [0.0])
             counts = {key: int(float(diag_after.get(key, 0))) - int(float(diag_before.get(key, 0)))
                       for key in ("rejected_pressure", "gps_fixes_gated", "rejected_gps")}
-            results.append((name, turn, alt_move, len(during), len(alts), warned, counts, fixes))
-            print("%-22s altitude before %.2f m; AHRS moved %.2f deg (%d outputs), altitude moved %.2f m (%d outputs), baro counters %s, "
-                  "warnings %s" % (name, alt_before, turn, len(during), alt_move, len(alts), counts,
-                                   sorted(set((n, w[:60]) for n, w in warned))), flush=True)
+            nav_move = max([math.dist(pos_before, p) for p in odoms] or [0.0])
+            results.append((name, turn, alt_move, len(during), len(alts), warned, counts, fixes, nav_move, len(odoms)))
+            print("%-22s altitude before %.2f m; AHRS moved %.2f deg (%d outputs), altitude moved %.2f m (%d outputs), "
+                  "navigation moved %.2f m (%d outputs), baro counters %s, warnings %s" %
+                  (name, alt_before, turn, len(during), alt_move, len(alts), nav_move, len(odoms), counts,
+                   sorted(set((n, w[:60]) for n, w in warned))), flush=True)
 
         self.assertEqual(problems[:5], [], "non-finite values in the outputs")
-        for name, turn, alt_move, n_imu, n_alt, warned, counts, fixes in results:
+        for name, turn, alt_move, n_imu, n_alt, warned, counts, fixes, nav_move, n_nav in results:
             self.assertGreater(n_imu, 50, "%s: the AHRS stopped publishing" % name)
+            self.assertGreater(n_nav, 20, "%s: the navigation filter stopped publishing" % name)
+            # A still board: bad input must not move the navigation solution (before the
+            # filter dropped all-zero and clipped accelerometer samples, 2 s of either
+            # threw it 55 m and 1.3 km off, and it never came back).
+            self.assertLess(nav_move, 5.0, "%s: the navigation position moved %.2f m" % (name, nav_move))
             self.assertGreater(n_alt, 10, "%s: the altitude stopped publishing" % name)
             self.assertLess(turn, 3.0, "%s: the AHRS orientation moved %.2f deg" % (name, turn))
             self.assertLess(alt_move, 2.0, "%s: the altitude moved %.2f m" % (name, alt_move))
@@ -252,6 +274,10 @@ class BadValues(unittest.TestCase):
                 # The bridge converts, it does not judge: the jump is visible and its
                 # covariance is the normal one (the navigation filter gates it).
                 self.assertTrue(any(abs(f.latitude - 50.0614) > 0.008 for f in fixes))
+        with lock:
+            history = int(float(nav_diag.get("history entries", -1)))
+        self.assertGreaterEqual(history, 0, "navigation diagnostics without 'history entries'")
+        self.assertLessEqual(history, 8192)
 
 
 if __name__ == "__main__":

@@ -5,7 +5,9 @@ The test writes a 6 s recording of a still board (imu/data_raw, imu/mag, pressur
 gps/fix) and plays it three times over. At each loop /clock and every stamp jump back
 by 6 s. Documented behaviour: the AHRS resets its filter ("time jumped backwards",
 imu_fusion README) and baro_altitude resets its estimator (~time_jump_reset_s 1 s,
-counter resets_on_time_jump). Checked: both reset at every loop, no output is ever
+counter resets_on_time_jump), and the navigation filter resets ("ROS time jumped back" in its
+log; its counters start over with it) with a history that stays bounded. Checked: all three reset at every loop,
+no output is ever
 non-finite, the orientation never jumps more than its reported uncertainty allows, and
 every altitude lies within 3 sigma (+0.5 m) of the altitude of the first loop.
 """
@@ -25,6 +27,7 @@ import rostest
 from baro_altitude.msg import Altitude
 from diagnostic_msgs.msg import DiagnosticArray
 from rosgraph_msgs.msg import Log
+from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -47,7 +50,7 @@ class BagLoop(unittest.TestCase):
 
         rospy.init_node("faults_time_bag_loop_test")
         lock = threading.Lock()
-        orient, alts, problems, warnings, diag = [], [], [], [], {}
+        orient, alts, problems, warnings, diag, nav_diag, odoms = [], [], [], [], {}, {}, []
 
         def on_imu(m):
             with lock:
@@ -63,6 +66,13 @@ class BagLoop(unittest.TestCase):
                 if bad:
                     problems.append(("altitude", bad))
 
+        def on_odom(m):
+            with lock:
+                odoms.append(m)
+                bad = list(still_board.non_finite(m))
+                if bad:
+                    problems.append(("odometry/filtered", bad))
+
         def on_log(m):
             if m.level >= Log.WARN:
                 with lock:
@@ -73,9 +83,13 @@ class BagLoop(unittest.TestCase):
                 if s.name.startswith("baro_altitude"):
                     with lock:
                         diag.update({kv.key: kv.value for kv in s.values})
+                if s.name.startswith("navigation"):
+                    with lock:
+                        nav_diag.update({kv.key: kv.value for kv in s.values})
 
         rospy.Subscriber("imu/data", Imu, on_imu, queue_size=None)
         rospy.Subscriber("altitude", Altitude, on_alt, queue_size=None)
+        rospy.Subscriber("odometry/filtered", Odometry, on_odom, queue_size=None)
         rospy.Subscriber("/rosout", Log, on_log, queue_size=1000)
         rospy.Subscriber("/diagnostics", DiagnosticArray, on_diag, queue_size=50)
         time.sleep(2.0)  # the nodes subscribe (rosbag play has no wait for subscribers)
@@ -85,7 +99,8 @@ class BagLoop(unittest.TestCase):
             # Until every loop has come round (slower than real time on a loaded machine).
             time.sleep(BAG_S * LOOPS)
             wait_for(lambda: sum(1 for n, w in warnings if n == "/ahrs" and "backwards" in w) >= LOOPS - 1 and
-                     sum(1 for n, w in warnings if n == "/baro_altitude" and "jumped back" in w) >= LOOPS - 1, 60.0)
+                     sum(1 for n, w in warnings if n == "/baro_altitude" and "jumped back" in w) >= LOOPS - 1 and
+                     sum(1 for n, w in warnings if n == "/navigation" and "jumped back" in w) >= LOOPS - 1, 60.0)
             time.sleep(1.0)
         finally:
             player.send_signal(signal.SIGINT)
@@ -97,6 +112,9 @@ class BagLoop(unittest.TestCase):
             resets_baro = sum(1 for n, w in warnings if n == "/baro_altitude" and "jumped back" in w)
             resets_ahrs = sum(1 for n, w in warnings if n == "/ahrs" and "backwards" in w)
             o, a = list(orient), list(alts)
+            nav_resets = sum(1 for n, w in warnings if n == "/navigation" and "ROS time jumped back" in w)
+            nav_history = int(float(nav_diag.get("history entries", -1)))
+            n_odom = len(odoms)
         jumps = [max(0.0, a_.header.stamp.to_sec() - b_.header.stamp.to_sec()) for a_, b_ in zip(o, o[1:])]
         steps = [still_board.quat_angle_deg(p.orientation, q.orientation) for p, q in zip(o, o[1:])]
         sigma_deg = [math.degrees(math.sqrt(max(m.orientation_covariance[0], m.orientation_covariance[4],
@@ -139,6 +157,11 @@ class BagLoop(unittest.TestCase):
         self.assertEqual(unaligned, 0, "an unaligned output after a (re)start")
         self.assertLess(worst, 3.0, "an orientation step beyond 3 sigma")
         self.assertLess(max(alt_err or [0]), 0.5, "an altitude jump outside 3 sigma")
+        print("navigation: %d odometry/filtered, %d resets on time jumps, history %d entries" %
+              (n_odom, nav_resets, nav_history), flush=True)
+        self.assertGreaterEqual(nav_resets, LOOPS - 1, warnings[-10:])
+        self.assertTrue(0 <= nav_history <= 8192, nav_diag)
+        self.assertGreater(n_odom, 0, "the navigation filter published nothing")
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ const char* toString(InputResult r) {
     case InputResult::kResetTimeJumpBack: return "reset: time jumped backwards";
     case InputResult::kResetGpsReacquired: return "GPS re-acquired: position re-seeded";
     case InputResult::kDecimated: return "skipped (rate limit)";
+    case InputResult::kRejectedImplausible: return "rejected: accelerometer clipped or all zero";
   }
   return "unknown";
 }
@@ -61,6 +62,7 @@ std::uint64_t InputCounters::rejected(Sensor s) const {
       case InputResult::kRejectedDisturbed:
       case InputResult::kRejectedBadCovariance:
       case InputResult::kRejectedNumerical:
+      case InputResult::kRejectedImplausible:
         total += get(s, res);
         break;
       default:

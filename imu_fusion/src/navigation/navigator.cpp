@@ -114,6 +114,7 @@ void Navigator::recordHistory() {
   history_.push_back(s);
   const double keep_from = last_imu_t_s_ - historyLength();
   while (history_.size() > 2 && history_[1].t_s <= keep_from) history_.pop_front();
+  while (history_.size() > kMaxHistory) history_.pop_front();
 }
 
 Navigator::PastState Navigator::stateAt(double t_s, double* lag_s) const {
@@ -291,6 +292,14 @@ InputResult Navigator::addImu(const ImuSample& s) {
   }
   if (s.has_orientation && std::fabs(s.orientation_world_imu.norm() - 1.0) > 0.1) {
     return record(Sensor::kImu, InputResult::kRejectedNotFinite);
+  }
+  // Exactly zero on all three axes is a sensor that stopped answering (a bus fault), not
+  // a free fall, whose noise never cancels on every axis; an axis at full scale is
+  // clipped. Integrating either would throw the solution off by g t^2 / 2 and more
+  // before the next fix could stop it: the sample is dropped, the gap bridged.
+  if (s.accel_mps2.squaredNorm() == 0.0 ||
+      (cfg_.accel_clip_mps2 > 0.0 && s.accel_mps2.cwiseAbs().maxCoeff() >= cfg_.accel_clip_mps2)) {
+    return record(Sensor::kImu, InputResult::kRejectedImplausible);
   }
   double dt = 0.0;
   if (have_imu_t_) {

@@ -82,8 +82,9 @@ enum class InputResult : std::uint8_t {
   kResetTimeJumpBack,    ///< stamp went backwards by more than the tolerance: filter reset
   kResetGpsReacquired,   ///< too many consecutive GPS rejections: position re-seeded from GPS
   kDecimated,            ///< valid, but skipped to keep the aid at its configured rate
+  kRejectedImplausible,  ///< finite but impossible: accelerometer clipped or all zero
 };
-constexpr int kInputResultCount = 17;
+constexpr int kInputResultCount = 18;
 const char* toString(InputResult r);
 
 inline bool isUsed(InputResult r) {

@@ -28,6 +28,9 @@ struct NavigatorConfig {
   /// the board's 5, 3, 0 mm (thesis, table 2). Its rigid-body term is removed.
   Vec3 accel_lever_arm_m = Vec3(0.005, 0.003, 0.0);
   double angular_accel_time_constant_s = 0.02;  ///< low-pass of the differentiated gyro
+  /// An accelerometer axis at or beyond this (m/s^2) is clipped: the sample is dropped.
+  /// The ADXL345 at +-16 g clips at 157; 0 turns the check off. The AHRS's default too.
+  double accel_clip_mps2 = 150.0;
   /// GPS antenna position in the body frame (m).
   Vec3 gps_antenna_lever_arm_m = Vec3::Zero();
 
@@ -152,6 +155,11 @@ class Navigator {
   const LocalDatum& datum() const { return datum_; }
   const InputCounters& counters() const { return counters_; }
   std::uint64_t resetCount() const { return resets_; }
+  /// Entries of the delayed-measurement history: bounded by time (historyLength()) and,
+  /// whatever the stamps do (held just above each other by a stepped clock, a 4 kHz
+  /// board), by count.
+  std::size_t historySize() const { return history_.size(); }
+  static constexpr std::size_t kMaxHistory = 8192;  ///< 2 s at 4 kHz
   double lastImuTime() const { return last_imu_t_s_; }
   double lastGpsTime() const { return last_gps_accepted_t_s_; }  ///< < 0: none yet
   double lastGpsMahalanobis2() const { return last_gps_d2_; }
