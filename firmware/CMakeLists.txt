@@ -30,13 +30,13 @@ target_link_libraries(imu_board_firmware_core PUBLIC imu_board_codec)
 target_compile_options(imu_board_firmware_core PRIVATE -Wall -Wextra)
 
 # Register models of the chips (tests and server).
-add_library(imu_board_firmware_models host/chip_models.cpp)
+add_library(imu_board_firmware_models host/chip_models.cpp host/sensor_service.cpp)
 target_include_directories(imu_board_firmware_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/host)
-target_link_libraries(imu_board_firmware_models PUBLIC imu_board_firmware_core)
+target_link_libraries(imu_board_firmware_models PUBLIC imu_board_firmware_core imu_board_sim)
 
 # sensor_server --port PTY|--socket PATH: serves QEMU's USART2.
 add_executable(sensor_server host/sensor_server.cpp)
-target_link_libraries(sensor_server imu_board_firmware_models imu_board_sim)
+target_link_libraries(sensor_server imu_board_firmware_models)
 set_target_properties(sensor_server PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 

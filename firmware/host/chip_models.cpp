@@ -120,7 +120,8 @@ void Hmc5883lModel::update(uint64_t now_us) {
     const uint64_t period = static_cast<uint64_t>(1e6 / kRateHz[(regs_[0x00] >> 2) & 0x07]);
     if (now_us >= next_us_) {
       measure();
-      next_us_ = now_us + period;
+      next_us_ += period;  // on the chip's own schedule, not on the reader's
+      if (next_us_ <= now_us) next_us_ = now_us + period;
     }
   } else if (mode == 0x01 && single_pending_ && now_us >= next_us_) {
     // Single: one measurement 6 ms after the request, then idle.

@@ -38,7 +38,7 @@ BoardLoop::BoardLoop(I2cBus& bus, Clock& clock, FrameSink& out, const BoardConfi
       out_(out),
       config_(config),
       dt_s_(1.0f / static_cast<float>(config.imu_rate_hz)),
-      mag_period_us_(1000000u / (config.mag_rate_hz ? config.mag_rate_hz : 1)),
+      mag_period_us_(1000000u / (2 * (config.mag_rate_hz ? config.mag_rate_hz : 1))),
       mahony_(mahonyParams(config)),
       altitude_(altitudeConfig(config.qnh_pa)),
       streaming_(config.stream_on_start) {
@@ -86,10 +86,10 @@ void BoardLoop::probe(SensorIndex i, uint32_t now_us) {
   }
   next_probe_us_[i] = now_us + config_.reprobe_period_us;
   if (i == kMag) next_mag_us_ = now_us;
-  reportState(i, before);
+  reportState(i, before, now_us);
 }
 
-void BoardLoop::reportState(SensorIndex i, SensorState before) {
+void BoardLoop::reportState(SensorIndex i, SensorState before, uint32_t now_us) {
   // An E frame when a sensor becomes absent or fails; an L frame when it recovers.
   const SensorState now = sensorState(i);
   updateStatus();
@@ -99,6 +99,7 @@ void BoardLoop::reportState(SensorIndex i, SensorState before) {
   const bool lost = now == SensorState::kNotFound || now == SensorState::kError;
   if (lost) {
     len = copyText(text, len, sizeof text, now == SensorState::kNotFound ? " not found" : " error");
+    next_probe_us_[i] = now_us + config_.reprobe_period_us;  // probed again a period later
     ++counters_.error_frames;
     sendText('E', text, len);
   } else if (before == SensorState::kNotFound || before == SensorState::kError) {
@@ -138,7 +139,7 @@ void BoardLoop::readSensors(uint32_t now_us) {
   imu_ok_ = acc_ok && gyr_ok;
   if (!imu_ok_) ++counters_.imu_read_failures;
 
-  // Magnetometer at its output rate.
+  // Magnetometer's data-ready at twice its output rate, so that no measurement is missed.
   if (usable(m0) && elapsedUs(now_us, next_mag_us_) >= 0) {
     next_mag_us_ += mag_period_us_;
     if (elapsedUs(now_us, next_mag_us_) > 0) next_mag_us_ = now_us + mag_period_us_;
@@ -160,10 +161,10 @@ void BoardLoop::readSensors(uint32_t now_us) {
       ++counters_.baro_readings;
     }
   }
-  reportState(kAccel, a0);
-  reportState(kGyro, g0);
-  reportState(kMag, m0);
-  reportState(kBaro, b0);
+  reportState(kAccel, a0, now_us);
+  reportState(kGyro, g0, now_us);
+  reportState(kMag, m0, now_us);
+  reportState(kBaro, b0, now_us);
 }
 
 void BoardLoop::runFilters(uint32_t now_us) {

@@ -25,8 +25,12 @@ I2cResult EmuI2cBus::transact(uint8_t op, uint8_t addr, uint8_t reg, const uint8
   uint8_t frame[emu::kMaxFrame];
   const size_t len = emu::encodeRequest(req, frame, sizeof frame);
   parser_.reset();
+  const uint32_t c0 = clock_.cycles();
   link_.send(frame, len);
   ++counters_.transactions;
+  // A read: START, address, register, repeated START, address, n bytes, STOP;
+  // a write: START, address, register, n bytes, STOP (9 bits per byte with its ACK).
+  bus_bits_ += static_cast<uint32_t>(op == emu::kOpRead ? 9 * (3 + n) + 3 : 9 * (2 + n) + 2);
 
   // Wait for its response; responses to earlier requests are skipped.
   const uint32_t start = clock_.micros();
@@ -39,7 +43,7 @@ I2cResult EmuI2cBus::transact(uint8_t op, uint8_t addr, uint8_t reg, const uint8
         ++counters_.stale;
         continue;
       }
-      waited_us_ += clock_.micros() - start;
+      waited_cycles_ += clock_.cycles() - c0;
       if (r.status != I2cResult::kOk) {
         if (r.status == I2cResult::kBusError || r.status == I2cResult::kBadLength) ++counters_.refused;
         return r.status;
@@ -55,7 +59,7 @@ I2cResult EmuI2cBus::transact(uint8_t op, uint8_t addr, uint8_t reg, const uint8
       return I2cResult::kOk;
     }
     if (clock_.micros() - start >= timeout_us_) {
-      waited_us_ += clock_.micros() - start;
+      waited_cycles_ += clock_.cycles() - c0;
       ++counters_.timeouts;
       return I2cResult::kTimeout;
     }

@@ -74,7 +74,7 @@ class BoardLoop {
   void runFilters(uint32_t now_us);
   void handleCommand(const BoardCommand& c);
   void updateStatus();
-  void reportState(SensorIndex i, SensorState before);
+  void reportState(SensorIndex i, SensorState before, uint32_t now_us);
   void addRaw(imu_board::DataFrameWriter& w, uint32_t ts, bool all);
   bool statusDue(uint32_t now_us) const;
   void answerRequest(int kind, uint32_t ts);

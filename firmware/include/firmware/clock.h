@@ -11,6 +11,9 @@ class Clock {
  public:
   // Free-running microseconds, wrapping at 2^32.
   virtual uint32_t micros() { return 0; }
+  // Free-running core cycles (SysTick-extended on the STM32F4, 0 where unknown), for
+  // the loop's cost: the time a backend spends waiting is taken out of it.
+  virtual uint32_t cycles() { return 0; }
   // Busy-waits us microseconds (wrap-safe).
   void waitUs(uint32_t us) {
     const uint32_t start = micros();

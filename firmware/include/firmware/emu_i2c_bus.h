@@ -40,8 +40,13 @@ class EmuI2cBus : public I2cBus {
 
   const EmuLinkCounters& counters() const { return counters_; }
   const emu::ParserCounters& parserCounters() const { return parser_.counters(); }
-  // Microseconds spent waiting for responses (the loop's cost leaves the link out).
-  uint32_t waitedUs() const { return waited_us_; }
+  // Cycles (Clock::cycles) spent waiting for responses: the loop's cost leaves the
+  // emulated link out, it is no part of the real board's work.
+  uint32_t waitedCycles() const { return waited_cycles_; }
+  // Bits the same transfers would take on a real I2C bus (address, register, data
+  // bytes with their acknowledge bits, START/repeated START/STOP): the bus time at
+  // 400 kHz that a polled I2C backend would add to the loop.
+  uint32_t busBits() const { return bus_bits_; }
 
  private:
   I2cResult transact(uint8_t op, uint8_t addr, uint8_t reg, const uint8_t* data, uint8_t* out, size_t n);
@@ -52,7 +57,8 @@ class EmuI2cBus : public I2cBus {
   uint8_t seq_ = 0;
   emu::ResponseParser parser_;
   EmuLinkCounters counters_;
-  uint32_t waited_us_ = 0;
+  uint32_t waited_cycles_ = 0;
+  uint32_t bus_bits_ = 0;
 };
 
 }  // namespace firmware
