@@ -6,6 +6,10 @@
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))/..)
 OUT ?= $(ROOT)/build/firmware
 FIRMWARE_DEFS ?=
+# The emulated image's sample rate: QEMU 7.2 delivers the sensor server's bytes to the
+# USART model slowly (about 150 register transactions per second here), which bounds
+# the loop of the emulated board; the real board's image keeps the 400 Hz default.
+EMULATED_RATE_HZ ?= 25
 
 INCLUDES := -I$(ROOT)/firmware/include -I$(ROOT)/firmware/stm32 -I$(ROOT)/imu_fusion/include \
             -I$(ROOT)/baro_altitude/include -I$(ROOT)/imu_board_driver/include
@@ -42,7 +46,8 @@ $(OUT)/board/%.o: %.cpp $(HEADERS)
 # TIM2 prescaler is set for that, everything else is the board's code.
 $(OUT)/emulated/%.o: %.cpp $(HEADERS)
 	@mkdir -p $(OUT)/emulated
-	$(ARM_CXX) $(ARM_FLAGS) -DFIRMWARE_EMULATED=1 -DFIRMWARE_TIMER_CLOCK_HZ=1000000000 $(INCLUDES) -c $< -o $@
+	$(ARM_CXX) $(ARM_FLAGS) -DFIRMWARE_EMULATED=1 -DFIRMWARE_TIMER_CLOCK_HZ=1000000000 \
+	  -DFIRMWARE_IMU_RATE_HZ=$(EMULATED_RATE_HZ) -DFIRMWARE_LINK_TIMEOUT_US=50000 $(INCLUDES) -c $< -o $@
 
 $(OUT)/%.elf: $(addprefix $(OUT)/%/,$(NAMES:.cpp=.o)) $(ROOT)/mcu/linker.ld
 	$(ARM_CXX) $(ARM_FLAGS) $(filter %.o,$^) $(ARM_LDFLAGS) -Wl,-Map=$(OUT)/$*.map -o $@

@@ -57,8 +57,11 @@ void printCounters(const firmware::model::SensorService& s) {
 int main(int argc, char** argv) {
   std::string socket_path, control_path;
   firmware::model::ServiceConfig config;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i], v = argv[i + 1];
+  std::vector<std::string> args;
+  for (int i = 1; i < argc; ++i)
+    if (std::strstr(argv[i], ":=") == nullptr) args.push_back(argv[i]);  // roslaunch's __name:= ...
+  for (size_t i = 0; i + 1 < args.size(); i += 2) {
+    const std::string k = args[i], v = args[i + 1];
     if (k == "--socket") socket_path = v;
     else if (k == "--control") control_path = v;
     else if (k == "--unit") config.unit = std::strtoull(v.c_str(), nullptr, 10);

@@ -15,6 +15,9 @@ volatile uint8_t g_rx[kRxSize];
 volatile uint32_t g_tx_head = 0, g_tx_tail = 0, g_rx_head = 0, g_rx_tail = 0;
 volatile uint32_t g_dropped = 0, g_overruns = 0;
 volatile uint32_t g_cycle_wraps = 0;
+constexpr size_t kRx2Size = 256;
+volatile uint8_t g_rx2[kRx2Size];
+volatile uint32_t g_rx2_head = 0, g_rx2_tail = 0;
 constexpr uint32_t kSysTickReload = 0x00FFFFFF;
 
 bool waitFor(uint32_t address, uint32_t mask, uint32_t value) {
@@ -123,13 +126,28 @@ int usart1Read() {
 uint32_t usart1Dropped() { return g_dropped; }
 uint32_t usart1Overruns() { return g_overruns; }
 
+void initPeriodTimer(uint32_t period_us) {
+  // TIM3 overflowing every period_us with its update interrupt (IRQ 29): the loop
+  // sleeps (WFI) until the next sample instead of spinning.
+  reg(kRccApb1Enr) |= 1u << 1;
+  reg(kTim3 + kTimPsc) = FIRMWARE_TIMER_CLOCK_HZ / 1000000 - 1;
+  reg(kTim3 + kTimArr) = period_us - 1;
+  reg(kTim3 + kTimDier) = 1;  // UIE
+  reg(kTim3 + kTimEgr) = 1;
+  reg(kTim3 + kTimCr1) = 1;
+  reg(kNvicIser0 + 4 * (kIrqTim3 / 32)) = 1u << (kIrqTim3 % 32);
+}
+
+void sleepUntilInterrupt() { __asm volatile("wfi" ::: "memory"); }
+
 void initUsart2(uint32_t baud) {
   reg(kRccAhb1Enr) |= 1u << 0;
   reg(kRccApb1Enr) |= 1u << 17;
   alternate(kGpioA, 2, 7, false);
   alternate(kGpioA, 3, 7, false);
   reg(kUsart2 + kUsartBrr) = brr(kApb1Hz, baud);
-  reg(kUsart2 + kUsartCr1) = kCr1Ue | kCr1Te | kCr1Re;
+  reg(kUsart2 + kUsartCr1) = kCr1Ue | kCr1Te | kCr1Re | kCr1Rxneie;
+  reg(kNvicIser0 + 4 * (kIrqUsart2 / 32)) = 1u << (kIrqUsart2 % 32);
 }
 
 void Usart2Link::send(const uint8_t* data, size_t n) {
@@ -140,15 +158,37 @@ void Usart2Link::send(const uint8_t* data, size_t n) {
 }
 
 int Usart2Link::receive() {
-  const uint32_t sr = reg(kUsart2 + kUsartSr);
-  if (sr & kSrRxne) return static_cast<int>(reg(kUsart2 + kUsartDr) & 0xFF);
-  if (sr & kSrOre) readOnce(kUsart2 + kUsartDr);  // clear an overrun
-  return -1;
+  // From the RX ring the interrupt fills; when empty, sleep until the next interrupt
+  // (a byte, or the period timer that bounds the wait). Under QEMU a sleeping core
+  // also leaves the emulator's event loop free to deliver the next byte at once.
+  if (g_rx2_head == g_rx2_tail) {
+    sleepUntilInterrupt();
+    if (g_rx2_head == g_rx2_tail) return -1;
+  }
+  const uint8_t b = g_rx2[g_rx2_tail & (kRx2Size - 1)];
+  g_rx2_tail = g_rx2_tail + 1;
+  return b;
 }
 
 }  // namespace stm32
 
 extern "C" void SysTick_Handler() { stm32::g_cycle_wraps = stm32::g_cycle_wraps + 1; }
+
+extern "C" void TIM3_IRQHandler() {
+  stm32::reg(stm32::kTim3 + stm32::kTimSr) = 0;  // clear the update flag
+}
+
+extern "C" void USART2_IRQHandler() {
+  using namespace stm32;
+  const uint32_t sr = reg(kUsart2 + kUsartSr);
+  if (sr & (kSrRxne | kSrOre)) {
+    const uint8_t b = static_cast<uint8_t>(reg(kUsart2 + kUsartDr));
+    if (g_rx2_head - g_rx2_tail < kRx2Size) {
+      g_rx2[g_rx2_head & (kRx2Size - 1)] = b;
+      g_rx2_head = g_rx2_head + 1;
+    }
+  }
+}
 
 extern "C" void USART1_IRQHandler() {
   using namespace stm32;

@@ -34,7 +34,11 @@ int usart1Read();
 uint32_t usart1Dropped();  // frames not queued
 uint32_t usart1Overruns();  // RX bytes lost
 
-// USART2 on PA2 / PA3, polled: the emulation link's byte transport.
+// TIM3's update interrupt every period_us: the wake-up of the loop's sleep.
+void initPeriodTimer(uint32_t period_us);
+// WFI: the core sleeps until the next interrupt (period timer, a received byte).
+void sleepUntilInterrupt();
+// USART2 on PA2 / PA3, RX by interrupt: the emulation link's byte transport.
 void initUsart2(uint32_t baud);
 
 class Tim2Clock : public firmware::Clock {

@@ -17,6 +17,9 @@
 #ifndef FIRMWARE_EMULATED
 #define FIRMWARE_EMULATED 0
 #endif
+#ifndef FIRMWARE_LINK_TIMEOUT_US
+#define FIRMWARE_LINK_TIMEOUT_US 3000  // us a transaction may wait for the sensor server
+#endif
 #ifndef FIRMWARE_BAUD
 #define FIRMWARE_BAUD 921600
 #endif
@@ -55,7 +58,7 @@ Tim2CycleClock g_clock;
 UsartSink g_sink;
 #if FIRMWARE_EMULATED
 stm32::Usart2Link g_link;
-firmware::EmuI2cBus g_bus(g_link, g_clock);
+firmware::EmuI2cBus g_bus(g_link, g_clock, FIRMWARE_LINK_TIMEOUT_US);
 #else
 stm32::I2c1Bus g_bus(g_clock);
 #endif
@@ -112,6 +115,7 @@ int main() {
 
   g_loop.start(stm32::micros());
   const uint32_t period_us = 1000000u / FIRMWARE_IMU_RATE_HZ;
+  stm32::initPeriodTimer(period_us);
   uint32_t next_us = stm32::micros() + period_us;
   uint32_t report_at_step = FIRMWARE_IMU_RATE_HZ;  // first report after a second
   Cost cost;
@@ -120,7 +124,9 @@ int main() {
     for (int b = stm32::usart1Read(); b >= 0; b = stm32::usart1Read()) g_loop.receive(static_cast<char>(b), stm32::micros());
     const uint32_t now = stm32::micros();
     if (firmware::elapsedUs(now, next_us) < 0) {
+      // Send what is queued, then sleep until the period timer (or a command byte).
       stm32::usart1Pump();
+      if (firmware::elapsedUs(stm32::micros(), next_us) < 0) stm32::sleepUntilInterrupt();
       continue;
     }
 

@@ -15,6 +15,8 @@ void Reset_Handler();
 void resetAfterFpu();
 void SysTick_Handler();
 void USART1_IRQHandler();
+void USART2_IRQHandler();
+void TIM3_IRQHandler();
 }
 
 namespace {
@@ -68,7 +70,7 @@ extern "C" __attribute__((noreturn)) void resetAfterFpu() {
 }
 
 // Cortex-M4 core vectors, then the STM32F405's 82 peripheral interrupts (RM0090
-// table 61); only SysTick and USART1 (IRQ 37) are used.
+// table 61); SysTick, TIM3 (29), USART1 (37) and USART2 (38) are used.
 __attribute__((section(".isr_vector"), used)) void (*const kVectorTable[16 + 82])() = {
     reinterpret_cast<void (*)()>(&_estack),
     Reset_Handler,
@@ -84,10 +86,13 @@ __attribute__((section(".isr_vector"), used)) void (*const kVectorTable[16 + 82]
     faultHandler,  // PendSV
     SysTick_Handler,
 #define FW_NONE4 nullptr, nullptr, nullptr, nullptr
-    FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4,  // IRQ 0..35
-    nullptr,            // IRQ 36 (SPI2)
+    FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4,  // IRQ 0..27
+    nullptr,            // IRQ 28 (TIM2)
+    TIM3_IRQHandler,    // IRQ 29
+    FW_NONE4, nullptr, nullptr, nullptr,  // IRQ 30..36
     USART1_IRQHandler,  // IRQ 37
+    USART2_IRQHandler,  // IRQ 38
     FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4,
-    FW_NONE4,           // IRQ 38..81
+    nullptr, nullptr, nullptr,  // IRQ 39..81
 #undef FW_NONE4
 };
