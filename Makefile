@@ -81,3 +81,13 @@ bench: setup
 
 bench-nodes: setup
 	@/usr/bin/python3 scripts/bench_nodes.py --build-dir build/bench --out bench_output/nodes.json
+
+# The board's firmware (issue 19, firmware/): both images, sizes, no heap/exception/RTTI,
+# stack depth and high-water mark, the loop's instruction count under QEMU -icount.
+.PHONY: firmware firmware-test
+firmware: setup
+	@./firmware/scripts/firmware.sh build/firmware
+
+# The emulated board end to end: QEMU + sensor_server + launch/board.launch (rostest).
+firmware-test: build
+	@source $(BUILD_DIR)/devel/setup.bash && rostest imu_stack_tests emulated_board.test
