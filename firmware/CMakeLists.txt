@@ -40,7 +40,26 @@ target_link_libraries(sensor_server imu_board_firmware_models)
 set_target_properties(sensor_server PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 
-install(TARGETS sensor_server RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# filter_replay: the on-board filter on the host, over board/raw samples (rostest).
+add_executable(filter_replay host/filter_replay.cpp)
+target_include_directories(filter_replay PRIVATE ${IMU_FIRMWARE_CORE_INCLUDES})
+set_target_properties(filter_replay PROPERTIES
+  RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(TARGETS sensor_server filter_replay RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# The Cortex-M4F images (firmware/Makefile) into the devel space, where
+# scripts/emulated_board.py finds them; a build without the ARM toolchain says so.
+find_program(IMU_FIRMWARE_ARM_CXX arm-none-eabi-g++)
+if(IMU_FIRMWARE_ARM_CXX)
+  add_custom_target(imu_board_firmware_images ALL
+    COMMAND make --no-print-directory -s -C ${CMAKE_CURRENT_SOURCE_DIR}
+            OUT=${CATKIN_DEVEL_PREFIX}/share/${PROJECT_NAME}/image
+    COMMENT "imu_board_firmware: Cortex-M4F images"
+    VERBATIM)
+else()
+  message(STATUS "imu_board_firmware: arm-none-eabi-g++ not found, no firmware images (the emulated-board test skips)")
+endif()
 
 if(CATKIN_ENABLE_TESTING)
   foreach(t test_firmware_drivers test_firmware_link test_firmware_commands test_firmware_loop)

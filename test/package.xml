@@ -12,4 +12,5 @@
   <test_depend>imu_fusion</test_depend>
   <test_depend>gps_nmea_bridge</test_depend>
   <test_depend>baro_altitude</test_depend>
+  <test_depend>imu_board_firmware</test_depend>
 </package>
