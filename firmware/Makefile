@@ -8,8 +8,10 @@ OUT ?= $(ROOT)/build/firmware
 FIRMWARE_DEFS ?=
 # The emulated image's sample rate: QEMU 7.2 delivers the sensor server's bytes to the
 # USART model slowly (about 150 register transactions per second here), which bounds
-# the loop of the emulated board; the real board's image keeps the 400 Hz default.
-EMULATED_RATE_HZ ?= 25
+# the loop of the emulated board (six transactions per loop at this rate: accelerometer,
+# gyroscope, magnetometer status and data, a barometer result and the next conversion);
+# the real board's image keeps the 400 Hz default.
+EMULATED_RATE_HZ ?= 15
 
 INCLUDES := -I$(ROOT)/firmware/include -I$(ROOT)/firmware/stm32 -I$(ROOT)/imu_fusion/include \
             -I$(ROOT)/baro_altitude/include -I$(ROOT)/imu_board_driver/include

@@ -24,8 +24,7 @@
 
   <node pkg="imu_board_firmware" type="emulated_board.py" name="emulated_board" output="screen"
         args="--link $(arg port) --sensor-socket $(arg sensor_socket) --pidfile $(arg pidfile)
-              $(eval ('--image ' + arg('image')) if arg('image') else '')
-              $(eval ('--capture ' + arg('capture')) if arg('capture') else '')"/>
+              --image=$(arg image) --capture=$(arg capture)"/>
   <node pkg="imu_board_firmware" type="sensor_server" name="sensor_server" output="screen"
         args="--socket $(arg sensor_socket) --control $(arg control) --unit $(arg unit) --seed $(arg seed)"/>
 

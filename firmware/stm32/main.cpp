@@ -134,6 +134,7 @@ int main() {
     const uint32_t c0 = stm32::cycles(), l0 = linkCycles(), b0 = busBits();
     g_loop.step(now);
     const uint32_t spent = (stm32::cycles() - c0) - (linkCycles() - l0);
+    stm32::usart1Pump();  // also when the next step is due at once (catching up)
     ++cost.steps;
     cost.cycles += spent;
     cost.bus_bits += busBits() - b0;

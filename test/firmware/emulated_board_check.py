@@ -144,7 +144,7 @@ class EmulatedBoard(unittest.TestCase):
         # G600: the driver's gather service (600 raw samples at the gather rate).
         gather = rospy.ServiceProxy('imu_board_driver/gather', Gather)
         t = time.time()
-        res = gather(600, 60.0)
+        res = gather(600, 90.0)
         print('emulated_board: G600 -> %s (%.1f s)' % (res.message, time.time() - t))
         self.assertTrue(res.success, res.message)
         self.assertEqual(len(res.samples), 600)
