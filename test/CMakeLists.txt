@@ -36,4 +36,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_run_tests_target("rosunit" "parameter_docs" "rosunit-parameter_docs.xml"
     COMMAND "/usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/parameter_docs_check.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/rosunit-parameter_docs.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/docs)
+  # The board's firmware under QEMU with the sensor server, through board.launch (issue 19).
+  file(GLOB firmware_tests RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/firmware/*.test)
+  foreach(t ${firmware_tests})
+    add_rostest(${t})
+  endforeach()
 endif()
