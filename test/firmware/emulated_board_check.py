@@ -65,7 +65,7 @@ class EmulatedBoard(unittest.TestCase):
 
     def setUp(self):
         if SKIP:
-            print('emulated_board: SKIPPED: %s' % SKIP)
+            print('SKIPPED %s: %s' % (self._testMethodName, SKIP))  # marker for scripts/test_summary.py
             self.skipTest(SKIP)
 
     def wait_for(self, cond, timeout, what):
