@@ -1,11 +1,13 @@
 // PX4 ULog reader (see ulog_reader.h for the layout handled).
 #include "baro_altitude/ulog_reader.h"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 
 namespace baro_altitude {
 
@@ -26,10 +28,21 @@ T readAs(const uint8_t* p) {
   return v;
 }
 
+// "[n]" of an array type: n in 1..max, false otherwise (no digits, trailing text, overflow).
+bool parseCount(const char* text, size_t max, int* count) {
+  if (*text < '0' || *text > '9') return false;
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long n = std::strtoull(text, &end, 10);
+  if (errno != 0 || end[0] != ']' || end[1] != '\0' || n == 0 || n > max) return false;
+  *count = static_cast<int>(n);
+  return true;
+}
+
 }  // namespace
 
 bool ULogReader::flatten(const std::string& format_name, const std::string& prefix, size_t base,
-                         std::map<std::string, ULogField>& out, size_t& size, int depth) const {
+                         std::map<std::string, ULogField>& out, size_t& size, int depth) {
   if (depth > 8) return false;  // nested formats cannot legitimately be this deep
   const auto it = formats_.find(format_name);
   if (it == formats_.end()) return false;
@@ -42,16 +55,20 @@ bool ULogReader::flatten(const std::string& format_name, const std::string& pref
     const std::string item = body.substr(pos, end - pos);
     pos = end + 1;
     if (item.empty()) continue;
+    // every subscription flattens its format again: bounded over the whole file
+    if (flatten_items_left_ == 0) return false;
+    --flatten_items_left_;
     const size_t space = item.find(' ');
     if (space == std::string::npos) return false;
     std::string type = item.substr(0, space);
     const std::string name = item.substr(space + 1);
+    // a record is one D message's payload: no field, and no array count, can exceed it
+    const size_t room = kMaxRecordBytes - offset;
     int count = 1;
     const size_t bracket = type.find('[');
     if (bracket != std::string::npos) {
-      count = std::atoi(type.c_str() + bracket + 1);
+      if (!parseCount(type.c_str() + bracket + 1, room, &count)) return false;
       type = type.substr(0, bracket);
-      if (count <= 0) return false;
     }
     size_t element = baseTypeSize(type);
     if (element == 0) {
@@ -60,10 +77,13 @@ bool ULogReader::flatten(const std::string& format_name, const std::string& pref
         size_t nested = 0;
         const std::string p = prefix + name + (count > 1 ? "[" + std::to_string(i) + "]" : "") + ".";
         if (!flatten(type, p, offset, out, nested, depth + 1)) return false;
+        // an empty nested format would make the element count free: refused
+        if (nested == 0) return false;
         offset += nested;
       }
       continue;
     }
+    if (element * static_cast<size_t>(count) > room) return false;
     ULogField f;
     f.name = prefix + name;
     f.type = type;
@@ -83,16 +103,26 @@ bool ULogReader::open(const std::string& path) {
     error_ = "cannot open " + path;
     return false;
   }
-  data_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (!parse(std::move(bytes))) {
+    error_ = path + ": " + error_;
+    return false;
+  }
+  return true;
+}
+
+bool ULogReader::parse(std::vector<uint8_t> bytes) {
+  data_ = std::move(bytes);
+  formats_.clear();
+  subscriptions_.clear();
+  flatten_items_left_ = kMaxFormatItems;
   static const uint8_t kMagic[7] = {'U', 'L', 'o', 'g', 0x01, 0x12, 0x35};
   if (data_.size() < 16 || std::memcmp(data_.data(), kMagic, 7) != 0) {
-    error_ = path + " is not a ULog file (bad magic)";
+    error_ = "not a ULog file (bad magic)";
     return false;
   }
   version_ = data_[7];
   start_timestamp_us_ = readAs<uint64_t>(&data_[8]);
-  formats_.clear();
-  subscriptions_.clear();
 
   size_t pos = 16;
   while (pos + 3 <= data_.size()) {
@@ -122,7 +152,9 @@ bool ULogReader::open(const std::string& path) {
         sub.name.assign(reinterpret_cast<const char*>(p + 3), size - 3);
         size_t record_size = 0;
         if (!flatten(sub.name, "", 0, sub.topic.fields_, record_size, 0)) {
-          error_ = "no usable format for subscribed topic " + sub.name;
+          error_ = flatten_items_left_ == 0
+                       ? "the formats expand to more than " + std::to_string(kMaxFormatItems) + " fields"
+                       : "no usable format for subscribed topic " + sub.name;
           return false;
         }
         subscriptions_[msg_id] = std::move(sub);
@@ -175,6 +207,17 @@ double ULogReader::Topic::value(size_t i, const std::string& field, int index) c
   if (t == "uint8_t" || t == "bool" || t == "char") return p[0];
   if (t == "int8_t") return static_cast<int8_t>(p[0]);
   return NAN;
+}
+
+uint64_t ULogReader::Topic::timestamp(size_t i) const {
+  const auto it = fields_.find("timestamp");
+  if (it != fields_.end() && it->second.type == "uint64_t" && i < records_.size() &&
+      it->second.offset + 8 <= records_[i].second)
+    return readAs<uint64_t>(records_[i].first + it->second.offset);  // exact, as logged
+  // another type: only a finite, non-negative value that fits converts
+  const double v = value(i, "timestamp");
+  if (!(v >= 0.0) || v >= 18446744073709551616.0) return 0;
+  return static_cast<uint64_t>(v);
 }
 
 }  // namespace baro_altitude

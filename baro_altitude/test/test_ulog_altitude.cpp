@@ -38,6 +38,78 @@ TEST(ULogReader, RejectsWhatIsNotULog) {
   EXPECT_FALSE(r.open(::testing::TempDir() + "/baro_does_not_exist.ulg"));
 }
 
+// A ULog file in memory: header, then {uint16 size, type, payload} messages.
+struct ULogBytes {
+  std::vector<uint8_t> bytes{'U', 'L', 'o', 'g', 0x01, 0x12, 0x35, 1, 0, 0, 0, 0, 0, 0, 0, 0};
+  ULogBytes& message(char type, const std::string& payload) {
+    const uint16_t n = static_cast<uint16_t>(payload.size());
+    bytes.push_back(static_cast<uint8_t>(n & 0xff));
+    bytes.push_back(static_cast<uint8_t>(n >> 8));
+    bytes.push_back(static_cast<uint8_t>(type));
+    bytes.insert(bytes.end(), payload.begin(), payload.end());
+    return *this;
+  }
+  // 'A': multi_id 0, msg_id 1
+  ULogBytes& subscribe(const std::string& topic) { return message('A', std::string("\0\1\0", 3) + topic); }
+  ULogBytes& data(const std::string& record) { return message('D', std::string("\1\0", 2) + record); }
+};
+
+TEST(ULogReader, ArrayCountsAreCappedByTheMessageSize) {
+  // a 100-byte file that declares two billion elements: refused at once, not expanded
+  for (const char* format : {"t:uint64_t timestamp;float[2000000000] x", "t:uint64_t timestamp;n[2000000000] x",
+                             "t:uint64_t timestamp;float[99999999999999999999999] x", "t:float[] x",
+                             "t:float[-3] x", "t:float[2]junk x", "t:uint8_t[65534] x"}) {
+    SCOPED_TRACE(format);
+    ULogBytes f;
+    f.message('F', "n:uint8_t a;uint8_t b").message('F', format).subscribe("t");
+    ULogReader r;
+    EXPECT_FALSE(r.parse(f.bytes));
+    EXPECT_NE(r.error().find("no usable format"), std::string::npos) << r.error();
+  }
+  ULogBytes ok;  // the largest record a D message can carry is still accepted
+  ok.message('F', "t:uint64_t timestamp;uint8_t[65525] x").subscribe("t");
+  ULogReader r;
+  EXPECT_TRUE(r.parse(ok.bytes)) << r.error();
+}
+
+TEST(ULogReader, EmptyAndRunawayNestedFormatsAreRefused) {
+  ULogBytes empty;  // a nested format of no bytes would make any element count free
+  empty.message('F', "e:").message('F', "t:uint64_t timestamp;e[60000] x").subscribe("t");
+  ULogReader r;
+  EXPECT_FALSE(r.parse(empty.bytes));
+  // Each subscription expands its format again: thousands of them over one large
+  // format stop at the file's budget instead of running for minutes.
+  ULogBytes many;
+  many.message('F', "b:uint8_t x").message('F', "t:b[60000] y");
+  for (int i = 0; i < 100; ++i) many.subscribe("t");
+  EXPECT_FALSE(r.parse(many.bytes));
+  EXPECT_NE(r.error().find("expand"), std::string::npos) << r.error();
+}
+
+TEST(ULogReader, TimestampIsNeverACastOfNaN) {
+  ULogBytes f;
+  const float nan = std::nanf(""), negative = -5.0f, fine = 1234.0f;
+  std::string records[3];
+  for (int k = 0; k < 3; ++k) records[k].assign(reinterpret_cast<const char*>(k == 0 ? &nan : k == 1 ? &negative : &fine), 4);
+  f.message('F', "t:float timestamp").subscribe("t").data(records[0]).data(records[1]).data(records[2]).data("");
+  ULogReader r;
+  ASSERT_TRUE(r.parse(f.bytes)) << r.error();
+  const auto* t = r.topic("t");
+  ASSERT_NE(t, nullptr);
+  ASSERT_EQ(t->size(), 4u);
+  EXPECT_EQ(t->timestamp(0), 0u);     // NaN
+  EXPECT_EQ(t->timestamp(1), 0u);     // negative
+  EXPECT_EQ(t->timestamp(2), 1234u);
+  EXPECT_EQ(t->timestamp(3), 0u);     // cut off
+  EXPECT_EQ(t->timestamp(99), 0u);    // no such record
+  // uint64_t timestamps are read as logged, beyond double's 53 bits
+  ULogBytes u;
+  const uint64_t big = (uint64_t{1} << 60) + 1;
+  u.message('F', "t:uint64_t timestamp").subscribe("t").data(std::string(reinterpret_cast<const char*>(&big), 8));
+  ASSERT_TRUE(r.parse(u.bytes)) << r.error();
+  EXPECT_EQ(r.topic("t")->timestamp(0), big);
+}
+
 TEST(ULogReader, ReadsTheSampleLog) {
   if (!exists(samplePath())) GTEST_SKIP() << "no data at " << samplePath() << " (set IMU_STACK_DATA_DIR)";
   ULogReader r;

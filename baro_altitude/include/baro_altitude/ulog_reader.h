@@ -31,6 +31,15 @@ class ULogReader {
  public:
   // Reads and indexes the whole file. On failure returns false and sets error().
   bool open(const std::string& path);
+  // The same from bytes in memory (the file's whole content).
+  bool parse(std::vector<uint8_t> bytes);
+  // A record is one 'D' message's payload (16-bit size, minus the msg_id): a format
+  // longer than that, or an array count that would make it so, is refused.
+  static constexpr size_t kMaxRecordBytes = 65535 - 2;
+  // Format items flattened over the whole file (all subscriptions, nested elements
+  // counted each time): the sample log's 72 subscriptions have 993; a crafted file could
+  // make every subscription expand a 64 KB record field by field.
+  static constexpr size_t kMaxFormatItems = size_t{1} << 16;
   const std::string& error() const { return error_; }
 
   uint64_t startTimestampUs() const { return start_timestamp_us_; }
@@ -49,10 +58,14 @@ class ULogReader {
    public:
     size_t size() const { return records_.size(); }
     bool hasField(const std::string& field) const { return fields_.count(field) != 0; }
+    // Every field by its flattened name.
+    const std::map<std::string, ULogField>& fields() const { return fields_; }
     // Field value of record i as double (numeric scalar types, or element `index` of an array).
     // NaN when the field is missing or cut off in that record.
     double value(size_t i, const std::string& field, int index = 0) const;
-    uint64_t timestamp(size_t i) const { return static_cast<uint64_t>(value(i, "timestamp")); }
+    // The record's "timestamp" field (us); 0 when it is missing, cut off, negative or
+    // not finite (never a cast of NaN).
+    uint64_t timestamp(size_t i) const;
 
    private:
     friend class ULogReader;
@@ -65,13 +78,14 @@ class ULogReader {
 
  private:
   bool flatten(const std::string& format_name, const std::string& prefix, size_t base,
-               std::map<std::string, ULogField>& out, size_t& size, int depth) const;
+               std::map<std::string, ULogField>& out, size_t& size, int depth);
 
   std::string error_;
   std::vector<uint8_t> data_;
   uint64_t start_timestamp_us_ = 0;
   int version_ = 0;
   std::map<std::string, std::string> formats_;  // name -> "type field;..." body
+  size_t flatten_items_left_ = 0;
   struct Subscription {
     std::string name;
     int multi_id;
