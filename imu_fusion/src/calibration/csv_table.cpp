@@ -2,6 +2,7 @@
 #include "imu_fusion/calibration/csv_table.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -28,7 +29,8 @@ bool parseNumber(const std::string& s, double& v) {
   errno = 0;
   char* end = nullptr;
   v = std::strtod(s.c_str(), &end);
-  return errno == 0 && end == s.c_str() + s.size();
+  // a calibration is never computed from nan/inf ("nan" and "inf" are strtod numbers)
+  return errno == 0 && end == s.c_str() + s.size() && std::isfinite(v);
 }
 
 }  // namespace
@@ -40,6 +42,12 @@ bool readCsvTable(const std::string& path, std::size_t min_columns, CsvTable& ta
     error = "cannot open " + path;
     return false;
   }
+  return readCsvTable(in, path, min_columns, table, error);
+}
+
+bool readCsvTable(std::istream& in, const std::string& path, std::size_t min_columns, CsvTable& table,
+                  std::string& error) {
+  table = CsvTable();
   std::string line;
   std::size_t line_no = 0;
   while (std::getline(in, line)) {

@@ -3,6 +3,7 @@
 // and lines starting with '#' skipped.
 #pragma once
 
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -14,9 +15,13 @@ struct CsvTable {
   std::vector<std::vector<double>> rows;     // every row has the same column count
 };
 
-// False with a message naming the line on a missing file, a non-numeric field, a row
-// with fewer than min_columns columns or a column count that differs from the first row.
+// False with a message naming the line on a missing file, a non-numeric or non-finite
+// field (nan, inf, out of double's range), a row with fewer than min_columns columns or
+// a column count that differs from the first row.
 bool readCsvTable(const std::string& path, std::size_t min_columns, CsvTable& table, std::string& error);
+// The same from a stream; `name` starts the error messages ("name:line: ...").
+bool readCsvTable(std::istream& in, const std::string& name, std::size_t min_columns, CsvTable& table,
+                  std::string& error);
 
 }  // namespace calibration
 }  // namespace imu_fusion
