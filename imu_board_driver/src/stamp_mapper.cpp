@@ -8,6 +8,10 @@ namespace imu_board {
 namespace {
 constexpr double kWrapUs = 4294967296.0;  // 2^32
 constexpr double kMinStampStepS = 1e-9;
+
+// The smallest stamp after last: 1 ns later, or the next double where 1 ns is below its
+// resolution (ROS wall time, 1.7e9 s, is resolved to 2.4e-7 s).
+double stampAfter(double last) { return std::max(last + kMinStampStepS, std::nextafter(last, INFINITY)); }
 }  // namespace
 
 StampMapper::StampMapper(const StampMapperConfig& config) : config_(config) {
@@ -133,7 +137,7 @@ double StampMapper::map(uint32_t ts_us, double host_receive_s) {
     restart(board_s, host_receive_s);
     last_board_s_ = board_s;
     double stamp = board_s + applied_offset_s_;
-    if (have_stamp_ && stamp <= last_stamp_s_) stamp = last_stamp_s_ + kMinStampStepS;
+    if (have_stamp_ && stamp <= last_stamp_s_) stamp = stampAfter(last_stamp_s_);
     last_stamp_s_ = stamp;
     have_stamp_ = true;
     return stamp;
@@ -186,7 +190,7 @@ double StampMapper::map(uint32_t ts_us, double host_receive_s) {
     restart(new_board_s, host_receive_s);
     last_board_s_ = new_board_s;
     double stamp = new_board_s + applied_offset_s_;
-    if (stamp <= last_stamp_s_) stamp = last_stamp_s_ + kMinStampStepS;
+    if (stamp <= last_stamp_s_) stamp = stampAfter(last_stamp_s_);
     last_stamp_s_ = stamp;
     return stamp;
   }
@@ -211,7 +215,7 @@ double StampMapper::map(uint32_t ts_us, double host_receive_s) {
   }
   applied_offset_s_ = predicted;
   double stamp = board_s + applied_offset_s_;
-  if (stamp <= last_stamp_s_) stamp = last_stamp_s_ + kMinStampStepS;
+  if (stamp <= last_stamp_s_) stamp = stampAfter(last_stamp_s_);
   last_stamp_s_ = stamp;
   return stamp;
 }
