@@ -31,6 +31,12 @@ std::size_t utf8Length(std::string_view s, std::size_t i) {
   return n;
 }
 
+// Rounding near the largest double can print a number a reader takes for infinity
+// ("%.1g" of 1.7e308 is "2e+308"): print all 17 digits then, which read back exactly.
+void keepFinite(char* buf, std::size_t size, double v) {
+  if (!std::isfinite(std::strtod(buf, nullptr))) std::snprintf(buf, size, "%.17g", v);
+}
+
 }  // namespace
 
 void appendJsonString(std::string& out, std::string_view s) {
@@ -107,6 +113,7 @@ JsonWriter& JsonWriter::fixed(double v, int decimals) {
   int n = std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   if (n <= 0 || n >= static_cast<int>(sizeof buf)) {  // huge magnitude: fall back
     n = std::snprintf(buf, sizeof buf, "%.6g", v);
+    keepFinite(buf, sizeof buf, v);
   } else if (std::memchr(buf, '.', static_cast<std::size_t>(n))) {
     while (n > 0 && buf[n - 1] == '0') --n;
     if (n > 0 && buf[n - 1] == '.') --n;
@@ -124,6 +131,7 @@ JsonWriter& JsonWriter::general(double v, int significant) {
   if (significant < 1) significant = 1;
   if (significant > 17) significant = 17;
   std::snprintf(buf, sizeof buf, "%.*g", significant, v);
+  keepFinite(buf, sizeof buf, v);
   out_ += buf;
   return *this;
 }
