@@ -46,7 +46,11 @@ bool GroundStationRos::start() {
   pnh_.param("port", port_, 8080);
   pnh_.param<std::string>("www_root", www_root_, "");
   pnh_.param("allow_commands", allow_commands_, false);
-  pnh_.param("allow_record", allow_record_, true);
+  pnh_.param("allow_record", allow_record_, false);
+  pnh_.param("record_max_size_mb", record_limits_.max_size_mb, 2048.0);
+  pnh_.param("record_max_duration_s", record_limits_.max_duration_s, 3600.0);
+  pnh_.param("record_min_free_mb", record_limits_.min_free_mb, 1024.0);
+  pnh_.param("max_connections_per_address", max_connections_per_address_, 16);
   pnh_.param<std::string>("allowed_origins", allowed_origins_, "");
   pnh_.param("max_clients", max_clients_, 8);
   pnh_.param<std::string>("driver_ns", driver_ns_, "/imu_board_driver");
@@ -79,6 +83,11 @@ bool GroundStationRos::start() {
     max_clients_ = 8;
   }
   if (!(service_timeout_s_ > 0.0)) service_timeout_s_ = 2.0;
+  if (max_connections_per_address_ < 1) {
+    ROS_WARN("~max_connections_per_address must be at least 1, not %d; using 16", max_connections_per_address_);
+    max_connections_per_address_ = 16;
+  }
+  recorder_.setLimits(record_limits_);
   if (www_root_.empty()) www_root_ = ros::package::getPath("ground_station") + "/www";
   for (std::string& t : record_topics_) t = nh_.resolveName(t);
   driver_ns_ = nh_.resolveName(driver_ns_);
@@ -93,6 +102,7 @@ bool GroundStationRos::start() {
   so.www_root = www_root_;
   so.allowed_origins = allowedOrigins(allowed_origins_, bind_address_, port_);
   so.max_clients = max_clients_;
+  so.max_connections_per_address = max_connections_per_address_;
   so.allow_commands = allow_commands_;
   so.allow_record = allow_record_;
   server_ = std::make_unique<Server>(
@@ -122,8 +132,15 @@ bool GroundStationRos::start() {
   if (!driver_log_name_fixed_)
     driver_name_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), &GroundStationRos::onLookUpDriverLogName, this);
 
-  ROS_INFO("ground station on http://%s:%d/ (www_root %s, commands %s, max %d clients)", bind_address_.c_str(),
-           server_->port(), www_root_.c_str(), allow_commands_ ? "allowed" : "refused", max_clients_);
+  // Beyond loopback every request needs the token: the URL to open carries it.
+  const std::string token = server_->token().empty() ? "" : "?token=" + server_->token();
+  ROS_INFO("ground station on http://%s:%d/%s (www_root %s, commands %s, recording %s, max %d clients)",
+           bind_address_.c_str(), server_->port(), token.c_str(), www_root_.c_str(),
+           allow_commands_ ? "allowed" : "refused", allow_record_ ? "allowed" : "refused", max_clients_);
+  if (!token.empty())
+    ROS_WARN("ground station: bound beyond loopback (%s): open the URL above, with its token; the ROS side "
+             "(master, topics, services) has no such gate: see the README (ROS_IP, firewall)",
+             bind_address_.c_str());
   return true;
 }
 
@@ -409,10 +426,31 @@ void GroundStationRos::onCheckRecorder(const ros::WallTimerEvent&) {
   std::unique_lock<std::mutex> lock(recorder_mutex_, std::try_to_lock);
   if (!lock.owns_lock()) return;  // the worker is starting or stopping it
   std::string why;
-  if (recorder_.running() && !recorder_.poll(&why)) {
+  if (!recorder_.running()) return;
+  if (!recorder_.poll(&why)) {
     setRecording(false, "");
     ROS_ERROR("ground station: recording stopped by itself: %s", why.c_str());
+    server_->broadcast(encodeRecordResult(false, false, "the recorder stopped by itself: " + why, recorder_.file()));
+  } else if (!recorder_.checkLimits(&why)) {
+    lock.unlock();
+    stopRecordingFor(why);
   }
+}
+
+void GroundStationRos::stopRecordingFor(const std::string& why) {
+  if (limit_stop_posted_.exchange(true)) return;  // already on its way
+  const bool posted = post([this, why] {
+    limit_stop_posted_ = false;
+    std::lock_guard<std::mutex> lock(recorder_mutex_);
+    if (!recorder_.running()) return;
+    const std::string file = recorder_.file();
+    std::string message;
+    recorder_.stop(&message);
+    setRecording(false, "");
+    ROS_WARN("ground station: recording stopped: %s; %s", why.c_str(), message.c_str());
+    server_->broadcast(encodeRecordResult(false, false, "recording stopped: " + why + "; " + message, file));
+  });
+  if (!posted) limit_stop_posted_ = false;  // the queue is full: the next check tries again
 }
 
 }  // namespace ground_station

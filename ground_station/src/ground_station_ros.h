@@ -4,6 +4,7 @@
 #pragma once
 #include <ros/ros.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -51,6 +52,7 @@ class GroundStationRos {
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m);
   void onRosout(const rosgraph_msgs::Log::ConstPtr& m);
   void onCheckRecorder(const ros::WallTimerEvent&);
+  void stopRecordingFor(const std::string& why);  // a limit was reached: stop, tell the clients
   void onLookUpDriverLogName(const ros::WallTimerEvent&);
   void touch(const ros::Time& stamp);  // under mutex_
   void setRecording(bool on, const std::string& file);
@@ -65,8 +67,10 @@ class GroundStationRos {
   // parameters (README)
   std::string bind_address_, www_root_, allowed_origins_, driver_ns_, driver_name_, driver_log_name_, record_dir_, rosout_topic_;
   bool driver_log_name_fixed_ = false;  // ~driver_log_name given
-  int port_ = 8080, max_clients_ = 8;
-  bool allow_commands_ = false, allow_record_ = true;
+  int port_ = 8080, max_clients_ = 8, max_connections_per_address_ = 16;
+  bool allow_commands_ = false, allow_record_ = false;
+  RecordLimits record_limits_;
+  std::atomic<bool> limit_stop_posted_{false};
   double declination_rad_ = 0.0, service_timeout_s_ = 2.0, console_rate_limit_hz_ = 50.0;
   std::vector<std::string> record_topics_;
 

@@ -4,7 +4,9 @@
 
 #include <cctype>
 #include <climits>
+#include <cstdint>
 #include <cstdlib>
+#include <random>
 
 namespace ground_station {
 
@@ -130,6 +132,65 @@ bool resolveStaticPath(const std::string& root, std::string_view target, std::st
   if (::stat(real_file.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) { *why = "not a regular file"; return false; }
   *path = real_file;
   return true;
+}
+
+bool isLoopbackAddress(std::string_view bind) {
+  if (bind == "localhost" || bind == "::1" || bind == "[::1]") return true;
+  return bind.size() > 4 && bind.compare(0, 4, "127.") == 0 && bind.find_first_not_of("0123456789.") == std::string_view::npos;
+}
+
+std::string makeToken() {
+  std::random_device rd;  // /dev/urandom on Linux
+  static const char kHex[] = "0123456789abcdef";
+  std::string t;
+  for (int i = 0; i < 4; ++i) {
+    const uint32_t r = rd();
+    for (int k = 0; k < 8; ++k) t.push_back(kHex[(r >> (4 * k)) & 0xF]);
+  }
+  return t;
+}
+
+bool tokenEqual(std::string_view a, std::string_view b) {
+  // every byte of the expected token is compared, whatever came first
+  unsigned diff = a.size() == b.size() ? 0u : 1u;
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    diff |= x ^ static_cast<unsigned char>(b[i]);
+  }
+  return diff == 0 && !b.empty();
+}
+
+namespace {
+
+// Value of name=... in a list separated by sep ("a=1&token=x", "x=1; gs_token=y").
+std::string_view listValue(std::string_view list, std::string_view name, char sep) {
+  while (!list.empty()) {
+    const std::size_t end = list.find(sep);
+    std::string_view item = list.substr(0, end);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    if (item.size() > name.size() && item.compare(0, name.size(), name) == 0 && item[name.size()] == '=')
+      return item.substr(name.size() + 1);
+    if (end == std::string_view::npos) break;
+    list.remove_prefix(end + 1);
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string requestToken(std::string_view target, std::string_view authorization, std::string_view cookie) {
+  const std::size_t q = target.find('?');
+  if (q != std::string_view::npos) {
+    std::string_view query = target.substr(q + 1);
+    query = query.substr(0, query.find('#'));
+    std::string decoded;
+    const std::string_view v = listValue(query, "token", '&');
+    if (!v.empty() && percentDecode(v, &decoded)) return decoded;
+  }
+  static constexpr std::string_view kBearer = "Bearer ";
+  if (authorization.size() > kBearer.size() && authorization.compare(0, kBearer.size(), kBearer) == 0)
+    return std::string(authorization.substr(kBearer.size()));
+  return std::string(listValue(cookie, kTokenCookie, ';'));
 }
 
 std::string_view mimeType(std::string_view path) {

@@ -3,11 +3,14 @@
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
@@ -55,7 +58,35 @@ bool makeDirs(const std::string& dir, std::string* error) {
   return true;
 }
 
+// In the child between fork and exec: every descriptor above stderr closed. close_range
+// when the kernel has it (5.9+), else one by one up to the limit.
+void closeInheritedDescriptors() {
+#ifdef SYS_close_range
+  if (::syscall(SYS_close_range, 3u, ~0u, 0u) == 0) return;
+#endif
+  const long max_fd = ::sysconf(_SC_OPEN_MAX);
+  for (long fd = 3; fd < (max_fd > 0 ? max_fd : 65536); ++fd) ::close(static_cast<int>(fd));
+}
+
+std::string megabytes(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f MB", bytes / 1e6);
+  return buf;
+}
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 }  // namespace
+
+long long freeBytes(const std::string& path) {
+  struct statvfs st;
+  if (::statvfs(path.c_str(), &st) != 0) return -1;
+  return static_cast<long long>(st.f_bavail) * static_cast<long long>(st.f_frsize);
+}
 
 bool Recorder::start(const std::string& dir_in, const std::vector<std::string>& topics, long long unix_time_s,
                      std::string* file, std::string* error) {
@@ -75,6 +106,12 @@ bool Recorder::start(const std::string& dir_in, const std::vector<std::string>& 
     return false;
   }
   if (!makeDirs(dir, error)) return false;
+  const long long free_bytes = freeBytes(dir);
+  if (limits_.min_free_mb > 0 && free_bytes >= 0 && free_bytes < limits_.min_free_mb * 1e6) {
+    *error = "only " + megabytes(static_cast<double>(free_bytes)) + " free in " + dir + " (record_min_free_mb is " +
+             number(limits_.min_free_mb) + "): not recording";
+    return false;
+  }
   std::string base = recordFileName(dir, unix_time_s);
   base.resize(base.size() - 4);  // without ".bag"
   std::string name = base + ".bag";
@@ -104,13 +141,45 @@ bool Recorder::start(const std::string& dir_in, const std::vector<std::string>& 
     sigset_t none;
     sigemptyset(&none);
     ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    closeInheritedDescriptors();
     ::execvp(argv[0], argv.data());
     ::_exit(127);
   }
   ::setpgid(pid, pid);  // also from the parent: no race with the first kill()
   pid_ = pid;
   file_ = name;
+  dir_ = dir;
+  started_ = std::chrono::steady_clock::now();
   *file = name;
+  return true;
+}
+
+long long Recorder::bagBytes() const {
+  struct stat st;
+  if (::stat((file_ + ".active").c_str(), &st) == 0 || ::stat(file_.c_str(), &st) == 0)
+    return static_cast<long long>(st.st_size);
+  return 0;
+}
+
+bool Recorder::checkLimits(std::string* why) const {
+  if (pid_ <= 0) return true;
+  const double bytes = static_cast<double>(bagBytes());
+  if (limits_.max_size_mb > 0 && bytes >= limits_.max_size_mb * 1e6) {
+    *why = "the bag reached " + megabytes(bytes) + " (record_max_size_mb is " + number(limits_.max_size_mb) + ")";
+    return false;
+  }
+  const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  if (limits_.max_duration_s > 0 && elapsed_s >= limits_.max_duration_s) {
+    *why = "recorded for " + std::to_string(static_cast<long long>(elapsed_s)) + " s (record_max_duration_s is " +
+           number(limits_.max_duration_s) + ")";
+    return false;
+  }
+  const long long free_bytes = freeBytes(dir_);
+  if (limits_.min_free_mb > 0 && free_bytes >= 0 && free_bytes < limits_.min_free_mb * 1e6) {
+    *why = "only " + megabytes(static_cast<double>(free_bytes)) + " left free in " + dir_ + " (record_min_free_mb is " +
+           number(limits_.min_free_mb) + ")";
+    return false;
+  }
   return true;
 }
 

@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <deque>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string_view>
@@ -33,6 +34,18 @@ constexpr std::size_t kHeaderLimit = 8192;
 constexpr const char* kServerName = "ground_station";
 
 std::string_view sv(beast::string_view s) { return {s.data(), s.size()}; }
+
+// On every response (README "Safety"): no foreign script, style, frame or connection.
+template <class Fields>
+void setSecurityHeaders(Fields& f) {
+  f.set("Content-Security-Policy", kContentSecurityPolicy);
+  f.set("X-Frame-Options", "DENY");
+  f.set("X-Content-Type-Options", "nosniff");
+}
+
+std::chrono::steady_clock::duration seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s));
+}
 }  // namespace
 
 class WsSession;
@@ -53,22 +66,63 @@ struct Server::Impl : std::enable_shared_from_this<Server::Impl> {
   std::mutex pending_mutex;
   std::deque<std::string> pending;
   bool drain_posted = false;
+  // connections per remote address (HTTP and WebSocket)
+  std::mutex address_mutex;
+  std::map<net::ip::address, int> per_address;
 
   void doAccept();
   void drain();
+  // A WebSocket slot, taken at the handshake so that concurrent handshakes cannot
+  // exceed max_clients; released by the session's destructor.
+  bool reserveClient() {
+    int n = counters.clients.load();
+    while (n < opt.max_clients)
+      if (counters.clients.compare_exchange_weak(n, n + 1)) return true;
+    return false;
+  }
+};
+
+// One connection's share of its address's cap; released when the last holder (the HTTP
+// session, then the WebSocket session it became) goes away.
+class AddressSlot {
+ public:
+  static std::shared_ptr<AddressSlot> take(const std::shared_ptr<Server::Impl>& server, const net::ip::address& a) {
+    std::lock_guard<std::mutex> lock(server->address_mutex);
+    int& n = server->per_address[a];
+    if (n >= server->opt.max_connections_per_address) {
+      if (n == 0) server->per_address.erase(a);
+      return nullptr;
+    }
+    ++n;
+    return std::shared_ptr<AddressSlot>(new AddressSlot(server, a));
+  }
+  ~AddressSlot() {
+    std::lock_guard<std::mutex> lock(server_->address_mutex);
+    auto it = server_->per_address.find(address_);
+    if (it != server_->per_address.end() && --it->second <= 0) server_->per_address.erase(it);
+  }
+
+ private:
+  AddressSlot(std::shared_ptr<Server::Impl> server, net::ip::address a) : server_(std::move(server)), address_(a) {}
+  std::shared_ptr<Server::Impl> server_;
+  net::ip::address address_;
 };
 
 // --------------------------------------------------------------- WebSocket session
 
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
-  WsSession(tcp::socket&& socket, std::shared_ptr<Server::Impl> server)
-      : ws_(std::move(socket)), server_(std::move(server)), timer_(ws_.get_executor()) {}
+  // The caller has reserved a client slot (Impl::reserveClient) for this session.
+  WsSession(tcp::socket&& socket, std::shared_ptr<Server::Impl> server, std::shared_ptr<AddressSlot> slot)
+      : ws_(std::move(socket)), server_(std::move(server)), slot_(std::move(slot)), timer_(ws_.get_executor()) {}
 
   void run(http::request<http::empty_body> req) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
-    ws_.set_option(websocket::stream_base::decorator(
-        [](websocket::response_type& res) { res.set(http::field::server, kServerName); }));
+    // the 101 and Beast's own refusals of a bad handshake (400, 426) carry them too
+    ws_.set_option(websocket::stream_base::decorator([](websocket::response_type& res) {
+      res.set(http::field::server, kServerName);
+      setSecurityHeaders(res);
+    }));
     // the message limit is enforced by reading at most kMaxClientMessageBytes + 1 bytes
     // of a message (onRead), so that the client can be told why it is dropped
     ws_.read_message_max(1 << 20);
@@ -95,9 +149,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
  private:
   void onAccept(beast::error_code ec) {
     if (ec) return;
-    accepted_ = true;
     ++server_->counters.ws_sessions;
-    ++server_->counters.clients;
     server_->sessions.push_back(weak_from_this());
     enqueue(encodeHello(server_->opt.allow_commands, rate_hz_));
     next_tick_ = std::chrono::steady_clock::now();
@@ -106,9 +158,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
  public:
-  ~WsSession() {
-    if (accepted_) --server_->counters.clients;
-  }
+  ~WsSession() { --server_->counters.clients; }
 
  private:
   void armTimer() {
@@ -265,7 +315,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       }
       case ClientMessage::Type::kRecord: {
         if (!server_->opt.allow_record) {
-          enqueue(encodeRecordResult(m.record_on, false, "recording is disabled (~allow_record is false)", ""));
+          enqueue(encodeRecordResult(m.record_on, false,
+                                     "recording is disabled (start the ground station with allow_record:=true)", ""));
           break;
         }
         std::weak_ptr<WsSession> weak = weak_from_this();
@@ -283,6 +334,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   websocket::stream<beast::tcp_stream> ws_;
   std::shared_ptr<Server::Impl> server_;
+  std::shared_ptr<AddressSlot> slot_;
   net::steady_timer timer_;
   std::chrono::steady_clock::time_point next_tick_, write_start_;
   beast::flat_buffer buffer_;
@@ -291,7 +343,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   websocket::close_reason close_reason_;
   int rate_hz_ = kDefaultRateHz;
   unsigned timer_generation_ = 0;
-  bool accepted_ = false, writing_ = false, state_pending_ = false, closing_ = false, closed_ = false,
+  bool writing_ = false, state_pending_ = false, closing_ = false, closed_ = false,
        close_after_write_ = false, command_busy_ = false;
 };
 
@@ -299,8 +351,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket&& socket, std::shared_ptr<Server::Impl> server)
-      : stream_(std::move(socket)), server_(std::move(server)) {
+  HttpSession(tcp::socket&& socket, std::shared_ptr<Server::Impl> server, std::shared_ptr<AddressSlot> slot)
+      : stream_(std::move(socket)), server_(std::move(server)), slot_(std::move(slot)) {
     ++server_->http_connections;
   }
   ~HttpSession() { --server_->http_connections; }
@@ -312,7 +364,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_.emplace();
     parser_->header_limit(kHeaderLimit);
     parser_->body_limit(1024);
-    stream_.expires_after(std::chrono::seconds(30));
+    // the whole request within header_timeout_s: a client that trickles its headers
+    // (or idles on a kept-alive connection) gives its connection back
+    stream_.expires_after(seconds(server_->opt.header_timeout_s));
     http::async_read(stream_, buffer_, *parser_, beast::bind_front_handler(&HttpSession::onRead, shared_from_this()));
   }
 
@@ -321,9 +375,16 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
       return;
     }
+    if (ec == beast::error::timeout) {
+      ++server_->counters.header_timeouts;
+      return;  // the stream is closed: nothing more to say to a client this slow
+    }
     if (ec) {
+      ++server_->counters.http_refused;
       if (ec == http::error::header_limit || ec == http::error::body_limit) {
         sendSimple(http::status::request_header_fields_too_large, "request too large\n", 11, false);
+      } else if (ec.category() == http::make_error_code(http::error::bad_target).category()) {
+        sendSimple(http::status::bad_request, "bad request\n", 11, false);
       }
       return;
     }
@@ -336,6 +397,20 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       ++server_->counters.http_refused;
       return sendSimple(http::status::forbidden, "host not allowed\n", req.version(), false);
     }
+    if (!server_->opt.token.empty()) {
+      const auto auth = req.find(http::field::authorization);
+      const auto cookie = req.find(http::field::cookie);
+      const std::string given = requestToken(target, auth == req.end() ? std::string_view() : sv(auth->value()),
+                                             cookie == req.end() ? std::string_view() : sv(cookie->value()));
+      if (!tokenEqual(given, server_->opt.token)) {
+        ++server_->counters.token_refused;
+        return sendSimple(http::status::unauthorized, "token required: open the URL the ground station printed\n",
+                          req.version(), false);
+      }
+      // the page's own requests (scripts, /api/state, /ws) then carry it as a cookie
+      if (cookie == req.end() || requestToken("", "", sv(cookie->value())) != given)
+        set_cookie_ = std::string(kTokenCookie) + "=" + given + "; Path=/; HttpOnly; SameSite=Strict";
+    }
 
     if (websocket::is_upgrade(req)) {
       if (path != "/ws") return sendSimple(http::status::not_found, "not found\n", req.version(), false);
@@ -345,12 +420,12 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
         ++server_->counters.ws_refused_origin;
         return sendSimple(http::status::forbidden, "origin not allowed\n", req.version(), false);
       }
-      if (server_->counters.clients.load() >= server_->opt.max_clients) {
+      if (!server_->reserveClient()) {
         ++server_->counters.ws_refused_full;
         return sendSimple(http::status::service_unavailable, "too many clients\n", req.version(), false);
       }
       stream_.expires_never();
-      std::make_shared<WsSession>(stream_.release_socket(), server_)->run(std::move(req));
+      std::make_shared<WsSession>(stream_.release_socket(), server_, slot_)->run(std::move(req));
       return;
     }
 
@@ -397,7 +472,6 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res.set(http::field::server, kServerName);
     res.set(http::field::content_type, beast::string_view(mime.data(), mime.size()));
     res.set(http::field::cache_control, "no-cache");
-    res.set("X-Content-Type-Options", "nosniff");
     res.content_length(size);
     res.keep_alive(keep);
     send(std::move(res));
@@ -415,6 +489,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   template <class Body>
   void send(http::response<Body>&& msg) {
+    setSecurityHeaders(msg);
+    if (!set_cookie_.empty()) msg.set(http::field::set_cookie, set_cookie_);
+    set_cookie_.clear();
+    if (msg.result() == http::status::unauthorized) msg.set(http::field::www_authenticate, "Bearer");
     auto sp = std::make_shared<http::response<Body>>(std::move(msg));
     response_ = sp;
     stream_.expires_after(std::chrono::seconds(30));
@@ -437,6 +515,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   beast::tcp_stream stream_;
   std::shared_ptr<Server::Impl> server_;
+  std::shared_ptr<AddressSlot> slot_;
+  std::string set_cookie_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::empty_body>> parser_;
   std::shared_ptr<void> response_;
@@ -448,12 +528,19 @@ void Server::Impl::doAccept() {
   acceptor.async_accept(net::make_strand(ioc), [self = shared_from_this()](beast::error_code ec, tcp::socket socket) {
     if (ec == net::error::operation_aborted) return;
     if (!ec) {
+      beast::error_code rec;
+      const auto remote = socket.remote_endpoint(rec);
+      std::shared_ptr<AddressSlot> slot;
       if (self->http_connections.load() >= self->opt.max_http_connections) {
         ++self->counters.http_refused;
+      } else if (rec || !(slot = AddressSlot::take(self, remote.address()))) {
+        ++self->counters.refused_per_address;  // one host's flood leaves room for the others
+      }
+      if (slot) {
+        std::make_shared<HttpSession>(std::move(socket), self, std::move(slot))->run();
+      } else {
         beast::error_code ignored;
         socket.close(ignored);  // too many at once: refuse rather than queue
-      } else {
-        std::make_shared<HttpSession>(std::move(socket), self)->run();
       }
     }
     self->doAccept();
@@ -491,6 +578,7 @@ Server::Server(ServerOptions options, StateFn state, CommandFn command, RecordFn
 Server::~Server() { stop(); }
 
 bool Server::start(std::string* error) {
+  if (impl_->opt.token.empty() && !isLoopbackAddress(impl_->opt.bind_address)) impl_->opt.token = makeToken();
   beast::error_code ec;
   const auto address = net::ip::make_address(impl_->opt.bind_address, ec);
   if (ec) {
@@ -538,5 +626,7 @@ void Server::broadcast(std::string message) {
 }
 
 const ServerCounters& Server::counters() const { return impl_->counters; }
+
+const std::string& Server::token() const { return impl_->opt.token; }
 
 }  // namespace ground_station

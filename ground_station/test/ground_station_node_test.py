@@ -11,7 +11,11 @@
 - a command is refused while ~allow_commands is false, and reaches the board when true
   (R1 sent; S0 makes the board log an L frame, which comes back on the console as
   source "board"; S1 restarts the stream);
-- record on, record off: a closed bag with the raw topics.
+- every response (200, 404, 400, 403, 426, the WebSocket upgrade) carries the CSP,
+  X-Frame-Options and nosniff headers;
+- record refused by default; on the node that allows it: record on, record off (a closed
+  bag with the raw topics), and a recording that reaches record_max_duration_s stops
+  itself and says why.
 """
 import glob
 import http.client
@@ -19,6 +23,7 @@ import json
 import math
 import os
 import shutil
+import socket
 import threading
 import time
 import unittest
@@ -88,14 +93,40 @@ class GroundStationNode(unittest.TestCase):
         time.sleep(30)
 
     @classmethod
-    def get(cls, target, port=None):
+    def get(cls, target, port=None, headers=None, full=False):
         c = http.client.HTTPConnection("127.0.0.1", port or cls.port, timeout=5)
         c.putrequest("GET", target, skip_accept_encoding=True)  # target sent verbatim (no normalisation)
+        for k, v in (headers or {}).items():
+            c.putheader(k, v)
         c.endheaders()
         r = c.getresponse()
         body = r.read()
         c.close()
+        if full:
+            return r.status, {k.lower(): v for k, v in r.getheaders()}
         return r.status, r.getheader("Content-Type"), body.decode("utf-8", "replace")
+
+    def raw_response(self, request):
+        """Status line and headers of the answer to raw request bytes."""
+        with socket.create_connection(("127.0.0.1", self.port), timeout=10) as s:
+            s.sendall(request)
+            data = b""
+            while b"\r\n\r\n" not in data:
+                chunk = s.recv(4096)
+                if not chunk:
+                    break
+                data += chunk
+        head = data.split(b"\r\n\r\n")[0].decode("latin-1").split("\r\n")
+        return int(head[0].split()[1]), {l.split(":", 1)[0].strip().lower(): l.split(":", 1)[1].strip()
+                                          for l in head[1:] if ":" in l}
+
+    CSP = ("default-src 'self'; connect-src 'self'; frame-ancestors 'none'; object-src 'none'; "
+           "base-uri 'none'")
+
+    def assertSecurityHeaders(self, headers, what):
+        self.assertEqual(headers.get("content-security-policy"), self.CSP, what)
+        self.assertEqual(headers.get("x-frame-options"), "DENY", what)
+        self.assertEqual(headers.get("x-content-type-options"), "nosniff", what)
 
     def connect(self, port=None, origin=None):
         port = port or self.port
@@ -131,6 +162,29 @@ class GroundStationNode(unittest.TestCase):
         status, ctype, body = self.get("/api/state")
         self.assertEqual((status, ctype), (200, "application/json; charset=utf-8"))
         self.assertEqual(json.loads(body)["type"], "state")
+
+    def test_1b_security_headers_on_every_response(self):
+        p = self.port
+        host = "127.0.0.1:%d" % p
+        cases = [
+            ("200 page", b"GET / HTTP/1.1\r\nHost: %s\r\n\r\n" % host.encode(), 200),
+            ("200 state", b"GET /api/state HTTP/1.1\r\nHost: %s\r\n\r\n" % host.encode(), 200),
+            ("404", b"GET /missing.html HTTP/1.1\r\nHost: %s\r\n\r\n" % host.encode(), 404),
+            ("400", b"GET / HTTP/1.1\r\nHost: %s\r\nBad Header\r\n\r\n" % host.encode(), 400),
+            ("403 host", b"GET / HTTP/1.1\r\nHost: evil.example:%d\r\n\r\n" % p, 403),
+            ("403 origin", b"GET /ws HTTP/1.1\r\nHost: %s\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+             b"Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n"
+             b"Origin: http://evil.example\r\n\r\n" % host.encode(), 403),
+            ("426", b"GET /ws HTTP/1.1\r\nHost: %s\r\n\r\n" % host.encode(), 426),
+            ("101 upgrade", b"GET /ws HTTP/1.1\r\nHost: %s\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+             b"Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n" % host.encode(), 101),
+            ("400 upgrade", b"GET /ws HTTP/1.1\r\nHost: %s\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+             b"Sec-WebSocket-Version: 13\r\n\r\n" % host.encode(), 400),
+        ]
+        for what, request, status in cases:
+            got, headers = self.raw_response(request)
+            self.assertEqual(got, status, what)
+            self.assertSecurityHeaders(headers, what)
 
     def test_2_origin_refused(self):
         for origin in ["http://evil.example", "http://localhost:%d" % (self.port + 1), "null"]:
@@ -291,8 +345,17 @@ class GroundStationNode(unittest.TestCase):
         self.read_until(ws, "state", timeout_s=10, pred=lambda m: m["stamp"] > s0 + 0.5)
         ws.close()
 
-    def test_7_record(self):
+    def test_7a_record_refused_by_default(self):
         ws, _ = self.connect()
+        ws.send(json.dumps({"type": "record", "on": True}))
+        r = self.read_until(ws, "record_result")
+        self.assertFalse(r["ok"], r)
+        self.assertIn("allow_record:=true", r["message"])
+        self.assertFalse(os.path.isdir(self.record_dir) and glob.glob(self.record_dir + "/*.bag*"))
+        ws.close()
+
+    def test_7_record(self):
+        ws, _ = self.connect(port=self.cmd_port)
         ws.send(json.dumps({"type": "record", "on": True}))
         r = self.read_until(ws, "record_result")
         self.assertTrue(r["ok"], r)
@@ -316,6 +379,24 @@ class GroundStationNode(unittest.TestCase):
             self.assertIn("/imu/data_raw", topics)
             self.assertGreater(topics["/imu/data_raw"].message_count, 100)
             self.assertIn("/gps/nmea_sentence", topics)
+        ws.close()
+
+    def test_8_record_stops_itself_at_its_bound(self):
+        ws, _ = self.connect(port=self.cmd_port)
+        ws.send(json.dumps({"type": "record", "on": True}))
+        r = self.read_until(ws, "record_result", timeout_s=20)
+        self.assertTrue(r["ok"], r)
+        path = r["file"]
+        started = time.time()
+        # record_max_duration_s is 8 on that node: the node stops the bag and says why
+        r = self.read_until(ws, "record_result", timeout_s=40)
+        self.assertFalse(r["on"], r)
+        self.assertFalse(r["ok"], r)
+        self.assertIn("record_max_duration_s", r["message"])
+        self.assertEqual(r["file"], path)
+        self.assertGreater(time.time() - started, 6.0)
+        self.read_until(ws, "state", pred=lambda m: not m["recording"]["on"])
+        self.assertTrue(os.path.exists(path), glob.glob(self.record_dir + "/*"))
         ws.close()
 
 

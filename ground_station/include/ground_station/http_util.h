@@ -38,4 +38,18 @@ std::string_view mimeType(std::string_view path);
 // Percent-decoding; false on a bad escape.
 bool percentDecode(std::string_view in, std::string* out);
 
+// ---- access token (README "Safety": required when bound beyond loopback)
+
+// True for an address that only this machine reaches: 127.0.0.0/8, ::1, "localhost".
+bool isLoopbackAddress(std::string_view bind_address);
+// A fresh random token: 32 hex digits (128 bits from the system's random source).
+std::string makeToken();
+// Equal strings, in a time that does not depend on where they differ.
+bool tokenEqual(std::string_view a, std::string_view b);
+// The token a request carries, empty when none: the query's token=... of the target,
+// else "Authorization: Bearer ...", else the cookie kTokenCookie (set by the server on
+// the first page load with ?token=, so that the page's own requests carry it).
+constexpr const char* kTokenCookie = "gs_token";
+std::string requestToken(std::string_view target, std::string_view authorization, std::string_view cookie);
+
 }  // namespace ground_station

@@ -19,19 +19,29 @@ struct ServerOptions {
   int port = 8080;  // 0: any free port (see Server::port())
   std::string www_root;
   std::vector<std::string> allowed_origins;  // see allowedOrigins()
-  int max_clients = 8;                       // WebSocket sessions
+  int max_clients = 8;                       // WebSocket sessions, reserved at the handshake
   int max_http_connections = 32;             // plain HTTP connections open at once
+  int max_connections_per_address = 16;      // HTTP + WebSocket connections from one remote address
+  double header_timeout_s = 5.0;             // a request's headers must be complete this soon
   bool allow_commands = false;
-  bool allow_record = true;
+  bool allow_record = false;
+  // Required on every request when not empty (README "Safety"); start() makes one up
+  // when the server is bound beyond loopback and none is given.
+  std::string token;
   std::size_t max_queued_messages = 64;  // per session, console/results (oldest dropped)
   double write_timeout_s = 10.0;         // a client that takes no data for this long is dropped
 };
 
+// Sent on every HTTP response, refusals and the WebSocket handshake's included: the page
+// loads only its own scripts, styles and connections, and is never framed by another site.
+constexpr const char* kContentSecurityPolicy =
+    "default-src 'self'; connect-src 'self'; frame-ancestors 'none'; object-src 'none'; base-uri 'none'";
+
 struct ServerCounters {
   std::atomic<uint64_t> http_requests{0}, http_refused{0}, ws_sessions{0}, ws_refused_origin{0},
       ws_refused_full{0}, state_frames_sent{0}, state_frames_skipped{0}, messages_dropped{0},
-      protocol_errors{0}, bytes_sent{0};
-  std::atomic<int> clients{0};
+      protocol_errors{0}, bytes_sent{0}, refused_per_address{0}, header_timeouts{0}, token_refused{0};
+  std::atomic<int> clients{0};  // WebSocket sessions, counted from the handshake on
 };
 
 class Server {
@@ -52,6 +62,8 @@ class Server {
   void stop();
   // The port actually bound (useful with port 0).
   int port() const { return bound_port_; }
+  // The token every request must carry; empty when none is required.
+  const std::string& token() const;
   // Thread-safe, never blocks on the network: queues an encoded console message for
   // every client (at most 256 waiting; the oldest are dropped).
   void broadcast(std::string message);

@@ -4,7 +4,8 @@
 Starts ground_station_node on a free port (commands allowed, recordings into the test's
 output folder), runs page_test.mjs (Debian's Chromium through playwright-core), then checks
 what the page showed:
-- it loads with no console error, no failed request, and connects;
+- it loads with no console error (a Content-Security-Policy violation is one), no failed
+  request, and connects, under the node's CSP (checked on the page's response);
 - the attitude (roll, pitch and yaw) and the GPS table it shows follow the virtual board's truth;
 - S0 / R1 / S1 clicked on the page reach the board: "streaming stopped" comes back on the
   page's console, and R1 on the quiet line makes the board send exactly one D frame
@@ -182,7 +183,7 @@ class PageTest(unittest.TestCase):
             raise RuntimeError("ground_station_node is not built")
         cls.node = subprocess.Popen(
             [found[0], "__name:=ground_station",
-             "_port:=%d" % cls.port, "_allow_commands:=true",
+             "_port:=%d" % cls.port, "_allow_commands:=true", "_allow_record:=true",
              # rostest starts no rosout node, so there is no /rosout_agg: listen to the nodes
              "_rosout_topic:=/rosout",
              "_record_dir:=%s" % os.path.join(cls.out_dir, "record")],
@@ -226,6 +227,11 @@ class PageTest(unittest.TestCase):
         self.assertEqual(o["connection_badge"], "connected")
         self.assertTrue(o["hello"]["allow_commands"])
         self.assertEqual(o["hello"]["version"], 1)
+        with urllib.request.urlopen(self.url, timeout=5) as r:
+            self.assertEqual(r.headers["Content-Security-Policy"],
+                             "default-src 'self'; connect-src 'self'; frame-ancestors 'none'; "
+                             "object-src 'none'; base-uri 'none'")
+            self.assertEqual(r.headers["X-Frame-Options"], "DENY")
         # load time, frames/s and heap are reported (PERF line), not asserted: no timed tests
 
     def test_2_attitude_follows_the_estimate_and_truth(self):
