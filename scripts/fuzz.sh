@@ -17,12 +17,15 @@ build=${1:-$repo/build/fuzz}
 mkdir -p "$build" && build=$(cd "$build" && pwd)  # absolute: tests run from inside it
 mkdir -p "$repo/build" && touch "$repo/build/CATKIN_IGNORE"
 seconds=${FUZZ_SECONDS:-60}
-targets=${FUZZ_TARGETS:-fuzz_frame_decoder fuzz_nmea_parser fuzz_calibration_loader}
+targets=${FUZZ_TARGETS:-fuzz_frame_decoder fuzz_nmea_parser fuzz_calibration_loader fuzz_stamp_mapper
+  fuzz_ground_station_request fuzz_json_writer fuzz_ulog_reader fuzz_csv_table}
 data=${IMU_STACK_DATA_DIR:-$repo/../shared/data}
 jobs=${JOBS:-2}
 
 declare -A max_len=([fuzz_frame_decoder]=4096 [fuzz_nmea_parser]=4096
-                    [fuzz_calibration_loader]=16384)
+                    [fuzz_calibration_loader]=16384 [fuzz_stamp_mapper]=4096
+                    [fuzz_ground_station_request]=4096 [fuzz_json_writer]=4096
+                    [fuzz_ulog_reader]=65536 [fuzz_csv_table]=4096)
 
 mkdir -p "$build"
 if ! { cmake -S "$repo/test/fuzz" -B "$build" -DCMAKE_CXX_COMPILER=clang++ &&

@@ -3,6 +3,12 @@
 #                           command parser)
 #   fuzz_nmea_parser        NMEA logs (gps_nmea_parser), and lines carried in G frames
 #   fuzz_calibration_loader calibration YAML (imu_board_core, yaml-cpp)
+#   fuzz_stamp_mapper       board/host clock sequences (imu_board_core's stamp mapper)
+#   fuzz_ground_station_request  client messages, request paths, Host/Origin, tokens
+#                           (ground_station_core)
+#   fuzz_json_writer        the ground station's JSON writer driven by arbitrary bytes
+#   fuzz_ulog_reader        PX4 ULog files (baro_altitude_ulog)
+#   fuzz_csv_table          the calibration tools' CSV recordings (imu_fusion_calibration)
 # The libraries are compiled from the packages' own source lists (read from their cmake
 # files by ../sanitize/StackSources.cmake) with coverage instrumentation and
 # ASan + UBSan. Driven by scripts/fuzz.sh (`make fuzz`).
@@ -38,7 +44,25 @@ add_library(fuzz_imu_board_codec STATIC ${codec_srcs})
 add_library(fuzz_imu_board_core STATIC ${core_srcs})
 target_link_libraries(fuzz_imu_board_core PUBLIC yaml-cpp)
 add_library(fuzz_gps_nmea_parser STATIC ${nmea_srcs})
-foreach(lib fuzz_imu_board_codec fuzz_imu_board_core fuzz_gps_nmea_parser)
+# Only the parsers of the other libraries: the ground station's Beast server and
+# recorder, and the calibration math beside the CSV reader, are not fuzzed here.
+stack_library_sources(ground_station gs_srcs LIBRARIES ground_station_core)
+list(FILTER gs_srcs EXCLUDE REGEX "/(server|recorder)\\.cpp$")
+include_directories(${IMU_STACK_ROOT}/ground_station/include)
+stack_library_sources(baro_altitude ulog_srcs LIBRARIES baro_altitude_ulog)
+list(FILTER ulog_srcs INCLUDE REGEX "/ulog_reader\\.cpp$")
+stack_library_sources(imu_fusion csv_srcs LIBRARIES imu_fusion_calibration)
+list(FILTER csv_srcs INCLUDE REGEX "/csv_table\\.cpp$")
+foreach(v gs_srcs ulog_srcs csv_srcs)
+  if(NOT ${v})
+    message(FATAL_ERROR "fuzz: no sources found for ${v}")
+  endif()
+endforeach()
+add_library(fuzz_ground_station_core STATIC ${gs_srcs})
+add_library(fuzz_baro_ulog STATIC ${ulog_srcs})
+add_library(fuzz_csv_table_lib STATIC ${csv_srcs})
+foreach(lib fuzz_imu_board_codec fuzz_imu_board_core fuzz_gps_nmea_parser fuzz_ground_station_core fuzz_baro_ulog
+    fuzz_csv_table_lib)
   target_compile_options(${lib} PRIVATE ${FUZZ_COMPILE_FLAGS})
 endforeach()
 
@@ -51,6 +75,11 @@ endfunction()
 add_fuzz_target(fuzz_frame_decoder fuzz_imu_board_codec)
 add_fuzz_target(fuzz_nmea_parser fuzz_gps_nmea_parser fuzz_imu_board_codec)
 add_fuzz_target(fuzz_calibration_loader fuzz_imu_board_core)
+add_fuzz_target(fuzz_stamp_mapper fuzz_imu_board_core)
+add_fuzz_target(fuzz_ground_station_request fuzz_ground_station_core)
+add_fuzz_target(fuzz_json_writer fuzz_ground_station_core)
+add_fuzz_target(fuzz_ulog_reader fuzz_baro_ulog)
+add_fuzz_target(fuzz_csv_table fuzz_csv_table_lib)
 
 # Seed frames come from the virtual board's capture tool (frames as the board sends
 # them). scripts/fuzz.sh uses the catkin build's binary when there is one and builds

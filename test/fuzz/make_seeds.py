@@ -13,14 +13,26 @@ OUT_DIR/<target>/ receives inputs no longer than the target's -max_len:
   fuzz_calibration_loader config/*.yaml of the repository, YAML files of DATA_DIR and
                           calibration YAML the virtual board printed (*.yaml among
                           the CAPTURE_FILEs)
+  fuzz_ulog_reader        prefixes of DATA_DIR/flight/*.ulg (a cut log is a valid one)
+  fuzz_csv_table          the magnetometer CSVs of DATA_DIR, 1 KB pieces cut at line
+                          ends, after the byte that picks min_columns
+  fuzz_stamp_mapper       400 Hz sample sequences: steady, jittered, a wrap, a board
+                          reset, the host clock stepped back, at host time 0 and 1.7e9 s
+  fuzz_ground_station_request  the page's requests (files of ground_station/www, the
+                          protocol's client messages, Host/Origin values, token forms)
+  fuzz_json_writer        writer programs: bytes of the protocol's messages and the
+                          page's files (every byte is a call)
 Seeds are rewritten on every run (the fuzzer's own corpus lives elsewhere).
 """
 import hashlib
 import os
+import struct
 import sys
 
 MAX_LEN = {"fuzz_nmea_parser": 4096, "fuzz_frame_decoder": 4096,
-           "fuzz_calibration_loader": 16384}
+           "fuzz_calibration_loader": 16384, "fuzz_ulog_reader": 65536,
+           "fuzz_csv_table": 4096, "fuzz_stamp_mapper": 4096,
+           "fuzz_ground_station_request": 4096, "fuzz_json_writer": 4096}
 
 
 def write(out_dir, target, data):
@@ -55,6 +67,26 @@ def frame(dst, src, code, payload, checksum=True, crlf=True):
             x ^= c
         text += b"%02X" % x
     return text + (b"\r\n" if crlf else b"")
+
+
+def stamp_sequences():
+    """Samples of fuzz_stamp_mapper: {uint16 step, int16 delay ms, uint16 raw ts high}."""
+    def sample(step, delay_ms=0, hi=0):
+        return struct.pack("<HhH", step, delay_ms, hi)
+    steady = b"".join(sample(2500) for _ in range(600))          # 400 Hz, 1 us units
+    jitter = b"".join(sample(25, (k * 7) % 5) for k in range(600))  # 100 us units
+    # a raw ts 131 ms before 2^32, then steady samples across the wrap
+    wrap = sample(0x8000, 0, 0xFFFE) + b"".join(sample(2500) for _ in range(400))
+    reset = b"".join(sample(2500) for _ in range(200)) + sample(0x8000 | 100, 0, 0) + \
+        b"".join(sample(2500) for _ in range(200))
+    step_back = b"".join(sample(2500) for _ in range(200)) + sample(2500, -3000) + \
+        b"".join(sample(2500) for _ in range(200))
+    out = []
+    for mode in (0x00, 0x80):  # host time 0, host time 1.7e9 s
+        for seq in (steady, jitter, wrap, reset, step_back):
+            out.append(bytes([mode]) + seq)
+    out.append(bytes([0x82]) + step_back)  # 10 ms units
+    return out
 
 
 def files_under(path, suffixes):
@@ -105,6 +137,39 @@ def main():
     yamls += list(files_under(data_dir, (".yaml",)))
     for path in yamls:
         write(out_dir, "fuzz_calibration_loader", open(path, "rb").read())
+
+    for path in files_under(os.path.join(data_dir, "flight"), (".ulg",)):
+        data = open(path, "rb").read()
+        for n in (4096, 16384, 65536):
+            write(out_dir, "fuzz_ulog_reader", data[:n])
+
+    for path in files_under(os.path.join(data_dir, "magnetometer"), (".csv",)):
+        data = open(path, "rb").read()
+        for columns, p in enumerate(pieces(data, 1024, 4)):
+            write(out_dir, "fuzz_csv_table", bytes([columns + 2]) + p)
+
+    for seed in stamp_sequences():
+        write(out_dir, "fuzz_stamp_mapper", seed)
+
+    requests = [b"/", b"/index.html", b"/app.js?x=1", b"/sub/page.css", b"/%2e%2e/secret.txt",
+                b"/leak.txt", b"/up/secret.txt", b"/sub/", b"//index.html", b"/a%00b",
+                b"/?token=0123456789abcdef0123456789abcdef",
+                b"/ws?token=abc%20def\x00Bearer abc\x00http://127.0.0.1:8080",
+                b"/\x00127.0.0.1:8080\x00", b"/\x00LOCALHOST:8080/\x00http://192.168.1.5:8080, *",
+                b'{"type":"rate","hz":50}', b'{"type":"command","frame":"R1"}',
+                b'{"type":"record","on":true}', b'{"type":"rate","hz":1e400}',
+                b'{"type":"command","frame":"\\u0000"}']
+    www = os.path.join(repo, "ground_station", "www")
+    for path in files_under(www, (".html", ".js", ".css")):
+        if "node_modules" in path or "vendor" in path:
+            continue
+        rel = os.path.relpath(path, www).encode()
+        requests.append(b"/" + rel)
+        for p in pieces(open(path, "rb").read(), 1024, 3):
+            write(out_dir, "fuzz_json_writer", p)
+    for r in requests:
+        write(out_dir, "fuzz_ground_station_request", r)
+        write(out_dir, "fuzz_json_writer", r)
 
     for t in MAX_LEN:
         n = len(os.listdir(os.path.join(out_dir, t)))

@@ -113,14 +113,21 @@ foreach(pkg ${IMU_STACK_PACKAGES})
   endforeach()
 endforeach()
 
+# The ground station's parsers (not its server), for its fuzz targets' regressions.
+stack_library_sources(ground_station _gs_srcs LIBRARIES ground_station_core)
+list(FILTER _gs_srcs EXCLUDE REGEX "/(server|recorder)\\.cpp$")
+add_library(san_ground_station_parsers STATIC ${_gs_srcs})
+target_include_directories(san_ground_station_parsers PUBLIC ${IMU_STACK_ROOT}/ground_station/include)
+
 # Replays every file in test/fuzz/regressions/<target>/ through the fuzz target's code.
-foreach(f fuzz_frame_decoder fuzz_nmea_parser fuzz_calibration_loader)
+foreach(f fuzz_frame_decoder fuzz_nmea_parser fuzz_calibration_loader fuzz_stamp_mapper
+    fuzz_ground_station_request fuzz_json_writer fuzz_ulog_reader fuzz_csv_table)
   if(EXISTS ${STACK_FUZZ_DIR}/${f}.cpp)
     set(t fuzz__${f}_regressions)
     add_executable(${t} ${STACK_FUZZ_DIR}/${f}.cpp ${STACK_FUZZ_DIR}/regression_main.cpp)
     target_compile_definitions(${t} PRIVATE
       FUZZ_REGRESSION_DIR="${STACK_FUZZ_DIR}/regressions/${f}")
-    target_link_libraries(${t} ${STACK_LINK} GTest::GTest)
+    target_link_libraries(${t} san_ground_station_parsers ${STACK_LINK} GTest::GTest)
     list(APPEND STACK_GTESTS ${t})
   endif()
 endforeach()
