@@ -346,12 +346,14 @@ class GroundStationNode(unittest.TestCase):
         ws.close()
 
     def test_7a_record_refused_by_default(self):
+        bags = set(glob.glob(self.record_dir + "/*.bag*"))  # the other node records there too
         ws, _ = self.connect()
         ws.send(json.dumps({"type": "record", "on": True}))
         r = self.read_until(ws, "record_result")
         self.assertFalse(r["ok"], r)
         self.assertIn("allow_record:=true", r["message"])
-        self.assertFalse(os.path.isdir(self.record_dir) and glob.glob(self.record_dir + "/*.bag*"))
+        self.read_until(ws, "state", pred=lambda m: not m["recording"]["on"])
+        self.assertEqual(set(glob.glob(self.record_dir + "/*.bag*")), bags)
         ws.close()
 
     def test_7_record(self):
