@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "ground_station/json.h"
 
@@ -59,4 +60,21 @@ TEST(JsonReader, RefusesWhatIsNotAFlatObject) {
   for (int i = 0; i < 17; ++i) many += (i ? ",\"k" : "\"k") + std::to_string(i) + "\":1";
   many += "}";
   EXPECT_FALSE(parseFlatObject(many, &o, &e));
+}
+
+TEST(JsonWriter, NumbersNearTheLargestDoubleStayFinite) {
+  // "%.1g" of 1.79e308 is "2e+308", which a reader takes for infinity
+  for (double v : {1.7976931348623157e308, -1.7976931348623157e308, 1.6e308}) {
+    for (int digits : {1, 2, 6}) {
+      JsonWriter w;
+      w.general(v, digits);
+      EXPECT_TRUE(std::isfinite(std::strtod(w.str().c_str(), nullptr))) << w.str();
+    }
+    JsonWriter f;
+    f.fixed(v, 2);  // beyond the fixed buffer: the %.6g fallback
+    EXPECT_TRUE(std::isfinite(std::strtod(f.str().c_str(), nullptr))) << f.str();
+  }
+  JsonWriter w;
+  w.general(1.5, 1);
+  EXPECT_EQ(w.str(), "2");  // ordinary rounding unchanged
 }
