@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <boost/math/distributions/chi_squared.hpp>
 
 #include <cmath>
@@ -662,7 +663,7 @@ TEST(NavigationCovarianceRate, NavigatorAccuracyAtTheDefaultRateEqualsEverySampl
   EXPECT_NEAR(b.nees_inside, a.nees_inside, 2);
 }
 
-// ---- Measurement update: Joseph form from P H', reset on the attitude rows only ----
+// ---- Measurement update: Joseph form, reset on the attitude rows only ----
 
 namespace {
 
@@ -706,60 +707,86 @@ double maxRelative(const ErrorCovariance& a, const ErrorCovariance& b) {
   return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
 }
 
-/// Two chains from one random P over `steps` updates with random H, R and a gain K that
-/// is deliberately not the optimal one (each entry off by up to 30 %, plus noise): the
-/// dense Joseph form (I - K H) P (I - K H)' + K R K' against josephUpdate from P H'.
-/// Q is added after every step so the covariance does not collapse. Worst relative
-/// difference (max abs / max abs of the dense result) over all steps.
+/// Chains of `steps` updates from one random P with random H, R and a gain K that is
+/// deliberately not the optimal one (each entry off by up to 30 %, plus noise):
+/// josephUpdate against the expanded form P - K (H P) - (K (H P))' + K S K' with
+/// S = H P H' + R, the same matrix algebraically for any K. Q is added after every step
+/// so the covariance does not collapse. Returns the worst relative difference (max abs /
+/// max abs of the expanded result); *symmetric: every result exactly symmetric;
+/// *min_eig: the smallest eigenvalue relative to the largest, over all results.
 template <int M>
-double josephChainWorst(std::mt19937& rng, int steps, bool sparse, bool* symmetric) {
-  ErrorCovariance P_dense = randomCovariance(rng), P_fast = P_dense;
+double josephChainWorst(std::mt19937& rng, int steps, bool sparse, bool* symmetric, double* min_eig) {
+  ErrorCovariance P = randomCovariance(rng), P_expanded = P;
   std::uniform_real_distribution<double> off(-0.3, 0.3);
   double worst = 0.0;
   *symmetric = true;
+  *min_eig = 1.0;
   for (int k = 0; k < steps; ++k) {
     const Eigen::Matrix<double, M, nav::kErrorStates> H = randomJacobian<M>(rng, sparse);
     const Eigen::Matrix<double, M, M> B = randomMatrix<M, M>(rng, 0.3);
     const Eigen::Matrix<double, M, M> R = B * B.transpose() + 0.01 * Eigen::Matrix<double, M, M>::Identity();
-    // The gain: from the dense chain, perturbed, used by both chains.
-    const Eigen::Matrix<double, nav::kErrorStates, M> PHt_d = P_dense * H.transpose();
-    const Eigen::Matrix<double, M, M> S_d = H * PHt_d + R;
-    Eigen::Matrix<double, nav::kErrorStates, M> K = PHt_d * S_d.inverse();
+    // The gain: optimal for the expanded chain's P, perturbed, used by both chains.
+    const Eigen::Matrix<double, nav::kErrorStates, M> PHt = P_expanded * H.transpose();
+    const Eigen::Matrix<double, M, M> S = H * PHt + R;
+    Eigen::Matrix<double, nav::kErrorStates, M> K = PHt * S.inverse();
     for (int i = 0; i < nav::kErrorStates; ++i)
       for (int j = 0; j < M; ++j) K(i, j) = K(i, j) * (1.0 + off(rng)) + 0.01 * off(rng);
-    const ErrorCovariance IKH = ErrorCovariance::Identity() - K * H;
-    P_dense = (IKH * P_dense * IKH.transpose() + K * R * K.transpose()).eval();
-    // The fast chain from its own P H' and S.
-    const Eigen::Matrix<double, nav::kErrorStates, M> PHt_f = P_fast * H.transpose();
-    const Eigen::Matrix<double, M, M> S_f = H * PHt_f + R;
-    nav::josephUpdate<M>(P_fast, K, PHt_f, S_f);
-    worst = std::max(worst, maxRelative(P_fast, P_dense));
-    if (!(P_fast.array() == P_fast.transpose().array()).all()) *symmetric = false;
-    const ErrorCovariance Q = 0.01 * P_dense.diagonal().asDiagonal();
-    P_dense += Q;
-    P_fast += Q;
+    const ErrorCovariance KHP = K * PHt.transpose();
+    P_expanded = (P_expanded - KHP - KHP.transpose() + K * S * K.transpose()).eval();
+    P_expanded = (0.5 * (P_expanded + P_expanded.transpose())).eval();
+    nav::josephUpdate<M>(P, K, H, R);
+    worst = std::max(worst, maxRelative(P, P_expanded));
+    if (!(P.array() == P.transpose().array()).all()) *symmetric = false;
+    const Eigen::SelfAdjointEigenSolver<ErrorCovariance> eig(P);
+    *min_eig = std::min(*min_eig, eig.eigenvalues().minCoeff() / eig.eigenvalues().maxCoeff());
+    const ErrorCovariance Q = 0.01 * P_expanded.diagonal().asDiagonal();
+    P_expanded += Q;
+    P += Q;
   }
   return worst;
 }
 
 }  // namespace
 
-// The expanded Joseph form from P H' is the dense one, for any gain, over long chains
-// of updates, and it leaves P exactly symmetric.
-TEST(NavigationUpdate, JosephFormFromPHtEqualsDenseJosephForAnyGain) {
+// The Joseph form is the covariance of the updated error for any gain (the expanded
+// form's algebra), stays positive definite and comes out exactly symmetric, over long
+// chains of updates.
+TEST(NavigationUpdate, JosephFormHoldsForAnyGain) {
   std::mt19937 rng(20261215);
   for (const bool sparse : {false, true}) {
     bool sym1 = false, sym2 = false, sym3 = false;
-    const double w1 = josephChainWorst<1>(rng, 1000, sparse, &sym1);
-    const double w2 = josephChainWorst<2>(rng, 1000, sparse, &sym2);
-    const double w3 = josephChainWorst<3>(rng, 1000, sparse, &sym3);
-    std::printf("Joseph form from P H' vs dense, 1000 updates, %s H, any gain: M=1 %.1e, M=2 %.1e, M=3 %.1e (relative)\n",
-                sparse ? "sparse" : "dense", w1, w2, w3);
+    double e1 = 0.0, e2 = 0.0, e3 = 0.0;
+    const double w1 = josephChainWorst<1>(rng, 1000, sparse, &sym1, &e1);
+    const double w2 = josephChainWorst<2>(rng, 1000, sparse, &sym2, &e2);
+    const double w3 = josephChainWorst<3>(rng, 1000, sparse, &sym3, &e3);
+    std::printf("Joseph form vs expanded form, 1000 updates, %s H, any gain: M=1 %.1e, M=2 %.1e, M=3 %.1e "
+                "(relative); smallest eigenvalue / largest %.1e\n",
+                sparse ? "sparse" : "dense", w1, w2, w3, std::min(e1, std::min(e2, e3)));
     EXPECT_LT(w1, 1e-12);
     EXPECT_LT(w2, 1e-12);
     EXPECT_LT(w3, 1e-12);
+    EXPECT_GT(std::min(e1, std::min(e2, e3)), 0.0) << "the Joseph form must keep P positive definite";
     EXPECT_TRUE(sym1 && sym2 && sym3) << "josephUpdate must leave P exactly symmetric";
   }
+}
+
+// With the optimal gain the Joseph form equals the short form (I - K H) P.
+TEST(NavigationUpdate, JosephFormWithTheOptimalGainIsTheShortForm) {
+  std::mt19937 rng(5);
+  double worst = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const ErrorCovariance P0 = randomCovariance(rng);
+    const Eigen::Matrix<double, 3, nav::kErrorStates> H = randomJacobian<3>(rng, k % 2 == 1);
+    const nav::Mat3 B = randomMatrix<3, 3>(rng, 0.3);
+    const nav::Mat3 R = B * B.transpose() + 0.01 * nav::Mat3::Identity();
+    const Eigen::Matrix<double, nav::kErrorStates, 3> K = P0 * H.transpose() * (H * P0 * H.transpose() + R).inverse();
+    const ErrorCovariance short_form = (ErrorCovariance::Identity() - K * H) * P0;
+    ErrorCovariance P = P0;
+    nav::josephUpdate<3>(P, K, H, R);
+    worst = std::max(worst, maxRelative(P, short_form));
+  }
+  std::printf("Joseph form vs (I - K H) P with the optimal gain, 200 random P: %.1e (relative)\n", worst);
+  EXPECT_LT(worst, 1e-9);
 }
 
 // The reset after an injection, on the attitude rows and columns only, is the dense
@@ -791,8 +818,8 @@ TEST(NavigationUpdate, AttitudeResetEqualsDenseAndTouchesOnlyTheAttitude) {
   EXPECT_LT(worst, 1e-14);
 }
 
-// The filter's update as a whole (sparse P H', K through S^-1, expanded Joseph form,
-// reset on the attitude rows) against the dense formulas it replaced, at every one of
+// The filter's update as a whole (Joseph form, reset on the attitude rows) against the
+// dense formulas written out here, at every one of
 // 600 updates along a turning, accelerating trajectory: the navigator's own Jacobians
 // (GPS position with lag and lever arm, GPS velocity 3 and 2 rows, baro, magnetometer,
 // AHRS attitude) and random sparse ones, with predictions in between.

@@ -213,7 +213,7 @@ void ErrorStateFilter::inject(const Eigen::Matrix<double, kErrorStates, 1>& dx) 
   x_.baro_bias_m += dx(kBaroBias);
   x_.gps_bias_m += dx.segment<3>(kGpsBias);
   // Reset of the error state: the attitude error is now expressed about the corrected
-  // nominal attitude (P exactly symmetric here: josephUpdate mirrors its triangle).
+  // nominal attitude (P exactly symmetric here: josephUpdate symmetrises it).
   resetAttitudeError(P_, dtheta);
 }
 

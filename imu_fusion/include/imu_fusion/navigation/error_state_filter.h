@@ -145,29 +145,16 @@ Quat quatExp(const Vec3& theta);
 /// Rotation vector of a unit quaternion (logarithm map), shortest way.
 Vec3 quatLog(const Quat& q);
 
-/// Joseph-form covariance update for any gain K, (I - K H) P (I - K H)' + K R K', as
-///   P - K (H P) - (K (H P))' + K S K',   S = H P H' + R,
-/// from PHt = P H' (19 x M) and S alone: 2 M products per entry of one triangle,
-/// O(19^2 M), instead of the two dense 19 x 19 x 19 products of the factored form (the
-/// same matrix algebraically, for any K, hence just as insensitive to errors in K: they
-/// enter at second order). P must be symmetric (then H P = PHt'); only its upper triangle
-/// is read, the result is written there and mirrored, so P comes out exactly symmetric.
+/// Joseph-form covariance update, P <- (I - K H) P (I - K H)' + K R K', valid for any
+/// gain K and positive semi-definite by construction (a sum of two such products).
+/// Rounding leaves the product slightly asymmetric; the mean with its transpose makes P
+/// exactly symmetric, as the reset and the next update expect.
 template <int M>
 void josephUpdate(ErrorCovariance& P, const Eigen::Matrix<double, kErrorStates, M>& K,
-                  const Eigen::Matrix<double, kErrorStates, M>& PHt, const Eigen::Matrix<double, M, M>& S) {
-  // With D = P H' - K S (S symmetric):  - K (H P) - (P H') K' + K S K' = - K D' - (P H') K'.
-  // For the optimal gain D is zero to rounding: K D' is all the Joseph form adds to the
-  // short form P - K H P, and what keeps the result right when K is not quite optimal.
-  const Eigen::Matrix<double, kErrorStates, M> D = PHt - K.lazyProduct(S);
-  for (int j = 0; j < kErrorStates; ++j) {
-    for (int i = 0; i <= j; ++i) {
-      double s = 0.0;
-      for (int k = 0; k < M; ++k) s += K(i, k) * D(j, k) + PHt(i, k) * K(j, k);
-      P(i, j) -= s;
-    }
-  }
-  for (int j = 0; j < kErrorStates; ++j)
-    for (int i = j + 1; i < kErrorStates; ++i) P(i, j) = P(j, i);
+                  const Eigen::Matrix<double, M, kErrorStates>& H, const Eigen::Matrix<double, M, M>& R) {
+  const ErrorCovariance I_KH = ErrorCovariance::Identity() - K * H;
+  const ErrorCovariance P_new = I_KH * P * I_KH.transpose() + K * R * K.transpose();
+  P = 0.5 * (P_new + P_new.transpose());
 }
 
 /// Error-state reset after an injection with attitude correction `dtheta`: P <- G P G'
@@ -181,45 +168,35 @@ UpdateOutcome ErrorStateFilter::update(const Eigen::Matrix<double, M, 1>& y,
                                        const Eigen::Matrix<double, M, kErrorStates>& H,
                                        const Eigen::Matrix<double, M, M>& R, double gate_m2) {
   UpdateOutcome out;
-  syncCovariance();  // the update acts on the covariance at the measurement's time
-  // The states the measurement sees (H's nonzero columns: baro 2, magnetometer 3, GPS
-  // position 6-12 of 19): P H' and H P H' from those columns of P only.
-  int seen[kErrorStates];
-  int n_seen = 0;
-  for (int j = 0; j < kErrorStates; ++j) {
-    if ((H.col(j).array() != 0.0).any()) seen[n_seen++] = j;
-  }
-  Eigen::Matrix<double, kErrorStates, M> PHt = Eigen::Matrix<double, kErrorStates, M>::Zero();
-  for (int c = 0; c < n_seen; ++c) PHt.noalias() += P_.col(seen[c]) * H.col(seen[c]).transpose();
-  Eigen::Matrix<double, M, M> S = R;
-  for (int c = 0; c < n_seen; ++c) S.noalias() += H.col(seen[c]) * PHt.row(seen[c]);
+  // 1. The covariance at the measurement's time.
+  syncCovariance();
+  // 2. Innovation covariance S = H P H' + R, factored (Cholesky).
+  const Eigen::Matrix<double, kErrorStates, M> PHt = P_ * H.transpose();
+  const Eigen::Matrix<double, M, M> S = H * PHt + R;
   const Eigen::LLT<Eigen::Matrix<double, M, M>> llt(S);
   if (llt.info() != Eigen::Success) {
     out.numerical_failure = true;
     return out;
   }
-  const Eigen::Matrix<double, M, 1> Sinv_y = llt.solve(y);
-  out.mahalanobis2 = y.dot(Sinv_y);
+  // 3. Gate: the squared Mahalanobis distance y' S^-1 y against the chi-square threshold.
+  out.mahalanobis2 = y.dot(llt.solve(y));
   if (!std::isfinite(out.mahalanobis2)) {
     out.numerical_failure = true;
     return out;
   }
   if (gate_m2 > 0.0 && out.mahalanobis2 > gate_m2) return out;
-
-  // K = P H' S^-1 through S^-1 (M x M): a 19 x M x M product instead of the blocked
-  // triangular solves of a 19-column right-hand side.
-  const Eigen::Matrix<double, M, M> Sinv = llt.solve(Eigen::Matrix<double, M, M>::Identity());
-  const Eigen::Matrix<double, kErrorStates, M> K = PHt.lazyProduct(Sinv);
+  // 4. Kalman gain K = P H' S^-1.
+  const Eigen::Matrix<double, kErrorStates, M> K = llt.solve(PHt.transpose()).transpose();
+  // 5. Error-state estimate dx = K y.
   const Eigen::Matrix<double, kErrorStates, 1> dx = K * y;
+  // 6. Covariance in the Joseph form, P = (I - K H) P (I - K H)' + K R K'.
   const NominalState x_before = x_;
   const ErrorCovariance P_before = P_;
-  // Joseph form (exactly symmetric, and right to second order in K's rounding), then the
-  // reset of the error state about the corrected attitude.
-  josephUpdate<M>(P_, K, PHt, S);
+  josephUpdate<M>(P_, K, H, R);
+  // 7. Inject dx into the nominal state and reset the error state about it.
   inject(dx);
-  // The factored Joseph form was a sum of two PSD products; its expanded form is not, so
-  // a negative variance (only under gross ill-conditioning) is refused like a NaN.
-  if (!finite() || (P_.diagonal().array() < 0.0).any()) {
+  // 8. A non-finite result (gross ill-conditioning) is refused and the filter restored.
+  if (!finite()) {
     x_ = x_before;
     P_ = P_before;
     out.numerical_failure = true;
