@@ -23,6 +23,8 @@ mag_reject_ratio: 2.0        # unitless, default 2: |m| beyond 2x / under 1/2 of
 mag_expected_norm: 0.0       # imu/mag unit (T), default 0 = learn the field from the first readings
 align_mag_wait_s: 0.25       # s, default 0.25: after a (re)start, wait this long for imu/mag before a tilt-only start
 
+# The accelerometer model of the decoupled and mahony filters (madgwick, complementary
+# and kalman have none and ignore the parameters down to turn_rate_tau_s).
 # The board (thesis table 2): accelerometer 5, 3, 0 mm from the gyroscope.
 lever_arm_x_m: 0.005
 lever_arm_y_m: 0.003

@@ -27,7 +27,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "imu_fusion/OrientationConfig.h"
-#include "imu_fusion/orientation/common.h"
+#include "imu_fusion/orientation/mag_field_monitor.h"
 #include "imu_fusion/orientation/orientation_filter.h"
 
 namespace imu_fusion {
@@ -103,7 +103,7 @@ class AhrsRos {
   double mag_reject_ratio_ = 2.0;   // |m| beyond ratio x / ref: always rejected (0 disables)
   double mag_expected_norm_ = 0.0;  // > 0: the reference norm instead of the learned one
   double align_mag_wait_s_ = 0.25;  // stamps to wait for a magnetometer at (re)start
-  // The node's own copy of the core's field monitor (common.h), with the filter's
+  // The node's own copy of the core's field monitor (mag_field_monitor.h), with the filter's
   // mag_* parameters: the filter interface does not say when it rejects, so the node
   // decides, counts and reports, and passes only accepted readings on. Survives resets
   // (the field belongs to the place, not to the time line).

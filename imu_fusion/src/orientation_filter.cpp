@@ -13,6 +13,12 @@ namespace imu_fusion {
 namespace orientation {
 namespace {
 
+// Parameters are numbers or switches; by name both are doubles (a switch: > 0.5 on).
+void assign(double& ref, double value) { ref = value; }
+void assign(bool& ref, double value) { ref = value > 0.5; }
+double asDouble(double v) { return v; }
+double asDouble(bool v) { return v ? 1.0 : 0.0; }
+
 template <class F>
 class FilterAdapter final : public OrientationFilter {
  public:
@@ -34,8 +40,8 @@ class FilterAdapter final : public OrientationFilter {
   bool setParam(const std::string& name, double value) override {
     typename F::Params p = f_.params();
     bool found = false;
-    p.visit([&](const char* n, double& ref, const char*) {
-      if (name == n) { ref = value; found = true; }
+    p.visit([&](const char* n, auto& ref, const char*) {
+      if (name == n) { assign(ref, value); found = true; }
     });
     if (found) f_.setParams(p);
     return found;
@@ -43,15 +49,15 @@ class FilterAdapter final : public OrientationFilter {
   bool getParam(const std::string& name, double* value) const override {
     typename F::Params p = f_.params();
     bool found = false;
-    p.visit([&](const char* n, double& ref, const char*) {
-      if (name == n) { *value = ref; found = true; }
+    p.visit([&](const char* n, auto& ref, const char*) {
+      if (name == n) { *value = asDouble(ref); found = true; }
     });
     return found;
   }
   std::vector<ParamInfo> params() const override {
     typename F::Params p = f_.params();
     std::vector<ParamInfo> out;
-    p.visit([&](const char* n, double& ref, const char* doc) { out.push_back({n, ref, doc}); });
+    p.visit([&](const char* n, auto& ref, const char* doc) { out.push_back({n, asDouble(ref), doc}); });
     return out;
   }
 

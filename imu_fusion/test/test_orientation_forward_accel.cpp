@@ -14,7 +14,8 @@
 #include <memory>
 #include <string>
 
-#include "imu_fusion/orientation/common.h"
+#include "driven_preprocessor.h"
+#include "imu_fusion/orientation/accel_preprocessor.h"
 #include "imu_fusion/orientation/orientation_filter.h"
 
 using namespace imu_fusion::orientation;
@@ -148,9 +149,8 @@ TYPED_TEST_SUITE(ForwardAccelPre, Scalars);
 
 TYPED_TEST(ForwardAccelPre, DifferenceHoldAndExpiry) {
   using S = TypeParam;
-  AccelPreprocessor<S> pre;
-  pre.reset();
-  CommonParams<S> p;
+  DrivenPreprocessor<S> pre;
+  AccelParams<S> p;
   p.lever_arm_x_m = p.lever_arm_y_m = p.lever_arm_z_m = S(0);
   const Vec3<S> gyr(0, 0, 0), up(0, 0, 1), acc(S(3), S(0), S(kG));
   S trust;
@@ -183,15 +183,14 @@ TYPED_TEST(ForwardAccelPre, DifferenceHoldAndExpiry) {
   // the interval: the 2 m/s^2 left is what the filter sees (as a pitch error).
   pre.setForwardSpeed(S(31));
   EXPECT_NEAR(step(1).x, 2.0, 1e-3);
-  p.forward_accel_compensation = S(0);
+  p.forward_accel_compensation = false;
   EXPECT_NEAR(step(1).x, 3.0, 1e-5);
 }
 
 TYPED_TEST(ForwardAccelPre, GapLongerThanTypicalIsIgnored) {
   using S = TypeParam;
-  AccelPreprocessor<S> pre;
-  pre.reset();
-  CommonParams<S> p;
+  DrivenPreprocessor<S> pre;
+  AccelParams<S> p;
   p.lever_arm_x_m = p.lever_arm_y_m = p.lever_arm_z_m = S(0);
   p.speed_timeout_s = S(5);
   const Vec3<S> gyr(0, 0, 0), up(0, 0, 1), acc(S(0), S(0), S(kG));
@@ -219,9 +218,8 @@ TYPED_TEST(ForwardAccelPre, GapLongerThanTypicalIsIgnored) {
 
 TYPED_TEST(ForwardAccelPre, BadSpeedsNeverNaNAndBounded) {
   using S = TypeParam;
-  AccelPreprocessor<S> pre;
-  pre.reset();
-  CommonParams<S> p;
+  DrivenPreprocessor<S> pre;
+  AccelParams<S> p;
   const Vec3<S> gyr(S(0.1), S(-0.2), S(0.3)), up(0, 0, 1), acc(S(0.5), S(0.2), S(kG));
   S trust;
   const S bound = S(AccelPreprocessor<S>::kMaxForwardAccelG) * p.gravity_mps2;
@@ -264,11 +262,9 @@ TYPED_TEST(ForwardAccelPre, BadSpeedsNeverNaNAndBounded) {
 // Without any speed (BROAD, a hand-held sensor) the preprocessor's output is unchanged by
 // the switch: bit-identical specific force.
 TEST(ForwardAccelNoSpeed, SwitchChangesNothing) {
-  AccelPreprocessor<double> a, b;
-  a.reset();
-  b.reset();
-  CommonParams<double> pa, pb;
-  pb.forward_accel_compensation = 0;
+  DrivenPreprocessor<double> a, b;
+  AccelParams<double> pa, pb;
+  pb.forward_accel_compensation = false;
   double ta, tb;
   for (int i = 0; i < 1000; ++i) {
     const Vec3<double> gyr(std::sin(i * 0.01), std::cos(i * 0.013), 0.2), acc(1.0 + 0.1 * i, -0.5, kG);

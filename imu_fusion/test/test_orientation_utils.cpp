@@ -4,7 +4,10 @@
 
 #include <cmath>
 
-#include "imu_fusion/orientation/common.h"
+#include "driven_preprocessor.h"
+#include "imu_fusion/orientation/accel_preprocessor.h"
+#include "imu_fusion/orientation/mag_field_monitor.h"
+#include "imu_fusion/orientation/rest_detector.h"
 #include "imu_fusion/orientation/mahony.h"
 #include "imu_fusion/orientation/orientation_filter.h"
 #include "imu_fusion/orientation/quaternion.h"
@@ -42,34 +45,6 @@ TEST(Quaternion, FastExpMatchesExact) {
   }
 }
 
-// halfAngleCosSin's shortest series (|angle/2| < 1e-4) must give the same bits as the
-// longer Estrin series it replaces there (the terms it drops are below half an ulp), in
-// double and in float, and both must match cos/sin.
-template <typename S>
-void checkHalfAngleShortSeries() {
-  // Up to 0.05 rad: a threshold set too high would drop terms that change the bits there.
-  for (double a = 1e-12; a < 0.05; a *= 1.3) {
-    for (double sign : {1.0, -1.0}) {
-      const S angle = S(sign * a);
-      S c, s;
-      halfAngleCosSin(angle, &c, &s);
-      const S h = S(0.5) * angle, h2 = h * h, h4 = h2 * h2;
-      const S c_long = (S(1) - h2 * S(0.5)) + h4 * (S(1) / 24 - h2 * (S(1) / 720));
-      const S s_long = h * ((S(1) - h2 * (S(1) / 6)) + h4 * (S(1) / 120 - h2 * (S(1) / 5040)));
-      EXPECT_EQ(c, c_long) << "angle " << a;
-      EXPECT_EQ(s, s_long) << "angle " << a;
-      EXPECT_NEAR(static_cast<double>(c), std::cos(0.5 * static_cast<double>(angle)), 1e-15 + 1e-7 * (sizeof(S) == 4));
-      EXPECT_NEAR(static_cast<double>(s), std::sin(0.5 * static_cast<double>(angle)),
-                  (sizeof(S) == 4 ? 1e-7 : 4e-16) * a);
-    }
-  }
-}
-
-TEST(Quaternion, HalfAngleShortSeriesSameBits) {
-  checkHalfAngleShortSeries<double>();
-  checkHalfAngleShortSeries<float>();
-}
-
 TEST(Quaternion, AccMagAlignment) {
   const Quat<double> truth = quatFromEuler(Euler<double>{0.4, -0.3, 2.0});
   const Vec3<double> acc = truth.rotateInverse(Vec3<double>(0, 0, 9.81));
@@ -84,9 +59,8 @@ TEST(Quaternion, AccMagAlignment) {
 }
 
 TEST(Common, LeverArmRemovesCentripetal) {
-  AccelPreprocessor<double> pre;
-  pre.reset();
-  CommonParams<double> p;
+  DrivenPreprocessor<double> pre;
+  AccelParams<double> p;
   const Vec3<double> w(0, 0, 10);  // 10 rad/s about z
   const Vec3<double> r(p.lever_arm_x_m, p.lever_arm_y_m, p.lever_arm_z_m);
   const Vec3<double> g_body(0, 0, 9.81);
@@ -101,9 +75,8 @@ TEST(Common, LeverArmRemovesCentripetal) {
 // omega x r): under a constant angular acceleration the output settles to the reference
 // point's specific force, also after the lever arm changes (the estimate restarts).
 TEST(Common, LeverArmRemovesAngularAcceleration) {
-  AccelPreprocessor<double> pre;
-  pre.reset();
-  CommonParams<double> p;
+  DrivenPreprocessor<double> pre;
+  AccelParams<double> p;
   const Vec3<double> alpha(0.5, -1.0, 2.0);  // rad/s^2
   const Vec3<double> g_body(0, 0, 9.81);
   const double dt = 0.005;
@@ -124,9 +97,8 @@ TEST(Common, LeverArmRemovesAngularAcceleration) {
 
 // Nothing to remove (no lever arm, no speed, no turn heuristic): the input unchanged.
 TEST(Common, PreprocessorWithoutFeaturesPassesThrough) {
-  AccelPreprocessor<double> pre;
-  pre.reset();
-  CommonParams<double> p;
+  DrivenPreprocessor<double> pre;
+  AccelParams<double> p;
   p.lever_arm_x_m = p.lever_arm_y_m = p.lever_arm_z_m = 0;
   double trust = 0;
   const Vec3<double> acc(0.1, -0.2, 9.7);
@@ -137,34 +109,26 @@ TEST(Common, PreprocessorWithoutFeaturesPassesThrough) {
   EXPECT_EQ(trust, 1.0);
 }
 
-// The filters' entry point of the monitor (parameters known unchanged) gives what the
-// checking one gives, also across a parameter change announced by paramsChanged().
-TEST(Common, MagMonitorKnownParamsMatchesChecked) {
-  MagFieldMonitor<double> a, b;
-  a.reset();
-  b.reset();
+// A parameter set between two readings applies from the next one: a reading accepted
+// under the 10 % norm threshold is disturbed under a 5 % one.
+TEST(Common, MagMonitorParameterChangeAppliesAtOnce) {
+  MagFieldMonitor<double> m;
+  m.reset();
   MagRejectParams<double> p;
-  for (int i = 0; i < 3000; ++i) {
-    if (i == 1500) {
-      p.mag_norm_threshold = 0.05;
-      p.mag_ref_tau_s = 5;
-      b.paramsChanged();
-    }
-    const double norm = 50 + (i > 1000 && i < 1200 ? 8.0 : 0.3 * std::sin(0.01 * i));
-    const double sin_dip = -0.9 + 0.01 * std::cos(0.02 * i);
-    const bool moving = (i / 100) % 2 == 0;
-    const double fa = a.update(p, norm, sin_dip, 0.01, moving);
-    const double fb = b.updateKnownParams(p, norm, sin_dip, 0.01, moving);
-    ASSERT_EQ(fa, fb) << i;
-    ASSERT_EQ(a.disturbed(), b.disturbed()) << i;
-    ASSERT_EQ(a.referenceNorm(), b.referenceNorm()) << i;
-  }
+  for (int i = 0; i < 1000; ++i) m.update(p, 50, -0.9, 0.01, false);
+  double f = 0;
+  for (int i = 0; i < 20; ++i) f = m.update(p, 53.5, -0.9, 0.01, false);  // 7 % above
+  EXPECT_EQ(f, 1.0);
+  EXPECT_FALSE(m.disturbed());
+  p.mag_norm_threshold = 0.05;
+  p.mag_current_tau_s = 0;  // no low-pass: the reading as it is
+  EXPECT_EQ(m.update(p, 53.5, -0.9, 0.01, false), 0.0);
+  EXPECT_TRUE(m.disturbed());
 }
 
 TEST(Common, CoordinatedTurnCompensation) {
-  AccelPreprocessor<double> pre;
-  pre.reset();
-  CommonParams<double> p;
+  DrivenPreprocessor<double> pre;
+  AccelParams<double> p;
   p.lever_arm_x_m = p.lever_arm_y_m = p.lever_arm_z_m = 0;
   // Banked 30 deg turn at 20 m/s: omega = g tan(30)/v about earth up.
   // Positive roll (FLU) lowers the right wing: a right turn, negative yaw rate in ENU.
@@ -181,8 +145,7 @@ TEST(Common, CoordinatedTurnCompensation) {
   EXPECT_NEAR((out - expected).norm(), 0.0, 1e-9);
   EXPECT_EQ(trust, 1.0);
   // Without a speed and with the turn heuristic enabled, trust falls in a sustained turn.
-  AccelPreprocessor<double> pre2;
-  pre2.reset();
+  DrivenPreprocessor<double> pre2;
   p.turn_rate_threshold_rad_s = 0.1;
   for (int i = 0; i < 1000; ++i) pre2.apply(p, w_body, measured, q.rotateInverse(Vec3<double>(0, 0, 1)), 0.01, &trust);
   EXPECT_LT(trust, 0.5);
@@ -192,10 +155,17 @@ TEST(Common, RestDetector) {
   RestDetector<double> rd;
   rd.reset();
   RestParams<double> p;
+  RestCoefficients<double> c;
+  c.design(p, 9.81, 0.01);
   bool rest = false;
-  for (int i = 0; i < 300; ++i) rest = rd.update(p, Vec3<double>(0.01, 0, 0), Vec3<double>(0, 0, 9.81), 9.81, 0.01);
+  for (int i = 0; i < 300; ++i) rest = rd.update(c, Vec3<double>(0.01, 0, 0), Vec3<double>(0, 0, 9.81), 0.01);
   EXPECT_TRUE(rest);
-  EXPECT_FALSE(rd.update(p, Vec3<double>(1, 0, 0), Vec3<double>(0, 0, 9.81), 9.81, 0.01));
+  EXPECT_TRUE(rd.atRest(p));
+  EXPECT_FALSE(rd.update(c, Vec3<double>(1, 0, 0), Vec3<double>(0, 0, 9.81), 0.01));
+  // A steady but tilted-away |a| (2 g) is no rest either.
+  rd.reset();
+  for (int i = 0; i < 300; ++i) rest = rd.update(c, Vec3<double>(0.01, 0, 0), Vec3<double>(0, 0, 19.62), 0.01);
+  EXPECT_FALSE(rest);
 }
 
 TEST(Common, MagMonitorRejectsAndAcceptsNewField) {
@@ -221,10 +191,10 @@ TEST(Selection, EveryNameWorksAndParamsAreSettable) {
     ASSERT_TRUE(f) << name;
     EXPECT_EQ(f->name(), name);
     EXPECT_FALSE(f->params().empty());
-    EXPECT_TRUE(f->setParam("lever_arm_x_m", 0.0)) << name;
+    EXPECT_TRUE(f->setParam("max_dt_s", 0.25)) << name;
     double v = 1;
-    EXPECT_TRUE(f->getParam("lever_arm_x_m", &v));
-    EXPECT_EQ(v, 0.0);
+    EXPECT_TRUE(f->getParam("max_dt_s", &v));
+    EXPECT_EQ(v, 0.25);
     EXPECT_FALSE(f->setParam("no_such_param", 1.0));
   }
   EXPECT_FALSE(makeOrientationFilter("nope"));
@@ -270,5 +240,28 @@ TEST(Selection, CfgMatchesCore) {
       ASSERT_TRUE(cfg.count(p.name)) << name << "." << p.name << " missing in Orientation.cfg";
       EXPECT_NEAR(cfg[p.name], p.value, 1e-9 + 1e-6 * std::fabs(p.value)) << name << "." << p.name;
     }
+  }
+}
+
+// Each parameter's description in cfg/Orientation.cfg ends with the list of the filters
+// it applies to ("[decoupled, mahony]"): exactly the filters that have the parameter.
+TEST(Selection, CfgListsExactlyTheFiltersThatUseEachParameter) {
+  std::ifstream in(ORIENTATION_CFG);
+  ASSERT_TRUE(in.good()) << ORIENTATION_CFG;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::map<std::string, std::string> listed;
+  const std::regex re(R"re(gen\.add\("([a-z0-9_]+)", double_t, 0, "[^"]*\[([a-z, ]+)\]", )re");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)
+    listed[(*it)[1]] = (*it)[2];
+  ASSERT_GT(listed.size(), 40u);
+  for (const auto& entry : listed) {
+    std::string users;
+    for (const auto& name : orientationFilterNames()) {
+      double v;
+      if (makeOrientationFilter(name)->getParam(entry.first, &v)) users += (users.empty() ? "" : ", ") + name;
+    }
+    EXPECT_EQ(entry.second, users) << entry.first;
   }
 }

@@ -9,7 +9,7 @@
 
 #include "imu_fusion/orientation/scalar_math.h"
 
-#include "imu_fusion/orientation/common.h"
+#include "imu_fusion/orientation/input_gate.h"
 #include "imu_fusion/orientation/euler_kinematics.h"
 #include "imu_fusion/orientation/uncertainty.h"
 
@@ -22,14 +22,14 @@ struct ComplementaryParams {
   S tau_acc_s = S(1.0);
   // Time constant of the magnetometer (yaw) blend, s.
   S tau_mag_s = S(2.0);
-  CommonParams<S> common;
+  GateParams<S> gate;  // the shared input gate; no accelerometer model (lever arm, speed)
   UncertaintyParams<S> uncertainty;
 
   template <class V>
   void visit(V&& v) {
     v("comp_tau_acc_s", tau_acc_s, "complementary: accelerometer blend time constant, s");
     v("comp_tau_mag_s", tau_mag_s, "complementary: magnetometer blend time constant, s");
-    common.visit(v);
+    gate.visit(v);
     uncertainty.visit(v);
   }
 };
@@ -46,16 +46,22 @@ class Complementary {
     bool heading_aligned = false;
   };
 
-  explicit Complementary(const Params& p = Params()) : p_(p) { reset(); }
-  void setParams(const Params& p) { p_ = p; }
+  explicit Complementary(const Params& p = Params()) : p_(p) { lim_.design(p_.gate); reset(); }
+  void setParams(const Params& p) {
+    p_ = p;
+    lim_.design(p_.gate);
+  }
   const Params& params() const { return p_; }
   void reset() { s_ = State(); unc_.reset(); }
+  // No accelerometer model (accel_preprocessor.h): a forward speed is not used.
   void setForwardSpeed(S) {}
 
   void update(const S* gyr, const S* acc, S dt) {
-    if (!validGyro(p_.common, gyr) || !sm::isFinite(dt) || !(dt > S(0))) return;
-    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
-    const bool acc_ok = validAcc(p_.common, acc);
+    // Input gate: a usable time step and gyro reading (input_gate.h).
+    S g2;
+    bool new_step;
+    if (!acceptStepAndGyro(&dt, p_.gate.max_dt_s, S(-1), lim_, Vec3<S>::fromArray(gyr), &g2, &new_step)) return;
+    const bool acc_ok = lim_.accOk(Vec3<S>::fromArray(acc).squaredNorm());
     if (!s_.initialised) {
       if (!acc_ok) return;
       accAngles(Vec3<S>::fromArray(acc), &s_.e.roll_rad, &s_.e.pitch_rad);
@@ -88,7 +94,7 @@ class Complementary {
     if (!magYaw(Vec3<S>::fromArray(mag), s_.e.roll_rad, s_.e.pitch_rad, &yaw_m)) return;
     S dt = s_.time_since_mag_s;
     s_.time_since_mag_s = S(0);
-    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
+    if (dt > p_.gate.max_dt_s) dt = p_.gate.max_dt_s;
     const S alpha = s_.heading_aligned ? dt / (p_.tau_mag_s + dt) : S(1);
     s_.heading_aligned = true;
     s_.e.yaw_rad = wrapAngle(s_.e.yaw_rad + alpha * wrapAngle(yaw_m - s_.e.yaw_rad));
@@ -111,6 +117,7 @@ class Complementary {
 
  private:
   Params p_;
+  InputLimits<S> lim_;
   State s_;
   UncertaintyTracker<S> unc_;
 };

@@ -10,7 +10,7 @@
 // constant tau_acc_s) is a clean gravity direction even during motion; q_tilt is then
 // set so that this direction is vertical. The magnetometer only turns delta about the
 // vertical (it cannot tilt the estimate), with time constant tau_mag_s, and is rejected
-// while its norm or dip departs from the learned field (common.h).
+// while its norm or dip departs from the learned field (mag_field_monitor.h).
 //
 // Gyro bias: whatever tilt correction keeps being applied is drift, i.e.
 // bias seen from the sensor frame; the bias follows it with time constant bias_tau_s
@@ -34,8 +34,8 @@
 // linear acceleration (an aircraft's take-off run, a climb) tilt the estimate sooner
 // (virtual flight: pitch RMSE 4.29 -> 4.92 deg, worst 13.8 -> 16.4 deg).
 //
-// Coordinated turns and the lever arm are handled by the shared AccelPreprocessor; the
-// accelerometer's trust factor slows the low-pass (trusting it less).
+// Coordinated turns and the lever arm are handled by the shared AccelPreprocessor
+// (accel_preprocessor.h); the accelerometer's trust factor slows the low-pass.
 //
 // Sample instant: the gyro step integrates each sample's rate over the whole step
 // (rectangle rule), so q_gyr after the step is half a step ahead of the instant the
@@ -50,26 +50,26 @@
 // 0.722 deg, heading 2.15 -> 2.13 deg (the magnetometer's horizontal projection feels
 // the same tilt, times tan(dip)); the output's timing is unchanged.
 //
-// Speed (the same maths, fewer operations): every gain is designed once per time step
-// change (Coefficients); the heading correction is kept as the quaternion about z it
-// stands for (no sin/cos per output) and its error is found from the measured and the
-// current heading directions (atan2 only for errors above 7 deg); the tilt correction's
-// shortest-arc quaternion is formed unnormalised and normalised once; products of unit
-// quaternions are renormalised by a series instead of sqrt and division; q_tilt * q_gyr
-// is formed once per update and kept (the magnetometer step and quaternion() reuse it).
-// The update's longest dependency chain (reading -> a in I -> low-pass -> v -> two square
-// roots and a division -> q_tilt, q_tg -> magnetometer step) is shortened: |v| is taken
-// from the low-pass output (|v| = |y|, so its square root runs alongside the rotation) and
-// the products with the tilt correction are formed unnormalised, alongside the square root
-// and division, then scaled; the heading's series are evaluated in Estrin's form. The
-// parameter-only constants (squared input limits, the monitor's motion threshold, the
-// bias bound squared) are designed in setParams() (ParamCoefficients).
+// The update, step by step:
+//   1. w = omega - b, less the tilt hold's dead band     the bias-corrected rate
+//   2. q_gyr <- q_gyr exp(w dt / 2) exp(w dt / 2)       strapdown integration into I; the
+//      first half step ends at the readings' instant (mid)
+//   3. a <- a - lever arm - turn terms                   accel_preprocessor.h; rest detection
+//   4. y <- lowpass(mid a mid*)                          gravity in I
+//   5. q_tilt <- shortest arc(q_tilt y -> z) q_tilt     tilt correction
+//   6. b <- b - q_tg* (2 corr.xyz) q_tg / bias_tau_s     persistent correction = drift (bias)
+//   7. b <- lowpass(resting gyro)                        bias at rest
+// and per magnetometer reading:
+//   8. err = angle of qz(delta) q_tg mid_half* m from north, delta += k err  (heading)
 #pragma once
 
-#include "imu_fusion/orientation/scalar_math.h"
-
-#include "imu_fusion/orientation/common.h"
+#include "imu_fusion/orientation/accel_preprocessor.h"
+#include "imu_fusion/orientation/input_gate.h"
+#include "imu_fusion/orientation/low_pass.h"
+#include "imu_fusion/orientation/mag_field_monitor.h"
 #include "imu_fusion/orientation/quaternion.h"
+#include "imu_fusion/orientation/rest_detector.h"
+#include "imu_fusion/orientation/scalar_math.h"
 #include "imu_fusion/orientation/uncertainty.h"
 
 namespace imu_fusion {
@@ -101,7 +101,8 @@ struct DecoupledParams {
   // sensitivity; MEMS data sheets: 1-3 %).
   S tilt_hold_cross_axis = S(0.05);
 
-  CommonParams<S> common;
+  GateParams<S> gate;
+  AccelParams<S> acc;
   RestParams<S> rest;
   MagRejectParams<S> mag;
   UncertaintyParams<S> uncertainty;
@@ -118,7 +119,8 @@ struct DecoupledParams {
       "tilt hold: perpendicular gyro rate below which the sensor counts as not tilting, rad/s (0 off)");
     v("tilt_hold_cross_axis", tilt_hold_cross_axis,
       "tilt hold: gyro cross-axis error, fraction of the rate about the vertical");
-    common.visit(v);
+    acc.visit(v);
+    gate.visit(v);
     rest.visit(v);
     mag.visit(v);
     uncertainty.visit(v);
@@ -172,20 +174,15 @@ class Decoupled {
   struct State {
     Quat<S> q_gyr;          // sensor -> almost-inertial frame I
     Quat<S> q_tilt;         // I -> tilt-corrected frame E'
-    // q_tilt * q_gyr (sensor -> E') as of the end of the last update: the magnetometer
-    // step and quaternion() use it instead of forming the product again.
-    Quat<S> q_tg;
-    // Heading correction E' -> ENU: the rotation by delta about z, kept as the unit
-    // quaternion (cos(delta/2), 0, 0, sin(delta/2)) with w >= 0 (delta in [-pi, pi]).
-    S heading_w = S(1), heading_z = S(0);
-    // Half of the last gyro step, exp(theta/2) (sensor frame): q_tg * conj(half_step) is
-    // the orientation at the middle of that step, the instant of its readings.
+    Quat<S> q_tg;           // q_tilt * q_gyr (sensor -> E') as of the end of the last update
+    Quat<S> heading;        // E' -> ENU: the rotation by delta about z, w >= 0
+    // Half of the last gyro step, exp(w dt / 2): q_tg * conj(half_step) is the
+    // orientation at the middle of that step, the instant of its readings.
     Quat<S> half_step;
     LowPass2Vec3<S> acc_lp_i;  // low-passed specific force in I, m/s^2
-    S acc_lp2 = S(0);          // |acc_lp_i.y|^2 (formed by the tilt correction)
-    Vec3<S> bias;           // gyro bias estimate, rad/s
-    // |gyro|^2 of the last update (the magnetometer monitor's motion test needs no more).
-    S last_gyr2 = S(0);
+    S acc_lp2 = S(0);          // |acc_lp_i.y|^2 at the last accelerometer step (tilt hold)
+    Vec3<S> bias;              // gyro bias estimate, rad/s
+    S last_gyr2 = S(0);        // |gyro|^2 of the last update (magnetometer monitor's motion test)
     // The estimated vertical in the sensor frame at the last accelerometer step, and
     // whether the sensor counted as not tilting then (tilt hold).
     Vec3<S> up_body = Vec3<S>(0, 0, 1);
@@ -199,40 +196,13 @@ class Decoupled {
     bool initialised = false;
     bool heading_aligned = false;
   };
-  // Coefficients derived from Params and the time step, recomputed only when dt changes.
-  struct Coefficients {
-    S dt = S(-1);
-    LowPass2Coefficients<S> acc_lp;
-    S k_rest = S(0);
-    S hold_rate2 = S(0), hold_cross2 = S(0);  // tilt hold bounds squared; rate2 0 = off
-    S inv_bias_tau = S(0);  // 1 / bias_tau_s, 0 when bias learning in motion is off
-    AccelPreprocessorCoefficients<S> pre;
-    RestCoefficients<S> rest;
-  };
-  // The heading correction's gain for the magnetometer interval (its own step).
-  struct MagCoefficients {
-    S dt = S(-1), k = S(0);
-  };
-  // Constants that depend on the parameters only, designed when they are set.
-  struct ParamCoefficients {
-    InputLimits<S> lim;
-    S moving_rate2 = S(0);     // mag_new_field_min_rate_rad_s^2
-    S bias_limit2 = S(-1);     // bias_limit_rad_s^2, -1 for a negative limit
-    void design(const Params& p) {
-      lim.design(p.common);
-      moving_rate2 = p.mag.mag_new_field_min_rate_rad_s * p.mag.mag_new_field_min_rate_rad_s;
-      const S l = p.bias_limit_rad_s;
-      bias_limit2 = l >= S(0) ? l * l : S(-1);
-    }
-  };
 
-  explicit Decoupled(const Params& p = Params()) : p_(p) { pc_.design(p_); reset(); }
+  explicit Decoupled(const Params& p = Params()) : p_(p) { lim_.design(p_.gate); reset(); }
   void setParams(const Params& p) {
     p_ = p;
-    pc_.design(p_);
+    lim_.design(p_.gate);
     c_.dt = S(-1);
     cm_.dt = S(-1);
-    mag_mon_.paramsChanged();
   }
   const Params& params() const { return p_; }
   void reset() {
@@ -248,228 +218,101 @@ class Decoupled {
   void setForwardSpeed(S speed_mps) { pre_.setForwardSpeed(speed_mps); }
 
   void update(const S* gyr, const S* acc, S dt) {
-    // dt positive, finite and clamped, the gyro valid (common.h); validAcc against the
-    // squared limit.
+    // Input gate: a usable time step and gyro reading (input_gate.h).
     const Vec3<S> g = Vec3<S>::fromArray(gyr);
     S g2;
     bool new_step;
-    if (!acceptStepAndGyro(&dt, p_.common.max_dt_s, c_.dt, pc_.lim, g, &g2, &new_step)) return;
+    if (!acceptStepAndGyro(&dt, p_.gate.max_dt_s, c_.dt, lim_, g, &g2, &new_step)) return;
     const Vec3<S> acc_raw = Vec3<S>::fromArray(acc);
-    const bool acc_ok = pc_.lim.accOk(acc_raw.squaredNorm());
+    const bool acc_ok = lim_.accOk(acc_raw.squaredNorm());
     if (!s_.initialised) {
-      if (acc_ok) initialise(g, acc, dt);
+      if (acc_ok) initialise(g2, acc_raw, dt);
       return;
     }
     if (new_step) updateCoefficients(dt);
     s_.last_gyr2 = g2;
     s_.time_since_mag_s += dt;
 
-    // Strapdown integration of the bias-corrected gyro into I.
-    Vec3<S> gc = g - s_.bias;
-    // Tilt hold: the rate about the vertical (estimated at the last accelerometer step)
-    // and the rest; not tilting, the rest is shrunk by its error bound (to zero within it).
+    // 1. The bias-corrected rate, less the tilt hold's dead band while not tilting.
     S g_par = S(0);
     Vec3<S> g_perp;
-    if (c_.hold_rate2 > S(0)) {
-      g_par = gc.dot(s_.up_body);
-      g_perp = gc - s_.up_body * g_par;
-      if (s_.tilt_hold) {
-        const S n2 = g_perp.squaredNorm(), b2 = c_.hold_rate2 + c_.hold_cross2 * g_par * g_par;
-        // Within the bound gc - g_perp is gc's part along the vertical (one product
-        // from g_par instead of a difference after g_perp: shorter dependency chain).
-        if (n2 <= b2) gc = s_.up_body * g_par;
-        else gc -= g_perp * sm::sqrt(b2 / n2);
-      }
-    }
-    // The half step h = exp(theta/2); mid = q_gyr * h: the orientation at the middle of
-    // the step, the instant of the accelerometer and magnetometer readings (header). The
-    // whole step is h*h = (2 h.w^2 - 1, 2 h.w h.xyz) = 2 h.w h - 1 (the same axis: no
-    // series of its own), so the step's product p = q_gyr * h*h = 2 h.w mid - q_gyr
-    // comes from mid by 4 products and 4 differences instead of a second quaternion
-    // product (the same value but for rounding). p: before renormalisation, unit to
-    // rounding (the series of fromRotationVectorFast is unit to < 1e-9 even at its 0.5 rad
-    // limit). The accelerometer is rotated by mid, formed from the old q_gyr, so that
-    // neither p nor its renormalisation is on the loop-carried chain q_gyr -> a_i ->
-    // acc_lp -> tilt correction -> bias -> q_gyr (q_gyr's own chain grows by one product
-    // and one difference).
-    const Quat<S> h = Quat<S>::fromRotationVectorFast(gc * (S(0.5) * dt));
-    s_.half_step = h;
-    const Quat<S>& q0 = s_.q_gyr;
-    const Quat<S> mid = q0 * h;
-    const S hw2 = S(2) * h.w;
-    const Quat<S> p(hw2 * mid.w - q0.w, hw2 * mid.x - q0.x, hw2 * mid.y - q0.y, hw2 * mid.z - q0.z);
-    // renormalized() always returns a finite quaternion (normalized() gives the identity
-    // for a non-finite one), so neither q_gyr nor q_tilt below needs a finiteness test.
-    s_.q_gyr = p.renormalized();
-
+    const Vec3<S> w = holdTilt(g - s_.bias, &g_par, &g_perp);
+    // 2. Strapdown integration into I in two half steps; the first ends at mid, the
+    //    orientation at the instant of the readings (header).
+    const Quat<S> half = Quat<S>::fromRotationVectorFast(w * (S(0.5) * dt));
+    const Quat<S> mid = s_.q_gyr * half;
+    s_.half_step = half;
+    s_.q_gyr = (mid * half).normalized();
     if (!acc_ok) {
       gyroOnly(dt);
       return;
     }
-    {
-      const Quat<S> q_tg = s_.q_tilt * s_.q_gyr;
-      const Vec3<S> up_body = q_tg.rotateInverseUnitZ();
-      S trust = S(1);
-      const Vec3<S> a = pre_.apply(p_.common, c_.pre, g, acc_raw, up_body, dt, &trust);
-      const bool resting = rest_.update(c_.rest, g, a, dt);
-      if (c_.hold_rate2 > S(0)) {
-        s_.tilt_hold = tilt_rest_.update(c_.rest, c_.hold_rate2, c_.hold_cross2, g_par, g_perp,
-                                         s_.acc_lp2, dt);
-        s_.up_body = up_body;
-      } else {
-        s_.tilt_hold = false;
-      }
-      // No gating by |a|: dropping the samples where |a| is far from g would bias the
-      // average (accelerations along gravity are the ones dropped). Trust < 1 (turning
-      // without a known speed) pulls the input towards the current output instead.
-      const S w_a = trust;
-      // Low-pass of the specific force in the almost-inertial frame, the reading rotated
-      // by the orientation at its instant (the middle of the step).
-      Vec3<S> a_i = mid.rotate(a);
-      if (trust < S(1)) a_i = s_.acc_lp_i.y + (a_i - s_.acc_lp_i.y) * trust;
-      if (s_.startup_time_s < p_.tau_acc_s) {
-        startupAverage(a_i, dt);
-      } else {
-        s_.acc_lp_i.step(c_.acc_lp, a_i);
-      }
-      // Its output suffices: a non-finite rate makes y non-finite in the same step
-      // (y += v dt, dt > 0), and the start-up average sets the rate to 0. Tested through
-      // |y|^2, which the tilt correction needs anyway (a non-finite y makes it non-finite;
-      // a finite n2 also means a finite y): the test of y itself only runs when n2 is not
-      // finite.
-      S n2 = s_.acc_lp_i.y.squaredNorm();
-      if (!(n2 <= sm::largest<S>()) && !s_.acc_lp_i.y.isFinite()) {
-        s_.acc_lp_i.init(a_i);
-        n2 = s_.acc_lp_i.y.squaredNorm();
-      }
-      // Tilt correction: make the filtered gravity direction v (in E') vertical. The
-      // shortest arc from v/|v| to z is (1 + d, c) normalised, d = v.z/|v|,
-      // c = (v.y, -v.x, 0)/|v|; scaled by |v| it is (|v| + v.z, v.y, -v.x, 0), whose norm
-      // is sqrt(2 |v| (|v| + v.z)): one square root for |v|, one for the normalisation.
-      // |v| = |y| (q_tilt is unit to rounding): taken from y, its square root runs
-      // alongside the rotation instead of after it (this is the update's longest chain:
-      // input -> a_i -> low-pass -> v -> two square roots and a division -> q_tilt, q_tg
-      // -> magnetometer step).
-      const Vec3<S>& y = s_.acc_lp_i.y;
-      const Vec3<S> v = s_.q_tilt.rotate(y);
-      s_.acc_lp2 = n2;  // the next update's tilt hold tests the same y
-      Quat<S> tg_new = q_tg;  // corr * q_tg when the correction is applied
-      if (n2 > S(0) && n2 <= sm::largest<S>()) {  // positive and finite
-        const S n = sm::sqrt(n2);
-        const S sum = n + v.z;
-        const Quat<S>& t = s_.q_tilt;
-        const Quat<S>& u = q_tg;
-        Quat<S> corr, qt;
-        if (sum > S(1e-6) * n) {  // quatFromTwoVectors' antiparallel limit, d > -0.999999
-          const S inv = S(1) / sm::sqrt(S(2) * n * sum);
-          corr = Quat<S>(sum * inv, v.y * inv, -v.x * inv, S(0));
-          // corr * q_tilt and, as the new q_tilt * q_gyr, corr * (old q_tilt * q_gyr)
-          // (unit to rounding: both factors are), corr.z = 0 written out, formed from the
-          // unnormalised (sum, v.y, -v.x, 0) and scaled by inv afterwards, so that the
-          // products run alongside the square root and the division.
-          const S cw = sum, cx = v.y, cy = -v.x;
-          qt = Quat<S>((cw * t.w - cx * t.x - cy * t.y) * inv, (cw * t.x + cx * t.w + cy * t.z) * inv,
-                       (cw * t.y - cx * t.z + cy * t.w) * inv, (cw * t.z + cx * t.y - cy * t.x) * inv);
-          tg_new = Quat<S>((cw * u.w - cx * u.x - cy * u.y) * inv, (cw * u.x + cx * u.w + cy * u.z) * inv,
-                           (cw * u.y - cx * u.z + cy * u.w) * inv, (cw * u.z + cx * u.y - cy * u.x) * inv);
-        } else {
-          corr = quatFromTwoVectors(v * (S(1) / n), Vec3<S>(0, 0, 1));
-          qt = corr * t;
-          tg_new = Quat<S>(corr.w * u.w - corr.x * u.x - corr.y * u.y, corr.w * u.x + corr.x * u.w + corr.y * u.z,
-                           corr.w * u.y - corr.x * u.z + corr.y * u.w, corr.w * u.z + corr.x * u.y - corr.y * u.x);
-        }
-        qt = qt.renormalized();
-        {
-          s_.q_tilt = qt;
-          // Persistent correction = drift: feed the bias (the correction's rotation
-          // vector, small angle, seen from the sensor frame).
-          if (c_.inv_bias_tau > S(0) && !resting) {
-            // theta_e = 2 (corr.x, corr.y, 0) taken back to the sensor frame, R(q_tg)^T theta_e,
-            // with the 1/bias_tau_s folded in: conj(u) rotating (ex, ey, 0) by
-            // theta + w t + u' x t, t = 2 u' x theta, u' = -(u.x, u.y, u.z), written out
-            // with theta.z = 0 (29 operations instead of the 37 of the two matrix rows).
-            const S ex = corr.x * (S(2) * c_.inv_bias_tau), ey = corr.y * (S(2) * c_.inv_bias_tau);
-            const S ex2 = S(2) * ex, ey2 = S(2) * ey;
-            const S tx = u.z * ey2, ty = -(u.z * ex2), tz = u.y * ex2 - u.x * ey2;
-            s_.bias -= Vec3<S>((ex + u.w * tx) + (u.z * ty - u.y * tz), (ey + u.w * ty) + (u.x * tz - u.z * tx),
-                               u.w * tz + (u.y * tx - u.x * ty));
-          }
-        }
-      }
-      s_.q_tg = tg_new;
-      if (resting) s_.bias += (rest_.gyrLowPass() - s_.bias) * c_.k_rest;
-      clampBias();
-      unc_.step(dt, w_a);
+
+    // 3. Accelerometer: lever arm and turn terms removed; rest and tilt-hold detection.
+    const Quat<S> q_tg = s_.q_tilt * s_.q_gyr;
+    const Vec3<S> up_body = q_tg.rotateInverse(Vec3<S>(0, 0, 1));
+    S trust = S(1);
+    const Vec3<S> a = pre_.apply(p_.acc, c_.pre, g, acc_raw, up_body, dt, &trust);
+    const bool resting = rest_.update(c_.rest, g, a, dt);
+    detectTiltHold(g_par, g_perp, up_body, dt);
+
+    // 4. Gravity in I: the reading rotated by the orientation at its instant, low-passed.
+    //    No gating by |a| (dropping readings far from g would bias the average); a trust
+    //    below 1 (turning without a known speed) pulls the input towards the output.
+    lowPassGravity(mid.rotate(a), trust, dt);
+
+    // 5. Tilt correction: turn the filtered gravity direction v (in E') onto the vertical.
+    const Vec3<S> v = s_.q_tilt.rotate(s_.acc_lp_i.y);
+    const S n2 = v.squaredNorm();
+    if (n2 > S(0) && n2 <= sm::largest<S>()) {
+      const Quat<S> corr = quatFromTwoVectors(v * (S(1) / sm::sqrt(n2)), Vec3<S>(0, 0, 1));
+      s_.q_tilt = (corr * s_.q_tilt).normalized();
+      // 6. A persistent correction is drift: the bias follows the correction's (small)
+      //    rotation vector 2 corr.xyz, seen from the sensor, with time constant bias_tau_s.
+      if (c_.inv_bias_tau > S(0) && !resting)
+        s_.bias -= q_tg.rotateInverse(corr.vec() * S(2)) * c_.inv_bias_tau;
     }
+    s_.q_tg = s_.q_tilt * s_.q_gyr;
+    // 7. At rest the gyro reads its bias: the bias follows the low-passed resting gyro.
+    if (resting) s_.bias += (rest_.gyrLowPass() - s_.bias) * c_.k_rest;
+    clampBias();
+    unc_.step(dt, trust);
   }
 
   void updateMag(const S* mag) {
-    if (!s_.initialised || mag == nullptr) return;
-    // validMag with |m|^2 kept (|m| > 0 follows from |m|^2 > 0).
+    if (!s_.initialised || !validMag(mag)) return;
     const Vec3<S> m = Vec3<S>::fromArray(mag);
-    const S n2 = m.squaredNorm();
-    if (!(n2 > S(0) && n2 < S(1e30))) return;
-    const S n = sm::sqrt(n2);
-    // Rotated by the orientation at the reading's instant, the middle of the last gyro
-    // step (as the accelerometer, header), q_tg * conj(half_step): first back by the half
-    // step in the sensor frame, m' = conj(h) m conj(h)* = m - h.w t + h.xyz x t with
-    // t = 2 h.xyz x m (rotate() with the conjugate's signs written in), then by q_tg.
-    // Two rotations cost what a product and a rotation do (two operations more), but the
-    // first needs neither q_tg nor anything else the update's end produces, so only one
-    // rotation follows the tilt correction on the update's longest chain (as before the
-    // mid-step readings).
-    const Quat<S>& hs = s_.half_step;
-    const Vec3<S> hu(hs.x, hs.y, hs.z);
-    const Vec3<S> ht = hu.cross(m) * S(2);
-    const Vec3<S> me = s_.q_tg.rotate(m - ht * hs.w + hu.cross(ht));
-    const S horiz2 = me.x * me.x + me.y * me.y;
-    if (!(horiz2 > S(1e-6) * n2)) return;
+    const S n = m.norm();
+    // The reading in E' at its instant, the middle of the last gyro step (as the
+    // accelerometer's, header).
+    const Vec3<S> me = (s_.q_tg * s_.half_step.conjugate()).rotate(m);
+    if (!(me.x * me.x + me.y * me.y > S(1e-6) * n * n)) return;
     S dt = s_.time_since_mag_s;
     s_.time_since_mag_s = S(0);
-    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
+    if (dt > p_.gate.max_dt_s) dt = p_.gate.max_dt_s;
     if (!s_.heading_aligned) {
-      // The measured heading, atan2(me.x, me.y), becomes the correction at once.
-      setHeading(sm::atan2(me.x, me.y));
+      // The first reading: its heading becomes the correction at once.
+      s_.heading = Quat<S>::aboutZ(sm::atan2(me.x, me.y));
+      if (s_.heading.w < S(0)) s_.heading = s_.heading * S(-1);
       s_.heading_aligned = true;
       mag_mon_.update(p_.mag, n, me.z / n, S(0), false);
       unc_.magAccepted();
       return;
     }
-    const S f = mag_mon_.updateKnownParams(p_.mag, n, me.z / n, dt, s_.last_gyr2 > pc_.moving_rate2);
+    // Rejection: the norm or dip departs from the learned field (mag_field_monitor.h).
+    const S f = mag_mon_.update(p_.mag, n, me.z / n, dt, s_.last_gyr2 > movingRate2());
     if (!(f > S(0))) return;
     unc_.magAccepted();
-    // err = wrap(measured - delta), measured = atan2(me.x, me.y): the angle from the
-    // current heading direction (sin delta, cos delta) to (me.x, me.y).
-    const S hw = s_.heading_w, hz = s_.heading_z;
-    const S cd = hw * hw - hz * hz, sd = S(2) * hw * hz;
-    const S err = atan2SmallAngle(me.x * cd - me.y * sd, me.y * cd + me.x * sd);
-    S k;
-    if (f == S(1)) {
-      if (!sameStep(dt, cm_.dt)) {
-        cm_.dt = dt;
-        cm_.k = lowPassGain(p_.tau_mag_s, dt);
-      }
-      k = cm_.k;
-    } else {
-      k = lowPassGain(p_.tau_mag_s / f, dt);  // after a long rejection only
-    }
-    // delta += err * k: turn the heading quaternion by the step about z.
-    S c, sn;
-    halfAngleCosSin(err * k, &c, &sn);
-    S w = hw * c - hz * sn, z = hw * sn + hz * c;
-    const S e = w * w + z * z - S(1);
-    const S inv = S(1) - e * (S(0.5) - S(0.375) * e);  // |e| ~ rounding: series of 1/sqrt
-    w *= inv;
-    z *= inv;
-    if (w < S(0)) { w = -w; z = -z; }  // delta back into [-pi, pi], as wrapAngle did
-    // Always finite, so stored without a test: hw, hz are (a unit quaternion), me is (|m|^2
-    // < 1e30, q_tg unit), so err is in [-pi, pi], and k = 1 - exp(-dt / tau) in [0, 1]
-    // for any dt >= 0 and tau (lowPassGain gives 1 for tau <= 0 or NaN, 0 for an infinite
-    // tau / f).
-    s_.heading_w = w;
-    s_.heading_z = z;
-    // The heading correction is not fed into the bias: magnetometer heading errors
-    // (calibration, field gradients) are larger than what a gyro bias drifts.
+    // 8. The heading error: the reading's angle from north once turned by the current
+    //    heading correction, err = wrap(measured - delta); delta follows it as a
+    //    first-order low-pass with time constant tau_mag_s (tau_mag_s / f after a long
+    //    rejection). Not fed into the bias: magnetometer heading errors (calibration,
+    //    field gradients) are larger than what a gyro bias drifts.
+    const Vec3<S> m_enu = s_.heading.rotate(me);
+    const S err = sm::atan2(m_enu.x, m_enu.y);
+    const S k = f == S(1) ? headingGain(dt) : lowPassGain(p_.tau_mag_s / f, dt);
+    s_.heading = (Quat<S>::fromRotationVectorFast(Vec3<S>(0, 0, err * k)) * s_.heading).normalized();
+    if (s_.heading.w < S(0)) s_.heading = s_.heading * S(-1);  // delta back into [-pi, pi]
   }
 
   void update(const S* gyr, const S* acc, const S* mag, S dt) {
@@ -477,17 +320,10 @@ class Decoupled {
     updateMag(mag);
   }
 
-  Quat<S> quaternion() const {
-    // (heading about z) * (q_tilt * q_gyr) written out: the heading quaternion has only w and z.
-    // Both factors are unit to rounding (q_tg is formed afresh each update from the
-    // renormalised q_tilt and q_gyr, the heading is renormalised where it changes), so the
-    // product is too: no renormalisation per output.
-    const Quat<S>& t = s_.q_tg;
-    const S hw = s_.heading_w, hz = s_.heading_z;
-    return Quat<S>(hw * t.w - hz * t.z, hw * t.x - hz * t.y, hw * t.y + hz * t.x, hw * t.z + hz * t.w);
-  }
+  // (heading about z) * q_tilt * q_gyr.
+  Quat<S> quaternion() const { return s_.heading * s_.q_tg; }
   // The heading correction delta (E' -> ENU about z), rad.
-  S headingCorrectionRad() const { return S(2) * sm::atan2(s_.heading_z, s_.heading_w); }
+  S headingCorrectionRad() const { return S(2) * sm::atan2(s_.heading.z, s_.heading.w); }
   Vec3<S> gyroBias() const { return s_.bias; }
   S tiltStd() const { return unc_.tiltStd(p_.uncertainty); }
   S headingStd() const { return unc_.headingStd(p_.uncertainty); }
@@ -499,70 +335,108 @@ class Decoupled {
   const State& state() const { return s_; }
 
  private:
-  // Cold paths out of line (the first sample, the start-up average, a sample without a
-  // usable accelerometer, a time step change): the per-sample path stays compact.
-#if defined(__GNUC__)
-  __attribute__((noinline))
-#endif
-  void initialise(const Vec3<S>& g, const S* acc, S dt) {
-    const Vec3<S> a = Vec3<S>::fromArray(acc);
+  // The constants of one time step, designed when dt changes by more than 1 % or the
+  // parameters are set.
+  struct Coefficients {
+    S dt = S(-1);
+    LowPass2Coefficients<S> acc_lp;
+    S k_rest = S(0);
+    S hold_rate2 = S(0), hold_cross2 = S(0);  // tilt hold bounds squared; rate2 0 = off
+    S inv_bias_tau = S(0);  // 1 / bias_tau_s, 0 when bias learning in motion is off
+    AccelPreprocessorCoefficients<S> pre;
+    RestCoefficients<S> rest;
+  };
+  // The heading correction's gain for the magnetometer interval (its own step).
+  struct MagCoefficients {
+    S dt = S(-1), k = S(0);
+  };
+
+  void initialise(S g2, const Vec3<S>& a, S dt) {
     Quat<S> q;
     quatFromAccMag(a, static_cast<const Vec3<S>*>(nullptr), &q);
     s_.q_gyr = Quat<S>();
     s_.q_tilt = q;
     s_.q_tg = q;
-    s_.up_body = q.rotateInverseUnitZ();
+    s_.up_body = q.rotateInverse(Vec3<S>(0, 0, 1));
     updateCoefficients(dt);
     s_.acc_lp_i.init(a);
     s_.acc_lp2 = a.squaredNorm();
-    s_.last_gyr2 = g.squaredNorm();
+    s_.last_gyr2 = g2;
     s_.initialised = true;
   }
-  // During the first tau_acc_s: the running mean of the accelerometer in I.
-#if defined(__GNUC__)
-  __attribute__((noinline))
-#endif
-  void startupAverage(const Vec3<S>& a_i, S dt) {
-    s_.startup_time_s += dt;
-    s_.startup_count += S(1);
-    s_.acc_lp_i.init(s_.acc_lp_i.y + (a_i - s_.acc_lp_i.y) * (S(1) / (s_.startup_count + S(1))));
+
+  // Tilt hold: while the sensor is not tilting, the rate perpendicular to the vertical
+  // (estimated at the last accelerometer step) is gyro error, so it is shrunk by its
+  // error bound (to zero within it). g_par and g_perp: the rate about the vertical and
+  // the rest, for the detector.
+  Vec3<S> holdTilt(const Vec3<S>& w, S* g_par, Vec3<S>* g_perp) const {
+    if (!(c_.hold_rate2 > S(0))) return w;
+    *g_par = w.dot(s_.up_body);
+    *g_perp = w - s_.up_body * *g_par;
+    if (!s_.tilt_hold) return w;
+    const S n2 = g_perp->squaredNorm(), b2 = c_.hold_rate2 + c_.hold_cross2 * *g_par * *g_par;
+    if (n2 <= b2) return s_.up_body * *g_par;
+    return w - *g_perp * sm::sqrt(b2 / n2);
   }
+  void detectTiltHold(S g_par, const Vec3<S>& g_perp, const Vec3<S>& up_body, S dt) {
+    if (!(c_.hold_rate2 > S(0))) {
+      s_.tilt_hold = false;
+      return;
+    }
+    s_.tilt_hold = tilt_rest_.update(c_.rest, c_.hold_rate2, c_.hold_cross2, g_par, g_perp, s_.acc_lp2, dt);
+    s_.up_body = up_body;
+  }
+
+  // Gravity in I: the second-order low-pass of the specific force a_i (after a running
+  // mean during the start-up), restarted from a_i should it ever become non-finite.
+  void lowPassGravity(Vec3<S> a_i, S trust, S dt) {
+    LowPass2Vec3<S>& lp = s_.acc_lp_i;
+    if (trust < S(1)) a_i = lp.y + (a_i - lp.y) * trust;
+    if (s_.startup_time_s < p_.tau_acc_s) {
+      s_.startup_time_s += dt;
+      s_.startup_count += S(1);
+      lp.init(lp.y + (a_i - lp.y) * (S(1) / (s_.startup_count + S(1))));
+    } else {
+      lp.step(c_.acc_lp, a_i);
+    }
+    if (!lp.isFinite()) lp.init(a_i);
+    s_.acc_lp2 = lp.y.squaredNorm();
+  }
+
   // No accelerometer (clipped, invalid): the gyro step only; nothing confirms the hold any more.
-#if defined(__GNUC__)
-  __attribute__((noinline))
-#endif
   void gyroOnly(S dt) {
     s_.tilt_hold = false;
     tilt_rest_.reset();
     s_.q_tg = s_.q_tilt * s_.q_gyr;
     unc_.step(dt, S(0));
   }
-#if defined(__GNUC__)
-  __attribute__((noinline))
-#endif
+
   void updateCoefficients(S dt) {
     c_.dt = dt;
-    c_.acc_lp.design(p_.tau_acc_s, dt);
-    // common.h designs Butterworth damping (sqrt(2) wc dt = 2 zeta wc dt): rescale it.
-    if (!c_.acc_lp.pass_through && p_.tau_acc_damping > S(0))
-      c_.acc_lp.damp_dt *= p_.tau_acc_damping * S(1.41421356237);
+    const S zeta = p_.tau_acc_damping > S(0) ? p_.tau_acc_damping : S(0.70710678118654752440);
+    c_.acc_lp.design(p_.tau_acc_s, dt, zeta);
     c_.hold_rate2 = p_.tilt_hold_rate_rad_s > S(0) ? p_.tilt_hold_rate_rad_s * p_.tilt_hold_rate_rad_s : S(0);
     c_.hold_cross2 = p_.tilt_hold_cross_axis * p_.tilt_hold_cross_axis;
     c_.k_rest = lowPassGain(p_.rest_bias_tau_s, dt);
     c_.inv_bias_tau = p_.bias_tau_s > S(0) ? S(1) / p_.bias_tau_s : S(0);
-    pre_.design(&c_.pre, p_.common, dt);
-    c_.rest.design(p_.rest, p_.common.gravity_mps2, dt);
+    pre_.design(&c_.pre, p_.acc, dt);
+    c_.rest.design(p_.rest, p_.acc.gravity_mps2, dt);
   }
-  void setHeading(S delta_rad) {
-    s_.heading_w = sm::cos(S(0.5) * delta_rad);
-    s_.heading_z = sm::sin(S(0.5) * delta_rad);
-    if (s_.heading_w < S(0)) { s_.heading_w = -s_.heading_w; s_.heading_z = -s_.heading_z; }
+  S headingGain(S dt) {
+    if (!sameStep(dt, cm_.dt)) {
+      cm_.dt = dt;
+      cm_.k = lowPassGain(p_.tau_mag_s, dt);
+    }
+    return cm_.k;
   }
+  S movingRate2() const {
+    const S r = p_.mag.mag_new_field_min_rate_rad_s;
+    return r * r;
+  }
+
+  // Each axis within bias_limit_rad_s; a non-finite bias restarts from zero.
   void clampBias() {
     const S l = p_.bias_limit_rad_s;
-    // |bias| <= limit: every component is inside the limit and finite (NaN fails the
-    // test), so there is nothing to clamp (one test instead of three clamps and a check).
-    if (s_.bias.squaredNorm() <= pc_.bias_limit2) return;
     s_.bias.x = clampValue(s_.bias.x, -l, l);
     s_.bias.y = clampValue(s_.bias.y, -l, l);
     s_.bias.z = clampValue(s_.bias.z, -l, l);
@@ -571,6 +445,7 @@ class Decoupled {
 
   Params p_;
   State s_;
+  InputLimits<S> lim_;
   Coefficients c_;
   AccelPreprocessor<S> pre_;
   RestDetector<S> rest_;
@@ -578,7 +453,6 @@ class Decoupled {
   MagFieldMonitor<S> mag_mon_;
   UncertaintyTracker<S> unc_;
   MagCoefficients cm_;
-  ParamCoefficients pc_;
 };
 
 }  // namespace orientation

@@ -7,7 +7,7 @@
 
 #include "imu_fusion/orientation/scalar_math.h"
 
-#include "imu_fusion/orientation/common.h"
+#include "imu_fusion/orientation/input_gate.h"
 #include "imu_fusion/orientation/euler_kinematics.h"
 
 namespace imu_fusion {
@@ -25,7 +25,7 @@ struct KalmanAngleParams {
   S r_mag = S(0.03);
   // Largest rate bias the filter may estimate, rad/s.
   S bias_limit_rad_s = S(0.1);
-  CommonParams<S> common;
+  GateParams<S> gate;  // the shared input gate; no accelerometer model (lever arm, speed)
 
   template <class V>
   void visit(V&& v) {
@@ -34,7 +34,7 @@ struct KalmanAngleParams {
     v("r_acc", r_acc, "accelerometer angle measurement variance, rad^2");
     v("r_mag", r_mag, "magnetometer yaw measurement variance, rad^2");
     v("kalman_bias_limit_rad_s", bias_limit_rad_s, "kalman: largest estimated rate bias, rad/s");
-    common.visit(v);
+    gate.visit(v);
   }
 };
 
@@ -80,16 +80,22 @@ class KalmanAngle {
     bool heading_aligned = false;
   };
 
-  explicit KalmanAngle(const Params& p = Params()) : p_(p) { reset(); }
-  void setParams(const Params& p) { p_ = p; }
+  explicit KalmanAngle(const Params& p = Params()) : p_(p) { lim_.design(p_.gate); reset(); }
+  void setParams(const Params& p) {
+    p_ = p;
+    lim_.design(p_.gate);
+  }
   const Params& params() const { return p_; }
   void reset() { s_ = State(); }
+  // No accelerometer model (accel_preprocessor.h): a forward speed is not used.
   void setForwardSpeed(S) {}
 
   void update(const S* gyr, const S* acc, S dt) {
-    if (!validGyro(p_.common, gyr) || !sm::isFinite(dt) || !(dt > S(0))) return;
-    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
-    const bool acc_ok = validAcc(p_.common, acc);
+    // Input gate: a usable time step and gyro reading (input_gate.h).
+    S g2;
+    bool new_step;
+    if (!acceptStepAndGyro(&dt, p_.gate.max_dt_s, S(-1), lim_, Vec3<S>::fromArray(gyr), &g2, &new_step)) return;
+    const bool acc_ok = lim_.accOk(Vec3<S>::fromArray(acc).squaredNorm());
     if (!s_.initialised) {
       if (!acc_ok) return;
       accAngles(Vec3<S>::fromArray(acc), &s_.roll.angle, &s_.pitch.angle);
@@ -169,6 +175,7 @@ class KalmanAngle {
   }
 
   Params p_;
+  InputLimits<S> lim_;
   State s_;
 };
 

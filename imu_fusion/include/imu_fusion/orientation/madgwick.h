@@ -7,7 +7,7 @@
 
 #include "imu_fusion/orientation/scalar_math.h"
 
-#include "imu_fusion/orientation/common.h"
+#include "imu_fusion/orientation/input_gate.h"
 #include "imu_fusion/orientation/quaternion.h"
 #include "imu_fusion/orientation/uncertainty.h"
 
@@ -18,13 +18,13 @@ template <typename S>
 struct MadgwickParams {
   // Gradient-descent step gain, rad/s (0.1: imu_tools' default).
   S beta = S(0.1);
-  CommonParams<S> common;
+  GateParams<S> gate;  // the shared input gate; no accelerometer model (lever arm, speed)
   UncertaintyParams<S> uncertainty;
 
   template <class V>
   void visit(V&& v) {
     v("beta", beta, "gradient descent gain, rad/s");
-    common.visit(v);
+    gate.visit(v);
     uncertainty.visit(v);
   }
 };
@@ -41,10 +41,14 @@ class Madgwick {
     bool heading_aligned = false;
   };
 
-  explicit Madgwick(const Params& p = Params()) : p_(p) { reset(); }
-  void setParams(const Params& p) { p_ = p; }
+  explicit Madgwick(const Params& p = Params()) : p_(p) { lim_.design(p_.gate); reset(); }
+  void setParams(const Params& p) {
+    p_ = p;
+    lim_.design(p_.gate);
+  }
   const Params& params() const { return p_; }
   void reset() { s_ = State(); unc_.reset(); }
+  // No accelerometer model (accel_preprocessor.h): a forward speed is not used.
   void setForwardSpeed(S) {}
 
   void update(const S* gyr, const S* acc, S dt) { step(gyr, acc, nullptr, dt); }
@@ -55,7 +59,7 @@ class Madgwick {
     if (!(m.squaredNorm() > S(0)) || !alignHeading(m)) return;
     S dt = s_.time_since_mag_s;
     s_.time_since_mag_s = S(0);
-    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
+    if (dt > p_.gate.max_dt_s) dt = p_.gate.max_dt_s;
     Quat<S> grad;
     magGradient(s_.q_nwu, m.normalized(), &grad);
     descend(grad, dt);
@@ -71,10 +75,12 @@ class Madgwick {
 
  private:
   void step(const S* gyr_in, const S* acc_in, const S* mag_in, S dt) {
-    if (!validGyro(p_.common, gyr_in) || !sm::isFinite(dt) || !(dt > S(0))) return;
-    if (dt > p_.common.max_dt_s) dt = p_.common.max_dt_s;
+    // Input gate: a usable time step and gyro reading (input_gate.h).
+    S g2;
+    bool new_step;
+    if (!acceptStepAndGyro(&dt, p_.gate.max_dt_s, S(-1), lim_, Vec3<S>::fromArray(gyr_in), &g2, &new_step)) return;
     const Vec3<S> g = Vec3<S>::fromArray(gyr_in);
-    const bool acc_ok = validAcc(p_.common, acc_in);
+    const bool acc_ok = lim_.accOk(Vec3<S>::fromArray(acc_in).squaredNorm());
     const bool mag_ok = validMag(mag_in);
     if (!s_.initialised) {
       if (!acc_ok) return;
@@ -169,6 +175,7 @@ class Madgwick {
   }
 
   Params p_;
+  InputLimits<S> lim_;
   State s_;
   UncertaintyTracker<S> unc_;
 };

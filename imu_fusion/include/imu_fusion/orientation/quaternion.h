@@ -51,6 +51,8 @@ struct Quat {
   constexpr Quat(S w_, S x_, S y_, S z_) : w(w_), x(x_), y(y_), z(z_) {}
 
   static Quat identity() { return Quat(); }
+  // The pure quaternion (0, v) of a vector.
+  static Quat pure(const Vec3<S>& v) { return Quat(S(0), v.x, v.y, v.z); }
   // Rotation by angle_rad about a unit axis.
   static Quat fromAxisAngle(const Vec3<S>& axis, S angle_rad) {
     const S h = angle_rad * S(0.5);
@@ -68,7 +70,6 @@ struct Quat {
   IMU_FUSION_HOT_INLINE static Quat fromRotationVectorFast(const Vec3<S>& v) {
     const S t2 = v.squaredNorm();
     if (t2 > S(0.25)) return fromRotationVector(v);
-    // The same series in Horner form (3 products and 3 sums each instead of 6 and 3).
     const S c = S(1) - t2 * (S(1) / 8 - t2 * (S(1) / 384 - t2 * (S(1) / 46080)));
     const S s = S(0.5) - t2 * (S(1) / 48 - t2 * (S(1) / 3840 - t2 * (S(1) / 645120)));
     return Quat(c, v.x * s, v.y * s, v.z * s);
@@ -81,7 +82,11 @@ struct Quat {
                 w * o.y - x * o.z + y * o.w + z * o.x,
                 w * o.z + x * o.y - y * o.x + z * o.w);
   }
+  Quat operator+(const Quat& o) const { return Quat(w + o.w, x + o.x, y + o.y, z + o.z); }
+  Quat operator*(S s) const { return Quat(w * s, x * s, y * s, z * s); }
   Quat conjugate() const { return Quat(w, -x, -y, -z); }
+  // The vector part.
+  Vec3<S> vec() const { return Vec3<S>(x, y, z); }
   S norm() const { return sm::sqrt(w * w + x * x + y * y + z * z); }
   bool isFinite() const { return ((w - w) + (x - x)) + ((y - y) + (z - z)) == S(0); }  // as Vec3's
   Quat normalized() const {
@@ -90,19 +95,7 @@ struct Quat {
     const S inv = S(1) / n;
     return Quat(w * inv, x * inv, y * inv, z * inv);
   }
-  // normalized() for a quaternion that is already unit but for rounding or a small
-  // integration step (products of unit quaternions, q + dq): while | |q|^2 - 1 | < 1e-4,
-  // 1/|q| comes from its series 1 - e/2 + 3e^2/8 (relative error < 5e-13, and only the
-  // length changes, never the direction, which the next step corrects anyway): no
-  // square root, no division. Anything else (and NaN) goes through normalized().
-  IMU_FUSION_HOT_INLINE Quat renormalized() const {
-    // Sums and the series written as trees (shorter dependency chain than left to right).
-    const S e = ((w * w + x * x) + (y * y + z * z)) - S(1);
-    if (!(sm::fabs(e) < S(1e-4))) return normalized();
-    const S inv = (S(1) - S(0.5) * e) + S(0.375) * (e * e);
-    return Quat(w * inv, x * inv, y * inv, z * inv);
-  }
-  // v' = q v conj(q), written out (cheaper than two quaternion products).
+  // v' = q (0, v) conj(q), as v + 2 w (u x v) + 2 u x (u x v) with u the vector part.
   IMU_FUSION_HOT_INLINE Vec3<S> rotate(const Vec3<S>& v) const {
     const Vec3<S> u(x, y, z);
     const Vec3<S> t = u.cross(v) * S(2);
@@ -110,11 +103,6 @@ struct Quat {
   }
   // conj(q) v q: the earth-to-sensor direction.
   IMU_FUSION_HOT_INLINE Vec3<S> rotateInverse(const Vec3<S>& v) const { return conjugate().rotate(v); }
-  // rotateInverse(0, 0, 1) written out: the earth's z axis seen from the sensor (the
-  // third row of the rotation matrix), for a unit quaternion.
-  Vec3<S> rotateInverseUnitZ() const {
-    return Vec3<S>(S(2) * (x * z - w * y), S(2) * (y * z + w * x), w * w - x * x - y * y + z * z);
-  }
 };
 
 template <typename S>
@@ -137,46 +125,6 @@ S wrapAngle(S a) {
 
 template <typename S>
 S clampValue(S v, S lo, S hi) { return v < lo ? lo : (v > hi ? hi : v); }
-
-// atan2(s, c) with the library call only for large angles: while c > 0 and |s| <= c / 8
-// (|angle| < 7.2 deg, the steady state of a correction error) the odd series of
-// atan(s / c) up to t^9 (error < 2e-11 rad); otherwise sm::atan2.
-template <typename S>
-S atan2SmallAngle(S s, S c) {
-  if (c > S(0) && sm::fabs(s) <= S(0.125) * c) {
-    // The same polynomial in Estrin's form (pairs of terms in t^2, combined by t^4):
-    // fewer dependent steps than Horner's on the heading update's critical path.
-    const S t = s / c, t2 = t * t, t4 = t2 * t2;
-    const S lo = S(1) - t2 * (S(1) / 3), mid = S(1) / 5 - t2 * (S(1) / 7);
-    return t * (lo + t4 * (mid + t4 * (S(1) / 9)));
-  }
-  return sm::atan2(s, c);
-}
-
-// cos and sin of angle/2 (a rotation about one axis by `angle`), by their series while
-// |angle| < 0.5 rad (error < 1e-9, as Quat::fromRotationVectorFast), else the library.
-// Below |angle/2| = 1e-4 (h^2 < 1e-8: the default filter's heading steps, err * k, are
-// ~1e-5) the terms from h^4 on are below half a unit in the last place of the sums they
-// join (h^4 / 24 < 5e-18 against 1, in double as in float), so dropping them gives the
-// same bits for fewer operations.
-template <typename S>
-void halfAngleCosSin(S angle, S* c, S* s) {
-  const S h = S(0.5) * angle, h2 = h * h;
-  if (h2 < S(1e-8)) {
-    *c = S(1) - h2 * S(0.5);
-    *s = h * (S(1) - h2 * (S(1) / 6));
-    return;
-  }
-  if (h2 < S(0.0625)) {
-    // Estrin's form of the same series (see atan2SmallAngle).
-    const S h4 = h2 * h2;
-    *c = (S(1) - h2 * S(0.5)) + h4 * (S(1) / 24 - h2 * (S(1) / 720));
-    *s = h * ((S(1) - h2 * (S(1) / 6)) + h4 * (S(1) / 120 - h2 * (S(1) / 5040)));
-    return;
-  }
-  *c = sm::cos(h);
-  *s = sm::sin(h);
-}
 
 // Thesis eq. 3.8; asin argument clamped so that |pitch| = 90 deg never gives NaN.
 template <typename S>
@@ -244,17 +192,14 @@ S rotationAngle(const Quat<S>& q) {
 // z up) is the frame the thesis's Mahony and Madgwick's filter work in.
 template <typename S>
 Quat<S> enuFromNwu(const Quat<S>& q_nwu) {
-  // ENU = Rz(+90 deg) NWU: north (x_nwu) becomes +y_enu. (h, 0, 0, h) * q written out.
+  // ENU = Rz(+90 deg) NWU: north (x_nwu) becomes +y_enu.
   const S h = S(0.70710678118654752440);
-  const Quat<S>& q = q_nwu;
-  return Quat<S>(h * (q.w - q.z), h * (q.x - q.y), h * (q.y + q.x), h * (q.z + q.w));
+  return Quat<S>(h, 0, 0, h) * q_nwu;
 }
 template <typename S>
 Quat<S> nwuFromEnu(const Quat<S>& q_enu) {
-  // (h, 0, 0, -h) * q written out.
   const S h = S(0.70710678118654752440);
-  const Quat<S>& q = q_enu;
-  return Quat<S>(h * (q.w + q.z), h * (q.x + q.y), h * (q.y - q.x), h * (q.z - q.w));
+  return Quat<S>(h, 0, 0, -h) * q_enu;
 }
 
 }  // namespace orientation

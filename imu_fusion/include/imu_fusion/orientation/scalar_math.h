@@ -18,15 +18,6 @@
 #else
 #define IMU_FUSION_HOT_INLINE inline
 #endif
-// Larger blocks of the per-sample path (the rest detector, the magnetometer monitor's
-// common case, Mahony's magnetometer error) are forced inline only when optimising for
-// speed: on the MCU (-Os) a copy per filter would cost flash, so there the compiler decides.
-#if defined(__GNUC__) && !defined(__OPTIMIZE_SIZE__)
-#define IMU_FUSION_HOT_BLOCK inline __attribute__((always_inline))
-#else
-#define IMU_FUSION_HOT_BLOCK inline
-#endif
-
 namespace imu_fusion {
 namespace orientation {
 namespace sm {

@@ -6,7 +6,7 @@
 
 #include "imu_fusion/orientation/scalar_math.h"
 
-#include "imu_fusion/orientation/common.h"
+#include "imu_fusion/orientation/quaternion.h"
 
 namespace imu_fusion {
 namespace orientation {
