@@ -146,14 +146,21 @@ Quat quatExp(const Vec3& theta);
 Vec3 quatLog(const Quat& q);
 
 /// Joseph-form covariance update, P <- (I - K H) P (I - K H)' + K R K', valid for any
-/// gain K and positive semi-definite by construction (a sum of two such products).
-/// Rounding leaves the product slightly asymmetric; the mean with its transpose makes P
-/// exactly symmetric, as the reset and the next update expect.
+/// gain K and positive semi-definite by construction (a sum of two such products). The
+/// factor I - K H is applied as it acts, (I - K H) X = X - K (H X), on the left and then
+/// on the right, instead of being formed as a 19 x 19 matrix: the same products, grouped
+/// so that each costs 19 x 19 x M. Rounding leaves the result slightly asymmetric; the
+/// mean with its transpose makes P exactly symmetric, as the reset and the next update
+/// expect.
 template <int M>
 void josephUpdate(ErrorCovariance& P, const Eigen::Matrix<double, kErrorStates, M>& K,
                   const Eigen::Matrix<double, M, kErrorStates>& H, const Eigen::Matrix<double, M, M>& R) {
-  const ErrorCovariance I_KH = ErrorCovariance::Identity() - K * H;
-  const ErrorCovariance P_new = I_KH * P * I_KH.transpose() + K * R * K.transpose();
+  // (lazyProduct: coefficient-wise, not Eigen's blocked path, which costs more at this size.)
+  const Eigen::Matrix<double, M, kErrorStates> HP = H.lazyProduct(P);
+  const ErrorCovariance A = P - K.lazyProduct(HP);                    // (I - K H) P
+  const Eigen::Matrix<double, kErrorStates, M> AHt = A.lazyProduct(H.transpose());
+  const ErrorCovariance B = A - AHt.lazyProduct(K.transpose());       // (I - K H) P (I - K H)'
+  const ErrorCovariance P_new = B + K.lazyProduct(R).lazyProduct(K.transpose());  // + K R K'
   P = 0.5 * (P_new + P_new.transpose());
 }
 
