@@ -25,6 +25,7 @@ include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
 
 include(cmake/orientation.cmake OPTIONAL)   # portable Mahony & siblings, AHRS node, broad_eval
 include(cmake/navigation.cmake OPTIONAL)    # INS/GPS/baro error-state filter and its node
+include(cmake/aided_attitude.cmake OPTIONAL)  # imu/data's source: AHRS alone or GPS-aided
 include(cmake/calibration.cmake OPTIONAL)   # calibration math and tools
 include(cmake/bench.cmake OPTIONAL)       # Google Benchmark of the filters (make bench)
 include(cmake/nodelets.cmake OPTIONAL)    # AHRS, navigation, latency probe as nodelets
