@@ -15,6 +15,13 @@ yaw_offset: 0.0              # rad, added to the yaw after the declination
 use_mag: true                # false: 6D (no imu/mag subscription)
 use_gps_speed: true          # gps/vel gives the forward speed for the turn compensation; false: airspeed_mps only. Default true
 
+# imu/data's source (imu_fusion/README.md, "GPS-aided attitude"): the navigation filter's
+# attitude while it offers it on imu/data_nav (GPS-aided), else the AHRS alone;
+# imu/data_ahrs always carries the AHRS alone.
+aided_attitude: true         # default true; false: imu/data is the AHRS alone (the behaviour before), imu/data_nav ignored
+aided_timeout_s: 0.5         # s, default 0.5: no imu/data_nav for this long -> the AHRS alone (> the navigation's output period, 1/publish_rate_hz)
+aided_blend_s: 2.0           # s, default 2.0: each switch is blended over this long (no jump in yaw or tilt); 0 = at once
+
 # Input robustness (imu_fusion/README.md, "Time, clipping, magnets"); values = defaults.
 time_jump_back_s: 1.0        # s, default 1.0: stamps this far back reset (bag loop); less: sample skipped
 max_gap_s: 0.5               # s, default 0.5: a longer forward gap re-aligns instead of being integrated

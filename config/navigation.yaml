@@ -4,7 +4,9 @@
 # Full description: imu_fusion/README.md, "Navigation".
 
 mode: eskf                         # eskf | naive (the thesis's double integration as the main output)
-imu_topic: imu/data_raw            # or imu/data (AHRS output: its orientation aids the attitude)
+imu_topic: imu/data_raw            # or imu/data_ahrs (the AHRS alone: its orientation aids the attitude);
+                                   # imu/data carries this filter's own attitude while GPS-aided, so with
+                                   # imu/data here the attitude is not offered (no feedback loop)
 map_frame: map
 odom_frame: odom
 base_frame: base_link
@@ -71,7 +73,13 @@ mag_heading_stddev_floor_rad: 0.03
 mag_field_tolerance: 0.25
 mag_update_period_s: 0.1
 
-# AHRS orientation (imu/data)
+# GPS-aided attitude offered to imu/data (imu_fusion/README.md, "GPS-aided attitude"): the
+# attitude of the IMU frame on imu/data_nav at publish_rate_hz, while GPS-aided
+publish_aided_attitude: true       # default true; false: never offered (imu/data = the AHRS alone)
+aided_attitude_max_gps_age_s: 2.5  # s, default 2.5: offered while the last accepted GPS fix is at most this old
+aided_attitude_max_stddev_rad: 0.1   # rad, default 0.1 (5.7 deg): ...and every axis' attitude sigma at most this
+
+# AHRS orientation (imu_topic's orientation, when it has one)
 use_orientation: true
 orientation_default_stddev_rad: 0.05
 orientation_stddev_floor_rad: 0.01

@@ -59,6 +59,19 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   pnh_.param("mag_reject_ratio", mag_reject_ratio_, 2.0);
   pnh_.param("mag_expected_norm", mag_expected_norm_, 0.0);
   pnh_.param("align_mag_wait_s", align_mag_wait_s_, 0.25);
+  AidedAttitudeParams aided_params;
+  pnh_.param("aided_attitude", aided_attitude_, true);
+  pnh_.param("aided_timeout_s", aided_params.timeout_s, aided_params.timeout_s);
+  pnh_.param("aided_blend_s", aided_params.blend_s, aided_params.blend_s);
+  if (!(aided_params.timeout_s > 0)) {
+    ROS_ERROR("ahrs: ~aided_timeout_s must be > 0; using 0.5");
+    aided_params.timeout_s = 0.5;
+  }
+  if (!(aided_params.blend_s >= 0)) {
+    ROS_ERROR("ahrs: ~aided_blend_s must be >= 0; using 2.0");
+    aided_params.blend_s = 2.0;
+  }
+  aided_.setParams(aided_params);
   if (!(time_jump_back_s_ > 0)) time_jump_back_s_ = 1.0;
   if (!(max_gap_s_ > 0)) max_gap_s_ = 0.5;
   std::string world;
@@ -89,6 +102,7 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
       [this](OrientationConfig& c, uint32_t level) { reconfigure(c, level); });
 
   imu_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data", 1000);
+  ahrs_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data_ahrs", 1000);
   rpy_pub_ = nh_.advertise<geometry_msgs::Vector3Stamped>("imu/rpy", 100);
   // /tf as tf2_ros::TransformBroadcaster advertises it (absolute name, queue 100), but
   // published as a shared pointer (the broadcaster publishes by value).
@@ -99,6 +113,14 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   // The GPS speed feeds the coordinated-turn removal; false: airspeed_mps only (a
   // replay then depends on imu/data_raw alone, as test/replay/deterministic.yaml needs).
   if (use_gps_speed_) vel_sub_ = nh_.subscribe("gps/vel", 20, &AhrsRos::velCallback, this);
+  if (aided_attitude_) {
+    nav_sub_ = nh_.subscribe("imu/data_nav", 50, &AhrsRos::navCallback, this, ros::TransportHints().tcpNoDelay());
+    ROS_INFO("ahrs: imu/data: the GPS-aided attitude of %s while offered (none for %.2f s: the AHRS alone), "
+             "switches blended over %.1f s", nh_.resolveName("imu/data_nav").c_str(), aided_params.timeout_s,
+             aided_params.blend_s);
+  } else {
+    ROS_INFO("ahrs: imu/data: the AHRS alone (~aided_attitude false)");
+  }
 
   // Diagnostics on a wall timer: they go on while /clock stands still or jumps back
   // (diagnostic_updater's own rate check uses ros::Time and would stall after a loop).
@@ -119,6 +141,8 @@ void AhrsRos::reconfigure(OrientationConfig& config, uint32_t) {
       aligned_ = false;
       heading_from_mag_ = false;
       history_.clear();
+      aided_.reset();
+      pending_nav_.reset();
     } else {
       ROS_ERROR("ahrs: unknown filter '%s' ignored", config.filter.c_str());
       config.filter = filter_->name();
@@ -153,6 +177,10 @@ void AhrsRos::resetFilter(const std::string& why, const ros::Time& stamp) {
   aligned_ = false;
   heading_from_mag_ = false;
   history_.clear();
+  // The corrections onto the aided attitude belong to the old orientation: start from
+  // the AHRS alone; the next offer switches back (blended).
+  aided_.reset();
+  pending_nav_.reset();
   have_mag_stamp_ = false;
   // Readings of the old time line (far ahead of or behind the new stamp) are dropped;
   // those of the new one (they may overtake the IMU sample that tells of the jump) stay.
@@ -263,6 +291,12 @@ void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
     double moved[3];
     if (carryMagToNow(p.m, p.stamp, moved)) applyMag(moved, p.stamp);
     else ++count_.mag_stale;
+  }
+  // An aided attitude that arrived before this sample's own processing.
+  if (pending_nav_ && pending_nav_->header.stamp <= stamp) {
+    const sensor_msgs::Imu::ConstPtr nav = pending_nav_;
+    pending_nav_.reset();
+    offerAided(*nav);
   }
 
   if (!aligned_) {
@@ -392,16 +426,103 @@ void AhrsRos::velCallback(const geometry_msgs::TwistStamped::ConstPtr& msg) {
   filter_->setForwardSpeed(v.x * x_world.x + v.y * x_world.y + v.z * x_world.z);
 }
 
-Quat<double> AhrsRos::outputOrientation() const {
+Quat<double> AhrsRos::trueEnu(const Quat<double>& q_filter) const {
   // The filter's ENU is magnetic; true ENU yaw = magnetic yaw - declination (east
   // positive), then the configured yaw offset is added.
-  Quat<double> q = Quat<double>::aboutZ(yaw_offset_rad_ - declination_rad_) * filter_->quaternion();
+  return (Quat<double>::aboutZ(yaw_offset_rad_ - declination_rad_) * q_filter).normalized();
+}
+
+Quat<double> AhrsRos::toWorld(const Quat<double>& q_enu) const {
   switch (world_) {
-    case World::kEnu: break;
-    case World::kNwu: q = orientation::nwuFromEnu(q); break;
-    case World::kNed: q = kEnuToNed * q * kFluToFrd; break;
+    case World::kEnu: return q_enu;
+    case World::kNwu: return orientation::nwuFromEnu(q_enu).normalized();
+    case World::kNed: return (kEnuToNed * q_enu * kFluToFrd).normalized();
   }
-  return q.normalized();
+  return q_enu;
+}
+
+Eigen::Matrix3d AhrsRos::covarianceToWorld(const Eigen::Matrix3d& P_enu) const {
+  // World axes from ENU axes: NED (y, x, -z), NWU (y, -x, z).
+  Eigen::Matrix3d M = Eigen::Matrix3d::Identity();
+  if (world_ == World::kNed) M << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  if (world_ == World::kNwu) M << 0, 1, 0, -1, 0, 0, 0, 0, 1;
+  return M * P_enu * M.transpose();
+}
+
+Eigen::Matrix3d AhrsRos::ahrsCovariance() const {
+  double tilt = orientation_stddev_ > 0 ? orientation_stddev_ : filter_->tiltStd();
+  double heading = orientation_stddev_ > 0 ? orientation_stddev_ : filter_->headingStd();
+  if (orientation_stddev_ <= 0 && (last_stamp_ - align_start_).toSec() < kAlignFloorS) {
+    // Right after the alignment the filter's own figures assume a converged state; the
+    // one-sample alignment is only as good as that sample (and a tilt error turns the
+    // magnetometer heading by tan(dip) times as much).
+    tilt = std::max(tilt, align_tilt_std_rad_);
+    if (heading_from_mag_) heading = std::max(heading, std::hypot(filter_->headingStd(), align_tilt_std_rad_ * align_tan_dip_));
+  }
+  return Eigen::Vector3d(tilt * tilt, tilt * tilt, heading * heading).asDiagonal();
+}
+
+bool AhrsRos::ahrsOrientationAt(const ros::Time& ts, Quat<double>* q) const {
+  if (history_.empty() || ts < history_.front().first || ts > history_.back().first) return false;
+  auto after = std::lower_bound(history_.begin(), history_.end(), ts,
+                                [](const std::pair<ros::Time, Quat<double>>& h, const ros::Time& t) { return h.first < t; });
+  if (after->first == ts || after == history_.begin()) {
+    *q = after->second;
+    return true;
+  }
+  // Between two samples (an offer stamped by another clock): interpolated.
+  const auto before = std::prev(after);
+  const double s = (ts - before->first).toSec() / (after->first - before->first).toSec();
+  const Eigen::Quaterniond a(before->second.w, before->second.x, before->second.y, before->second.z);
+  const Eigen::Quaterniond b(after->second.w, after->second.x, after->second.y, after->second.z);
+  const Eigen::Quaterniond m = a.slerp(s, b).normalized();
+  *q = Quat<double>(m.w(), m.x(), m.y(), m.z());
+  return true;
+}
+
+void AhrsRos::navCallback(const sensor_msgs::Imu::ConstPtr& msg) {
+  boost::recursive_mutex::scoped_lock lock(mutex_);
+  // Ahead of the AHRS (it arrived before the IMU sample of its stamp was processed):
+  // offered right after that sample. Only the newest waits.
+  if (!started_ || msg->header.stamp > last_stamp_) {
+    pending_nav_ = msg;
+    return;
+  }
+  offerAided(*msg);
+}
+
+void AhrsRos::offerAided(const sensor_msgs::Imu& msg) {
+  const auto& o = msg.orientation;
+  Eigen::Matrix3d P;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) P(r, c) = msg.orientation_covariance[3 * r + c];
+  Quat<double> q_filter;
+  if (!ahrsOrientationAt(msg.header.stamp, &q_filter)) {
+    ++count_aided_.stale;
+    ROS_WARN_THROTTLE(5.0, "ahrs: imu/data_nav stamped %.3f s outside the AHRS's last %zu samples: not used (%lu "
+                      "so far)", (msg.header.stamp - last_stamp_).toSec(), history_.size(), count_aided_.stale);
+    return;
+  }
+  const Quat<double> q_ahrs = trueEnu(q_filter);
+  const AidedAttitude::Source before = aided_.source();
+  const AidedAttitude::OfferResult r =
+      aided_.offer(msg.header.stamp.toSec(), Eigen::Quaterniond(o.w, o.x, o.y, o.z), P,
+                   Eigen::Quaterniond(q_ahrs.w, q_ahrs.x, q_ahrs.y, q_ahrs.z));
+  if (r == AidedAttitude::OfferResult::kRejectedInvalid) {
+    ++count_aided_.invalid;
+    ROS_WARN_THROTTLE(5.0, "ahrs: imu/data_nav with a non-finite or non-unit orientation or an invalid covariance: "
+                      "not used (%lu so far)", count_aided_.invalid);
+    return;
+  }
+  if (r == AidedAttitude::OfferResult::kRejectedOutOfOrder) {
+    ++count_aided_.out_of_order;
+    return;
+  }
+  ++count_aided_.accepted;
+  if (before != AidedAttitude::Source::kAided) {
+    ROS_INFO("ahrs: imu/data: GPS-aided attitude from imu/data_nav (navigation filter), blended in over %.1f s",
+             aided_.params().blend_s);
+  }
 }
 
 void AhrsRos::publish(const sensor_msgs::Imu& in, const Vec3<double>& gyr) {
@@ -418,21 +539,31 @@ void AhrsRos::publish(const sensor_msgs::Imu& in, const Vec3<double>& gyr) {
     a = Vec3<double>(a.x, -a.y, -a.z);
     out.header.frame_id += "_ned";
   }
-  const Quat<double> q = outputOrientation();
+  // The AHRS alone, and what imu/data carries: the aided attitude while offered.
+  const Quat<double> q_ahrs_enu = trueEnu(filter_->quaternion());
+  const Eigen::Matrix3d P_ahrs = ahrsCovariance();
+  Quat<double> q_enu = q_ahrs_enu;
+  Eigen::Matrix3d P_enu = P_ahrs;
+  if (aided_attitude_) {
+    const AidedAttitude::Output a = aided_.output(
+        in.header.stamp.toSec(), Eigen::Quaterniond(q_ahrs_enu.w, q_ahrs_enu.x, q_ahrs_enu.y, q_ahrs_enu.z), P_ahrs);
+    if (a.switched_to_ahrs) {
+      ROS_WARN("ahrs: imu/data: the AHRS alone: no imu/data_nav for %.2f s (navigation without GPS, or stopped), "
+               "blended out over %.1f s", aided_.params().timeout_s, aided_.params().blend_s);
+    }
+    q_enu = Quat<double>(a.orientation.w(), a.orientation.x(), a.orientation.y(), a.orientation.z());
+    P_enu = a.covariance;
+    last_correction_rad_ = a.correction_rad;
+    aided_blending_ = a.blending;
+  }
+  const Quat<double> q = toWorld(q_enu);
   out.orientation.w = q.w;
   out.orientation.x = q.x;
   out.orientation.y = q.y;
   out.orientation.z = q.z;
-  double tilt = orientation_stddev_ > 0 ? orientation_stddev_ : filter_->tiltStd();
-  double heading = orientation_stddev_ > 0 ? orientation_stddev_ : filter_->headingStd();
-  if (orientation_stddev_ <= 0 && (last_stamp_ - align_start_).toSec() < kAlignFloorS) {
-    // Right after the alignment the filter's own figures assume a converged state; the
-    // one-sample alignment is only as good as that sample (and a tilt error turns the
-    // magnetometer heading by tan(dip) times as much).
-    tilt = std::max(tilt, align_tilt_std_rad_);
-    if (heading_from_mag_) heading = std::max(heading, std::hypot(filter_->headingStd(), align_tilt_std_rad_ * align_tan_dip_));
-  }
-  out.orientation_covariance = {tilt * tilt, 0, 0, 0, tilt * tilt, 0, 0, 0, heading * heading};
+  const Eigen::Matrix3d P = covarianceToWorld(P_enu);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out.orientation_covariance[3 * r + c] = P(r, c);
   out.angular_velocity.x = w.x;
   out.angular_velocity.y = w.y;
   out.angular_velocity.z = w.z;
@@ -441,6 +572,22 @@ void AhrsRos::publish(const sensor_msgs::Imu& in, const Vec3<double>& gyr) {
   out.linear_acceleration.z = a.z;
   imu_pub_.publish(out_ptr);
   ++count_.published;
+
+  // imu/data_ahrs: the AHRS alone, whatever imu/data carries (for comparison, and for a
+  // consumer that must not see the navigation filter's attitude, e.g. the navigation
+  // filter itself); built only while someone subscribes.
+  if (ahrs_pub_.getNumSubscribers() > 0) {
+    const sensor_msgs::Imu::Ptr ahrs_ptr = boost::make_shared<sensor_msgs::Imu>(out);
+    const Quat<double> qa = toWorld(q_ahrs_enu);
+    ahrs_ptr->orientation.w = qa.w;
+    ahrs_ptr->orientation.x = qa.x;
+    ahrs_ptr->orientation.y = qa.y;
+    ahrs_ptr->orientation.z = qa.z;
+    const Eigen::Matrix3d Pa = covarianceToWorld(P_ahrs);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) ahrs_ptr->orientation_covariance[3 * r + c] = Pa(r, c);
+    ahrs_pub_.publish(ahrs_ptr);
+  }
 
   // imu/rpy is for people watching (rqt_plot, the ground station): with nobody
   // subscribed, the message, its frame-name copy and the Euler conversion (two atan2, an
@@ -500,9 +647,26 @@ void AhrsRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
                   last_mag_ratio_);
     add(b);
   }
-  if (warn.empty()) stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "running");
+  // Which attitude imu/data carries; the AHRS alone is normal without GPS, so it is no warning.
+  const bool aided = aided_attitude_ && aided_.source() == AidedAttitude::Source::kAided;
+  const char* source = !aided_attitude_ ? "ahrs (aided_attitude off)" : aided ? "gps_aided" : "ahrs";
+  if (warn.empty()) stat.summaryf(diagnostic_msgs::DiagnosticStatus::OK, "running, imu/data: %s",
+                                  aided ? "GPS-aided attitude" : "AHRS alone");
   else stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, warn);
   stat.add("filter", filter_->name());
+  stat.add("attitude_source", source);
+  if (aided_attitude_) {
+    stat.add("attitude_blending", aided_blending_);
+    stat.addf("aided_correction_deg", "%.3f", last_correction_rad_ * 180.0 / M_PI);
+    const double last_offer = aided_.lastOfferTime();
+    stat.addf("aided_offer_age_s", "%.3f", last_offer >= 0 && started_ ? last_stamp_.toSec() - last_offer : -1.0);
+    stat.add("switches_to_aided", aided_.switchesToAided());
+    stat.add("switches_to_ahrs", aided_.switchesToAhrs());
+    stat.add("aided_offers_accepted", count_aided_.accepted);
+    stat.add("aided_offers_invalid", count_aided_.invalid);
+    stat.add("aided_offers_stale", count_aided_.stale);
+    stat.add("aided_offers_out_of_order", count_aided_.out_of_order);
+  }
   stat.add("aligned", aligned_);
   stat.add("heading_from_mag", heading_from_mag_);
   stat.add("imu_samples", count_.imu);

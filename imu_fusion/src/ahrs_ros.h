@@ -1,7 +1,10 @@
 // AhrsRos: the thin ROS 1 shell around an OrientationFilter of the portable core.
-// Subscribes imu/data_raw, imu/mag (each reading corrects when it arrives, no pairing)
-// and gps/vel (forward speed for the coordinated-turn compensation); publishes
-// imu/data, imu/rpy and the tf from ~fixed_frame to the sensor (or base_link).
+// Subscribes imu/data_raw, imu/mag (each reading corrects when it arrives, no pairing),
+// gps/vel (forward speed for the coordinated-turn compensation) and imu/data_nav (the
+// navigation filter's attitude, offered while GPS-aided); publishes imu/data (the
+// GPS-aided attitude while offered, else the AHRS alone: AidedAttitude), imu/data_ahrs
+// (the AHRS alone, always), imu/rpy and the tf from ~fixed_frame to the sensor (or
+// base_link).
 // Parameters and topics: README.md, section "AHRS node".
 // Input robustness (README "AHRS node", "Time, clipping, magnets"): stamps that step back
 // a little or repeat are skipped, a large jump back or a forward gap re-aligns the
@@ -27,6 +30,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "imu_fusion/OrientationConfig.h"
+#include "imu_fusion/aided_attitude.h"
 #include "imu_fusion/orientation/common.h"
 #include "imu_fusion/orientation/orientation_filter.h"
 
@@ -42,6 +46,12 @@ class AhrsRos {
   void imuCallback(const sensor_msgs::Imu::ConstPtr& msg);
   void magCallback(const sensor_msgs::MagneticField::ConstPtr& msg);
   void velCallback(const geometry_msgs::TwistStamped::ConstPtr& msg);
+  // imu/data_nav: checked, then offered against the AHRS's orientation of its stamp
+  // (kept until the AHRS has processed that stamp when it arrives first).
+  void navCallback(const sensor_msgs::Imu::ConstPtr& msg);
+  void offerAided(const sensor_msgs::Imu& msg);
+  // The AHRS's orientation at ts from history_ (interpolated), false when outside it.
+  bool ahrsOrientationAt(const ros::Time& ts, orientation::Quat<double>* q) const;
   void reconfigure(OrientationConfig& config, uint32_t level);
   void applyConfig(const OrientationConfig& config);
   // Forget the filter state; the next valid sample starts a new alignment. `why` is
@@ -55,14 +65,18 @@ class AhrsRos {
   // (history_); false when ts lies before the history (stale).
   bool carryMagToNow(const double* m, const ros::Time& ts, double* out) const;
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
-  // Orientation of the sensor (FLU) in the output world frame, with declination and
-  // yaw offset applied.
-  orientation::Quat<double> outputOrientation() const;
+  // The filter's orientation (magnetic ENU) in true ENU: declination and yaw offset applied.
+  orientation::Quat<double> trueEnu(const orientation::Quat<double>& q_filter) const;
+  // An ENU orientation / covariance about the ENU axes in the output world frame.
+  orientation::Quat<double> toWorld(const orientation::Quat<double>& q_enu) const;
+  Eigen::Matrix3d covarianceToWorld(const Eigen::Matrix3d& P_enu) const;
+  // The AHRS alone's covariance about the ENU axes: diag(tilt^2, tilt^2, heading^2).
+  Eigen::Matrix3d ahrsCovariance() const;
   void publish(const sensor_msgs::Imu& in, const orientation::Vec3<double>& gyr);
 
   ros::NodeHandle nh_, pnh_;
-  ros::Subscriber imu_sub_, mag_sub_, vel_sub_;
-  ros::Publisher imu_pub_, rpy_pub_;
+  ros::Subscriber imu_sub_, mag_sub_, vel_sub_, nav_sub_;
+  ros::Publisher imu_pub_, rpy_pub_, ahrs_pub_;
   tf2_ros::Buffer tf_buffer_;
   // Without a thread of its own: /tf and /tf_static arrive through the node's callback
   // queue like every other message (tf2_ros's dedicated thread polls its queue every
@@ -84,6 +98,17 @@ class AhrsRos {
   World world_ = World::kEnu;
   double declination_rad_ = 0, yaw_offset_rad_ = 0;
   double orientation_stddev_ = 0;  // > 0: fixed covariance instead of the filter's
+
+  // GPS-aided attitude on imu/data (README "GPS-aided attitude"). false: imu/data is the
+  // AHRS alone, imu/data_nav not subscribed.
+  bool aided_attitude_ = true;
+  AidedAttitude aided_;
+  sensor_msgs::Imu::ConstPtr pending_nav_;  // stamped after the last processed IMU sample
+  double last_correction_rad_ = 0;  // imu/data vs the AHRS alone, last published
+  bool aided_blending_ = false;
+  struct AidedCounters {
+    unsigned long accepted = 0, invalid = 0, out_of_order = 0, stale = 0;
+  } count_aided_;
   ros::Time last_stamp_;
   bool started_ = false;  // the filter is initialised (from a valid accelerometer sample)
   // After (re)start the filter runs but nothing is published until its heading has been

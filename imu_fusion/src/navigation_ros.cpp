@@ -69,6 +69,7 @@ NavigationRos::NavigationRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_, nh, /*spin_thread=*/false),
       diagnostics_(nh, pnh, pnh.getNamespace()) {
   loadParameters();
+  loadAttitudeOfferParameters();
   nav_.reset(new nav::Navigator(cfg_));
 
   imu_sub_ = nh_.subscribe(imu_topic_, 400, &NavigationRos::onImu, this, ros::TransportHints().tcpNoDelay());
@@ -79,6 +80,7 @@ NavigationRos::NavigationRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry/filtered", 50);
   naive_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry/naive", 50);
   fix_pub_ = nh_.advertise<sensor_msgs::NavSatFix>("gps/filtered", 10);
+  if (offer_attitude_) attitude_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data_nav", 50);
   // /tf as tf2_ros::TransformBroadcaster advertises it (absolute name, queue 100), but
   // published as a shared pointer (the broadcaster publishes by value).
   tf_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 100);
@@ -267,6 +269,7 @@ void NavigationRos::onImu(const sensor_msgs::Imu::ConstPtr& msg) {
   }
   last_publish_stamp_ = msg->header.stamp;
   publish(msg->header.stamp);
+  offerAttitude(*msg);
 }
 
 void NavigationRos::onMag(const sensor_msgs::MagneticField::ConstPtr& msg) {
@@ -434,6 +437,69 @@ void NavigationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
   stat.add("imu out of order", c.get(nav::Sensor::kImu, nav::InputResult::kRejectedOutOfOrder));
   stat.add("imu gaps bridged", c.get(nav::Sensor::kImu, nav::InputResult::kGapBridged));
   stat.add("time jumps back", c.get(nav::Sensor::kImu, nav::InputResult::kResetTimeJumpBack));
+  stat.add("attitude offered on imu/data_nav", offering_);
+  stat.add("attitude offers", attitude_offers_);
+}
+
+// ---------------------------------------------------------------------------------------
+// The GPS-aided attitude offered to imu/data (README "GPS-aided attitude").
+
+void NavigationRos::loadAttitudeOfferParameters() {
+  pnh_.param("publish_aided_attitude", offer_attitude_, true);
+  pnh_.param("aided_attitude_max_gps_age_s", offer_gate_.max_gps_age_s, offer_gate_.max_gps_age_s);
+  pnh_.param("aided_attitude_max_stddev_rad", offer_gate_.max_stddev_rad, offer_gate_.max_stddev_rad);
+  if (!offer_attitude_) return;
+  // No feedback loop: the AHRS puts this attitude on imu/data, so a filter that fuses
+  // imu/data's orientation must not offer it (it would fuse its own attitude back).
+  if (cfg_.use_orientation && nh_.resolveName(imu_topic_) == nh_.resolveName("imu/data")) {
+    ROS_WARN("navigation: ~imu_topic is imu/data and ~use_orientation is on, so the attitude is not offered on "
+             "imu/data_nav (it would come back through imu/data); set ~imu_topic imu/data_ahrs to fuse the AHRS "
+             "alone and keep imu/data GPS-aided");
+    offer_attitude_ = false;
+  }
+}
+
+void NavigationRos::offerAttitude(const sensor_msgs::Imu& imu) {
+  if (!offer_attitude_) return;
+  const nav::NavOutput o = nav_->output();
+  const nav::Mat3 P = o.attitudeCovarianceWorld();
+  const double t = nav_->lastImuTime();
+  const bool offered = o.state.orientation.coeffs().allFinite() && attitudeOffered(offer_gate_, t, nav_->lastGpsTime(), P);
+  if (offered != offering_) {
+    if (offered) {
+      ROS_INFO("navigation: GPS-aided: offering the attitude on imu/data_nav");
+    } else {
+      ROS_WARN("navigation: attitude no longer offered on imu/data_nav (%s)",
+               nav_->lastGpsTime() < 0 || t - nav_->lastGpsTime() > offer_gate_.max_gps_age_s
+                   ? "no GPS fix accepted within ~aided_attitude_max_gps_age_s"
+                   : "attitude sigma above ~aided_attitude_max_stddev_rad");
+    }
+    offering_ = offered;
+  }
+  if (!offered) return;
+  // The IMU frame's attitude: world <- base <- imu; its error about the world axes is the body's.
+  const nav::Quat q_imu = (o.state.orientation * cfg_.body_from_imu).normalized();
+  const nav::Mat3 imu_from_body = cfg_.body_from_imu.conjugate().toRotationMatrix();
+  const nav::Vec3 rate_imu = imu_from_body * o.angular_rate_body_rps;
+  const double gyro_var = cfg_.process_noise.gyro_noise_density_rps_rthz * cfg_.process_noise.gyro_noise_density_rps_rthz * 400.0;
+  const nav::Mat3 rate_cov = imu_from_body * o.covariance.block<3, 3>(9, 9) * imu_from_body.transpose() +
+                             nav::Mat3::Identity() * gyro_var;
+  const sensor_msgs::Imu::Ptr msg = boost::make_shared<sensor_msgs::Imu>(imu);
+  msg->orientation.w = q_imu.w();
+  msg->orientation.x = q_imu.x();
+  msg->orientation.y = q_imu.y();
+  msg->orientation.z = q_imu.z();
+  msg->angular_velocity.x = rate_imu.x();
+  msg->angular_velocity.y = rate_imu.y();
+  msg->angular_velocity.z = rate_imu.z();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      msg->orientation_covariance[3 * r + c] = 0.5 * (P(r, c) + P(c, r));
+      msg->angular_velocity_covariance[3 * r + c] = 0.5 * (rate_cov(r, c) + rate_cov(c, r));
+    }
+  }
+  attitude_pub_.publish(msg);
+  ++attitude_offers_;
 }
 
 }  // namespace imu_fusion

@@ -2,6 +2,7 @@
 // publishing, diagnostics and the reset service. All estimation is in Navigator.
 #pragma once
 
+#include "imu_fusion/aided_attitude.h"
 #include "imu_fusion/navigation/navigator.h"
 
 #include <baro_altitude/Altitude.h>
@@ -38,6 +39,10 @@ class NavigationRos {
   void publish(const ros::Time& stamp);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void warnRejected(navigation::Sensor sensor, navigation::InputResult r);
+  // imu/data_nav: the filter's attitude of the IMU frame, while GPS-aided (README
+  // "GPS-aided attitude"); the AHRS node carries it onto imu/data.
+  void loadAttitudeOfferParameters();
+  void offerAttitude(const sensor_msgs::Imu& imu);
 
   ros::NodeHandle nh_, pnh_;
   navigation::NavigatorConfig cfg_;
@@ -58,6 +63,12 @@ class NavigationRos {
   ros::Subscriber imu_sub_, mag_sub_, fix_sub_, vel_sub_, alt_sub_;
   ros::Publisher odom_pub_, naive_pub_, fix_pub_, tf_pub_;
   ros::ServiceServer reset_srv_;
+
+  ros::Publisher attitude_pub_;  // imu/data_nav
+  bool offer_attitude_ = true;   // ~publish_aided_attitude, unless it would feed back
+  AttitudeOfferGate offer_gate_;
+  bool offering_ = false;
+  std::uint64_t attitude_offers_ = 0;
   tf2_ros::Buffer tf_buffer_;
   // Without a thread of its own: /tf and /tf_static arrive through the node's callback
   // queue like every other message (tf2_ros's dedicated thread polls its queue every
