@@ -5,3 +5,5 @@ ahrs:
   use_mag: false   # 6D: imu/data from imu/data_raw alone (a magnetometer sample may reach
                    # the node before or after the IMU sample of the same frame)
   use_gps_speed: false  # the forward speed from gps/vel arrives asynchronously too
+  aided_attitude: false  # imu/data from the AHRS alone: the navigation filter's attitude
+                         # (imu/data_nav) arrives asynchronously as well
