@@ -8,7 +8,9 @@ Optional, for the ways the stack can run (separate processes, nodelets, one proc
 /stack_test/nodes and /stack_test/absent_nodes (node names that must / must not be
 registered), /stack_test/services (services that must exist) and
 /stack_test/diagnostics (each a prefix that some /diagnostics status name starts with:
-every component reports under its node's name, whatever process it runs in).
+every component reports under its node's name, whatever process it runs in) and
+/stack_test/diagnostic_values ([prefix, key, value]: the last report of such a status
+shows that value).
 """
 import math
 import threading
@@ -144,6 +146,13 @@ class StackOnVirtualBoard(unittest.TestCase):
         for prefix in rospy.get_param("/stack_test/diagnostics", []):
             self.assertTrue(any(name.startswith(prefix) for name in statuses),
                             "no diagnostics status starting with %r (have %s)" % (prefix, sorted(statuses)))
+        last = {}
+        for _, m in snapshot.get("/diagnostics", []):
+            for st in m.status:
+                last[st.name] = {kv.key: kv.value for kv in st.values}
+        for prefix, key, value in rospy.get_param("/stack_test/diagnostic_values", []):
+            shown = [v.get(key) for name, v in last.items() if name.startswith(prefix)]
+            self.assertIn(str(value), shown, "diagnostics %r: %s is %s, want %s" % (prefix, key, shown, value))
 
 
 if __name__ == "__main__":
