@@ -61,8 +61,8 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   pnh_.param("align_mag_wait_s", align_mag_wait_s_, 0.25);
   AidedAttitudeParams aided_params;
   pnh_.param("aided_attitude", aided_attitude_, true);
-  pnh_.param("aided_timeout_s", aided_params.timeout_s, aided_params.timeout_s);
-  pnh_.param("aided_blend_s", aided_params.blend_s, aided_params.blend_s);
+  pnh_.param("aided_timeout_s", aided_params.timeout_s, 0.5);
+  pnh_.param("aided_blend_s", aided_params.blend_s, 2.0);
   if (!(aided_params.timeout_s > 0)) {
     ROS_ERROR("ahrs: ~aided_timeout_s must be > 0; using 0.5");
     aided_params.timeout_s = 0.5;
