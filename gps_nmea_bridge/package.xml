@@ -13,6 +13,8 @@
   <depend>diagnostic_updater</depend>
   <depend>imu_board_driver</depend>
   <depend>geographiclib</depend>
+  <depend>message_generation</depend>
+  <depend>message_runtime</depend>
   <depend>nodelet</depend>    <!-- the node also as a nodelet (nodelet_plugins.xml) -->
   <depend>pluginlib</depend>
   <exec_depend>rospy</exec_depend>

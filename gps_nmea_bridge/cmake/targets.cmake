@@ -10,6 +10,7 @@ add_library(gps_nmea_parser
   src/fix_json.cpp
   src/log_reader.cpp
   src/navsat_conversion.cpp
+  src/geoid_separation.cpp
   src/serial_line.cpp)
 target_include_directories(gps_nmea_parser PUBLIC include)
 
@@ -58,7 +59,7 @@ add_library(gps_nmea_bridge_ros src/gps_bridge_ros.cpp)
 target_include_directories(gps_nmea_bridge_ros PRIVATE ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(gps_nmea_bridge_ros PUBLIC gps_nmea_parser ${catkin_LIBRARIES}
   ${GeographicLib_LIBRARIES} pthread)
-add_dependencies(gps_nmea_bridge_ros ${catkin_EXPORTED_TARGETS})
+add_dependencies(gps_nmea_bridge_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 install(TARGETS gps_nmea_bridge_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})

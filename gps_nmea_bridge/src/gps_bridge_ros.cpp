@@ -7,6 +7,8 @@
 #include <sensor_msgs/NavSatFix.h>
 #include <sensor_msgs/TimeReference.h>
 
+#include "gps_nmea_bridge/GeoidSeparation.h"
+
 #include "gps_nmea_bridge/serial_line.h"
 
 namespace gps_nmea {
@@ -58,6 +60,13 @@ GpsBridgeRos::GpsBridgeRos(ros::NodeHandle& nh, ros::NodeHandle& pnh) : updater_
     geoid_ = std::make_unique<GeographicLib::Geoid>(geoid_model, geoid_path);
     ROS_INFO("gps_nmea_bridge: geoid model %s loaded for receivers without geoid separation",
              geoid_model.c_str());
+    geoid_tracker_ = GeoidSeparationTracker([this](double lat, double lon) -> std::optional<double> {
+      try {
+        return (*geoid_)(lat, lon);
+      } catch (const std::exception&) {
+        return std::nullopt;
+      }
+    });
   } catch (const std::exception& e) {
     ROS_INFO("gps_nmea_bridge: no geoid model (%s); receivers that send no geoid "
              "separation will get MSL altitude (warned once)", e.what());
@@ -66,6 +75,8 @@ GpsBridgeRos::GpsBridgeRos(ros::NodeHandle& nh, ros::NodeHandle& pnh) : updater_
   fix_pub_ = nh.advertise<sensor_msgs::NavSatFix>("gps/fix", 10);
   vel_pub_ = nh.advertise<geometry_msgs::TwistStamped>("gps/vel", 10);
   time_pub_ = nh.advertise<sensor_msgs::TimeReference>("gps/time_reference", 10);
+  // Latched: a consumer started late still learns the separation before the next fix.
+  geoid_pub_ = nh.advertise<gps_nmea_bridge::GeoidSeparation>("gps/geoid_separation", 1, /*latch=*/true);
 
   updater_.setHardwareID(port_.empty() ? "nmea-topic" : port_);
   updater_.add("GPS", this, &GpsBridgeRos::diagnose);
@@ -148,30 +159,19 @@ void GpsBridgeRos::on_quiet_timer(const ros::TimerEvent&) {
   }
 }
 
-std::optional<double> GpsBridgeRos::geoid_separation(const Fix& fix) {
-  if (fix.geoid_sep_m) {
-    last_geoid_sep_m_ = fix.geoid_sep_m;
-    return fix.geoid_sep_m;
-  }
-  // The separation changes by well under a metre over kilometres: one from an earlier
-  // epoch keeps the altitude on the ellipsoid instead of flipping to MSL.
-  if (last_geoid_sep_m_) return last_geoid_sep_m_;
-  if (geoid_ && fix.has_position()) {
-    try {
-      return (*geoid_)(*fix.lat_deg, *fix.lon_deg);
-    } catch (const std::exception&) {
-    }
-  }
-  return std::nullopt;
-}
-
 void GpsBridgeRos::on_fix(const Fix& fix) {
-  const std::optional<double> sep = geoid_separation(fix);
-  const NavSatResult nav = to_navsat(fix, conversion_, sep);
+  const GeoidSeparation geoid = geoid_tracker_.update(fix);
+  const NavSatResult nav = to_navsat(fix, conversion_, geoid.separation_m);
   if (nav.altitude_is_msl && !warned_msl_) {
     warned_msl_ = true;
     ROS_WARN("gps_nmea_bridge: the receiver sends no geoid separation and no geoid model "
-             "is installed: gps/fix altitude is above MSL, not the WGS 84 ellipsoid");
+             "is installed: gps/fix altitude is above MSL, not the WGS 84 ellipsoid "
+             "(gps/geoid_separation says SOURCE_NONE)");
+  }
+  if (geoid.source != last_geoid_source_ && fix.has_position()) {
+    ROS_INFO("gps_nmea_bridge: geoid separation from %s: %.2f m (gps/geoid_separation)",
+             to_string(geoid.source), geoid.separation_m.value_or(0.0));
+    last_geoid_source_ = geoid.source;
   }
   ros::Time stamp;
   stamp.fromSec(fix.stamp);
@@ -192,6 +192,14 @@ void GpsBridgeRos::on_fix(const Fix& fix) {
   out.position_covariance_type = nav.covariance_type;
   fix_pub_.publish(out);
   ++fixes_published_;
+  if (fix.has_position()) {
+    gps_nmea_bridge::GeoidSeparation g;
+    g.header = out.header;
+    g.geoid_separation_m = geoid.separation_m.value_or(0.0);  // none: gps/fix altitude is MSL
+    g.source = static_cast<uint8_t>(geoid.source);
+    geoid_pub_.publish(g);
+    last_geoid_ = geoid;
+  }
   if (nav.status != kNoFix) last_position_time_ = ros::Time::now();
 
   if (const auto v = enu_velocity(fix)) {
@@ -242,6 +250,9 @@ void GpsBridgeRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "no NMEA sentences");
   } else if (fix_age < 0.0 || fix_age > fix_timeout_s_) {
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "no fix");
+  } else if (last_geoid_.source == GeoidSource::kNone) {
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                 "fix; no geoid separation (receiver sends none, no geoid model): gps/fix altitude is MSL");
   } else {
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "fix");
   }
@@ -249,6 +260,8 @@ void GpsBridgeRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("port reopens", port_reopens_);
   stat.add("fix age [s]", fix_age);
   stat.add("fixes published", fixes_published_);
+  stat.add("geoid separation source", to_string(last_geoid_.source));
+  stat.add("geoid separation [m]", last_geoid_.separation_m ? std::to_string(*last_geoid_.separation_m) : "unknown");
   if (last_fix_) {
     const Fix& f = *last_fix_;
     stat.add("quality", f.quality ? std::to_string(*f.quality) : "n/a");

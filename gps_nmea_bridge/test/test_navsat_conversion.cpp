@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "gps_nmea_bridge/geoid_separation.h"
 #include "gps_nmea_bridge/navsat_conversion.h"
 
 using namespace gps_nmea;
@@ -133,3 +134,44 @@ TEST(NavSat, DeadReckoningFromRmcModeIsNoFix) {
 }
 
 }  // namespace
+
+TEST(GeoidSeparation, ReceiverFirstThenItsLastThenModelElseNone) {
+  int model_calls = 0;
+  GeoidSeparationTracker with_model([&](double lat, double lon) -> std::optional<double> {
+    ++model_calls;
+    return lat + lon;  // any function of the position: says where it was asked
+  });
+  Fix f = good_fix();
+  f.geoid_sep_m.reset();
+  // No receiver value yet: the model at the fix.
+  GeoidSeparation g = with_model.update(f);
+  EXPECT_EQ(g.source, GeoidSource::kModel);
+  EXPECT_DOUBLE_EQ(*g.separation_m, 53.9 + 27.5);
+  // The receiver's wins over the model...
+  f.geoid_sep_m = 25.0;
+  g = with_model.update(f);
+  EXPECT_EQ(g.source, GeoidSource::kReceiver);
+  EXPECT_DOUBLE_EQ(*g.separation_m, 25.0);
+  // ...and stays when an epoch lacks it (no flip to the model's value).
+  f.geoid_sep_m.reset();
+  const int calls_before = model_calls;
+  g = with_model.update(f);
+  EXPECT_EQ(g.source, GeoidSource::kReceiver);
+  EXPECT_DOUBLE_EQ(*g.separation_m, 25.0);
+  EXPECT_EQ(model_calls, calls_before);
+
+  // Neither: none, never a made-up zero.
+  GeoidSeparationTracker bare;
+  Fix h = good_fix();
+  h.geoid_sep_m.reset();
+  g = bare.update(h);
+  EXPECT_EQ(g.source, GeoidSource::kNone);
+  EXPECT_FALSE(g.separation_m.has_value());
+  EXPECT_STREQ(to_string(g.source), "none");
+  // A model without a value at the position (outside its grid) is none too.
+  GeoidSeparationTracker empty_model([](double, double) { return std::optional<double>(); });
+  EXPECT_EQ(empty_model.update(h).source, GeoidSource::kNone);
+  // A non-finite receiver field is not taken.
+  h.geoid_sep_m = std::nan("");
+  EXPECT_EQ(bare.update(h).source, GeoidSource::kNone);
+}

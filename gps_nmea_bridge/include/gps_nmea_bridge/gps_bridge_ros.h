@@ -13,6 +13,7 @@
 #include <imu_board_driver/NmeaSentence.h>
 #include <ros/ros.h>
 
+#include "gps_nmea_bridge/geoid_separation.h"
 #include "gps_nmea_bridge/navsat_conversion.h"
 #include "gps_nmea_bridge/nmea_stream.h"
 
@@ -32,7 +33,6 @@ class GpsBridgeRos {
   void on_quiet_timer(const ros::TimerEvent&);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void warn_about_damage();
-  std::optional<double> geoid_separation(const Fix& fix);
 
   // Parameters (README.md).
   std::string frame_id_;
@@ -44,7 +44,7 @@ class GpsBridgeRos {
   ConversionConfig conversion_;
 
   ros::Subscriber sentence_sub_;
-  ros::Publisher fix_pub_, vel_pub_, time_pub_;
+  ros::Publisher fix_pub_, vel_pub_, time_pub_, geoid_pub_;
   ros::Timer quiet_timer_, diag_timer_;
   diagnostic_updater::Updater updater_;
 
@@ -53,8 +53,10 @@ class GpsBridgeRos {
   ros::Time last_sentence_time_;
   ros::Time last_position_time_;
   std::optional<Fix> last_fix_;
-  std::optional<double> last_geoid_sep_m_;
   std::unique_ptr<GeographicLib::Geoid> geoid_;
+  GeoidSeparationTracker geoid_tracker_;  // receiver's, else its last, else the model's
+  GeoidSeparation last_geoid_;            // of the last fix with a position (diagnostics)
+  GeoidSource last_geoid_source_ = GeoidSource::kNone;
   bool warned_msl_ = false;
   uint64_t fixes_published_ = 0;
   uint64_t port_reopens_ = 0;
