@@ -6,14 +6,14 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs sensor_msgs diagnostic_updater nodelet pluginlib message_generation)
+  roscpp std_msgs sensor_msgs diagnostic_updater nodelet pluginlib message_generation gps_nmea_bridge)
 
 include(cmake/messages.cmake OPTIONAL)   # add_message_files + generate_messages
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES baro_altitude_core baro_altitude_ros
-  CATKIN_DEPENDS roscpp std_msgs sensor_msgs diagnostic_updater message_runtime)
+  CATKIN_DEPENDS roscpp std_msgs sensor_msgs diagnostic_updater message_runtime gps_nmea_bridge)
 
 set(IMU_STACK_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "real sensor data for tests")
 include_directories(include ${catkin_INCLUDE_DIRS})

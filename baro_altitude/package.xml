@@ -14,6 +14,7 @@
   <depend>nodelet</depend>    <!-- the node also as a nodelet (nodelet_plugins.xml) -->
   <depend>pluginlib</depend>
   <depend>message_runtime</depend>
+  <depend>gps_nmea_bridge</depend>  <!-- GeoidSeparation.msg (gps/geoid_separation) -->
   <test_depend>rostest</test_depend>
   <test_depend>rosbag</test_depend>
   <export>

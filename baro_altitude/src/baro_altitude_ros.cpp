@@ -6,6 +6,7 @@
 #include <boost/make_shared.hpp>
 
 #include <cmath>
+#include <cstdio>
 
 namespace baro_altitude {
 
@@ -53,6 +54,10 @@ bool loadParams(const ros::NodeHandle& pnh, NodeParams& p, std::string& error) {
   else if (gps_reference == "msl") p.gps_altitude_is_ellipsoidal = false;
   else { error = "~gps_altitude_reference must be ellipsoid or msl, not '" + gps_reference + "'"; return false; }
   param(pnh, "geoid_separation_m", p.geoid_separation_m);
+  if (std::isfinite(p.geoid_separation_m) && std::fabs(p.geoid_separation_m) > 200.0) {
+    error = "~geoid_separation_m must be within +-200 m (the geoid is within +-110 m of the ellipsoid)";
+    return false;
+  }
   param(pnh, "gps_default_stddev_m", c.gps_default_stddev_m);
   param(pnh, "gps_min_stddev_m", c.gps_min_stddev_m);
   param(pnh, "gps_uere_m", p.gps_uere_m);
@@ -119,18 +124,27 @@ BaroAltitudeRos::BaroAltitudeRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
   pressure_sub_ = nh.subscribe("pressure", 50, &BaroAltitudeRos::onPressure, this, ros::TransportHints().tcpNoDelay());
   temperature_sub_ = nh.subscribe("temperature", 50, &BaroAltitudeRos::onTemperature, this);
   fix_sub_ = nh.subscribe("gps/fix", 10, &BaroAltitudeRos::onFix, this);
+  if (params_.gps_altitude_is_ellipsoidal && !std::isfinite(params_.geoid_separation_m))
+    geoid_sub_ = nh.subscribe("gps/geoid_separation", 10, &BaroAltitudeRos::onGeoidSeparation, this);
   if (params_.core.use_imu)
     imu_sub_ = nh.subscribe("imu/data", 200, &BaroAltitudeRos::onImu, this, ros::TransportHints().tcpNoDelay());
   updater_.setHardwareID("baro_altitude");
   updater_.add("altitude", this, &BaroAltitudeRos::diagnose);
   diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_.update(); });
-  ROS_INFO("baro_altitude: mode %s, reference %s, GPS altitude %s (geoid separation %.2f m), IMU %s",
+  char geoid[96];
+  if (!params_.gps_altitude_is_ellipsoidal)
+    std::snprintf(geoid, sizeof geoid, "MSL");
+  else if (std::isfinite(params_.geoid_separation_m))
+    std::snprintf(geoid, sizeof geoid, "ellipsoidal, geoid separation %.2f m (~geoid_separation_m)",
+                  params_.geoid_separation_m);
+  else
+    std::snprintf(geoid, sizeof geoid, "ellipsoidal, geoid separation from gps/geoid_separation");
+  ROS_INFO("baro_altitude: mode %s, reference %s, GPS altitude %s, IMU %s",
            params_.core.mode == BlendMode::kKalman ? "kalman" : "hdop_weighted",
            params_.core.reference.mode == ReferenceMode::kKnownAltitude ? "known altitude"
            : params_.core.reference.mode == ReferenceMode::kQnh         ? "QNH"
                                                                          : "GPS average",
-           params_.gps_altitude_is_ellipsoidal ? "ellipsoidal" : "MSL", params_.geoid_separation_m,
-           params_.core.use_imu ? "on" : "off");
+           geoid, params_.core.use_imu ? "on" : "off");
 }
 
 bool BaroAltitudeRos::handle(InputError e, const char* what) {
@@ -174,8 +188,16 @@ void BaroAltitudeRos::onFix(const sensor_msgs::NavSatFix::ConstPtr& msg) {
     ++fixes_without_fix_;  // no fix, or a 2D fix (altitude NaN): nothing to use, not an error
     return;
   }
-  const double altitude_msl =
-      params_.gps_altitude_is_ellipsoidal ? msg->altitude - params_.geoid_separation_m : msg->altitude;
+  double separation_m = 0.0;
+  if (!geoidSeparation(separation_m)) {
+    // An ellipsoidal height is never taken for MSL: without a separation the fix waits.
+    ++fixes_without_geoid_;
+    ROS_WARN_THROTTLE(10.0, "baro_altitude: no geoid separation yet (no gps/geoid_separation from "
+                      "gps_nmea_bridge, ~geoid_separation_m unset): GPS fix not used (%u so far)",
+                      fixes_without_geoid_);
+    return;
+  }
+  const double altitude_msl = msg->altitude - separation_m;
   double variance = -1.0, hdop = -1.0;  // unknown
   if (msg->position_covariance_type != sensor_msgs::NavSatFix::COVARIANCE_TYPE_UNKNOWN) {
     variance = msg->position_covariance[8];
@@ -193,6 +215,49 @@ void BaroAltitudeRos::onFix(const sensor_msgs::NavSatFix::ConstPtr& msg) {
     ++rejected_gps_;
   }
   publishIfNew(msg->header);
+}
+
+void BaroAltitudeRos::onGeoidSeparation(const gps_nmea_bridge::GeoidSeparation::ConstPtr& msg) {
+  if (!std::isfinite(msg->geoid_separation_m) || std::fabs(msg->geoid_separation_m) > 200.0) {
+    handle(InputError::kNotFinite, "gps/geoid_separation");  // the geoid is within +-110 m
+    return;
+  }
+  if (!have_geoid_msg_ || msg->source != geoid_msg_.source) {
+    if (msg->source == gps_nmea_bridge::GeoidSeparation::SOURCE_NONE)
+      ROS_WARN("baro_altitude: the GPS knows no geoid separation (receiver sends none, no geoid model): "
+               "its altitude is taken as MSL, as gps_nmea_bridge publishes it then");
+    else
+      ROS_INFO("baro_altitude: geoid separation %.2f m from the %s (gps/geoid_separation)",
+               msg->geoid_separation_m,
+               msg->source == gps_nmea_bridge::GeoidSeparation::SOURCE_RECEIVER ? "receiver" : "geoid model");
+  }
+  geoid_msg_ = *msg;
+  have_geoid_msg_ = true;
+}
+
+bool BaroAltitudeRos::geoidSeparation(double& separation_m) const {
+  if (!params_.gps_altitude_is_ellipsoidal) {
+    separation_m = 0.0;
+    return true;
+  }
+  if (std::isfinite(params_.geoid_separation_m)) {
+    separation_m = params_.geoid_separation_m;
+    return true;
+  }
+  if (!have_geoid_msg_) return false;
+  separation_m = geoid_msg_.geoid_separation_m;  // 0 with SOURCE_NONE: the fix is MSL then
+  return true;
+}
+
+const char* BaroAltitudeRos::geoidSourceName() const {
+  if (!params_.gps_altitude_is_ellipsoidal) return "none needed (~gps_altitude_reference msl)";
+  if (std::isfinite(params_.geoid_separation_m)) return "parameter ~geoid_separation_m";
+  if (!have_geoid_msg_) return "unknown (no gps/geoid_separation yet): GPS not used";
+  switch (geoid_msg_.source) {
+    case gps_nmea_bridge::GeoidSeparation::SOURCE_RECEIVER: return "receiver (gps/geoid_separation)";
+    case gps_nmea_bridge::GeoidSeparation::SOURCE_MODEL: return "geoid model (gps/geoid_separation)";
+    default: return "none known: GPS altitude is the receiver's MSL (gps/geoid_separation)";
+  }
 }
 
 void BaroAltitudeRos::onImu(const sensor_msgs::Imu::ConstPtr& msg) {
@@ -264,11 +329,16 @@ void BaroAltitudeRos::publishIfNew(const std_msgs::Header& trigger) {
 void BaroAltitudeRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   const auto s = estimator_.solution();
   const bool stale = last_output_time_.isZero() || (ros::Time::now() - last_output_time_).toSec() > 2.0;
+  double separation_m = 0.0;
+  const bool geoid_known = geoidSeparation(separation_m);
   if (!s.valid || stale) {
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
                  estimator_.reference().pressureReady() || estimator_.outputSequence() > 0
                      ? "no altitude output (no barometer and no GPS)"
                      : "waiting for barometer or GPS (reference calibration)");
+  } else if (!geoid_known) {
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                 "no geoid separation: GPS altitude not used (gps/geoid_separation, ~geoid_separation_m)");
   } else if (s.source == Source::kBlend) {
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "barometer + GPS blend");
   } else {
@@ -291,6 +361,9 @@ void BaroAltitudeRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat
   stat.add("rejected_gps", rejected_gps_);
   stat.add("rejected_imu", rejected_imu_);
   stat.add("gps_messages_without_altitude", fixes_without_fix_);
+  stat.add("geoid_separation_source", geoidSourceName());
+  stat.add("geoid_separation_m", geoid_known ? std::to_string(separation_m) : std::string("unknown"));
+  stat.add("gps_fixes_without_geoid_separation", fixes_without_geoid_);
   stat.add("resets_on_time_jump", resets_);
   stat.add("last_error", last_error_.empty() ? std::string("none") : last_error_);
 }

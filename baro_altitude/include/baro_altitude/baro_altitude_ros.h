@@ -4,6 +4,7 @@
 #ifndef BARO_ALTITUDE_BARO_ALTITUDE_ROS_H
 #define BARO_ALTITUDE_BARO_ALTITUDE_ROS_H
 
+#include <limits>
 #include <string>
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -13,6 +14,8 @@
 #include <sensor_msgs/NavSatFix.h>
 #include <sensor_msgs/Temperature.h>
 
+#include <gps_nmea_bridge/GeoidSeparation.h>
+
 #include "baro_altitude/Altitude.h"
 #include "baro_altitude/altitude_estimator.h"
 
@@ -21,7 +24,9 @@ namespace baro_altitude {
 struct NodeParams {
   AltitudeEstimatorConfig<double> core;
   bool gps_altitude_is_ellipsoidal = true;  // ~gps_altitude_reference: ellipsoid|msl
-  double geoid_separation_m = 0.0;          // MSL = ellipsoidal - this
+  // MSL = ellipsoidal - this. NaN (the default): from gps/geoid_separation; a number
+  // overrides the topic (a surveyed field, or a GPS driver without that topic).
+  double geoid_separation_m = std::numeric_limits<double>::quiet_NaN();
   double gps_uere_m = 4.0;                  // HDOP = horizontal sigma / UERE (hdop mode)
   double gravity_mps2 = 9.80665;
   std::string frame_id;                     // empty: the triggering message's frame
@@ -39,6 +44,10 @@ class BaroAltitudeRos {
   void onTemperature(const sensor_msgs::Temperature::ConstPtr& msg);
   void onFix(const sensor_msgs::NavSatFix::ConstPtr& msg);
   void onImu(const sensor_msgs::Imu::ConstPtr& msg);
+  void onGeoidSeparation(const gps_nmea_bridge::GeoidSeparation::ConstPtr& msg);
+  // The separation to subtract from gps/fix altitude; false when none is known.
+  bool geoidSeparation(double& separation_m) const;
+  const char* geoidSourceName() const;
   // Common handling of a core result: time jumps reset, errors counted and warned.
   bool handle(InputError e, const char* what);
   void publishIfNew(const std_msgs::Header& trigger);
@@ -48,7 +57,7 @@ class BaroAltitudeRos {
 
   NodeParams params_;
   AltitudeEstimator<double> estimator_;
-  ros::Subscriber pressure_sub_, temperature_sub_, fix_sub_, imu_sub_;
+  ros::Subscriber pressure_sub_, temperature_sub_, fix_sub_, imu_sub_, geoid_sub_;
   ros::Publisher altitude_pub_, baro_pub_;
   diagnostic_updater::Updater updater_;
   ros::Timer diagnostics_timer_;
@@ -56,7 +65,9 @@ class BaroAltitudeRos {
   Source last_source_ = Source::kNone;
   bool announced_source_ = false;
   unsigned rejected_pressure_ = 0, rejected_temperature_ = 0, rejected_gps_ = 0, rejected_imu_ = 0;
-  unsigned resets_ = 0, fixes_without_fix_ = 0;
+  unsigned resets_ = 0, fixes_without_fix_ = 0, fixes_without_geoid_ = 0;
+  bool have_geoid_msg_ = false;
+  gps_nmea_bridge::GeoidSeparation geoid_msg_;  // the bridge's last
   std::string last_error_;
   ros::Time last_output_time_;
 };
