@@ -25,9 +25,11 @@ use_measured_temperature: false    # ISA reference temperature from the sensor i
 temperature_coeff_pa_per_k: 0.0    # from `scripts/calibrate baro` on your board (the virtual board's is in config/virtual_board_site.yaml)
 temperature_ref_c: 20.0          # degC at which the coefficient gives no correction. Default 25
 
-# GPS: NavSatFix.altitude is ellipsoidal (REP/system.md); MSL = altitude - geoid_separation_m.
+# GPS: NavSatFix.altitude is ellipsoidal (REP/system.md); MSL = altitude - geoid separation,
+# the separation from gps_nmea_bridge's gps/geoid_separation (the receiver's GGA field 11,
+# else GeographicLib's geoid model). Until one is known, fixes are not used (diagnostics say so).
 gps_altitude_reference: ellipsoid  # ellipsoid | msl. Default ellipsoid
-geoid_separation_m: 0.0            # m, geoid height at your field (the GGA sentence's field 11; 40 for the virtual board). Default 0
+# geoid_separation_m: 40.0         # m, overrides gps/geoid_separation (a GPS driver without it). Default unset
 gps_default_stddev_m: 5.0          # m, vertical sigma of a fix without covariance. Default 5
 gps_min_stddev_m: 0.3              # m, floor on a reported vertical sigma. Default 0.3
 gps_uere_m: 4.0                    # m, HDOP = horizontal sigma / this (hdop_weighted mode). Default 4
@@ -46,14 +48,14 @@ initial_bias_stddev_m: 10.0        # m, qnh reference only: barometer level unce
 initial_bias_rate_stddev_mps: 0.003  # m/s, bias rate uncertainty once the GPS is there (every mode). Default 0.003
 gps_gate_chi2: 9.0                 # innovation gate y^2/S (1 DOF; 9 = 3 sigma). Default 9
 # GPS correlated vertical error (first-order Gauss-Markov state g, README "Kalman model"):
-# a receiver's vertical error wanders over minutes, so averaging fixes does not shrink it
-# as 1/sqrt(N). Off here: 0.1 (10 % of the fix's variance correlated over 120 s) keeps the
-# virtual board's fused altitude on its driftless barometer (0.113 -> 0.102 m, barometer
-# 0.101 m) but lets a barometer that drifts fast (temperature, airflow) run away: the
-# simulated flight of the README's figures goes 0.34 -> 1.74 m. An aircraft's barometer
-# drifts; 1 cm on a perfect one is not worth that. Set it for a well-behaved barometer.
-gps_error_tau_s: 120.0             # s, time constant of g (0: no such state). Default 120
-gps_error_correlated_fraction: 0.0 # share of the fix's vertical variance that is g's (0..1; 0: fixes white). Default 0
+# a consumer receiver's vertical error is several metres and mostly slow (atmosphere,
+# geometry, multipath), correlated over minutes, so averaging fixes does not shrink it as
+# 1/sqrt(N); taken as white, 5 fixes/s pin the bias to the GPS's wander and the height
+# above take-off follows it. 0.9 of the fix's reported (VDOP x UERE) variance is taken as
+# correlated, with a 5-minute time constant; with reference_mode gps the level starts at
+# g's uncertainty, fully correlated with it.
+gps_error_tau_s: 300.0             # s, time constant of g (0: no such state). Default 120
+gps_error_correlated_fraction: 0.9 # share of the fix's vertical variance that is g's (0..1; 0: fixes white). Default 0
 gps_reacquire_after_s: 10.0        # s of continuous gating before the GPS is trusted again. Default 10
 
 # hdop_weighted mode.

@@ -69,7 +69,7 @@ if(benchmark_FOUND)
 endif()
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_altitude_core test_altitude_simulation)
+  foreach(t test_altitude_core test_altitude_simulation test_altitude_vertical)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} baro_altitude_core gtest_main)

@@ -44,6 +44,8 @@ struct SimConfig {
   double gps_walk_m = 0.0;             // stationary sigma of the Gauss-Markov error (0: none, no draws)
   double gps_walk_tau_s = 60.0;
   double gps_reported_sigma_factor = 1.0;
+  double gps_latency_s = 0.0;          // a fix describes the altitude this long before its stamp
+  double heating_k = 15.0, heating_tau_s = 150.0;  // board temperature rise from 20 degC, time constant
   unsigned seed = 42;
 };
 
@@ -71,7 +73,9 @@ class FlightSimulation {
   // True altitude at time t (nearest 1 ms sample).
   double altitudeAt(double t_s) const { return truth_[index(t_s)].altitude_m; }
   double speedAt(double t_s) const { return truth_[index(t_s)].speed_mps; }
-  static double boardTemperatureC(double t_s) { return 20.0 + 15.0 * (1.0 - std::exp(-t_s / 150.0)); }
+  double boardTemperatureC(double t_s) const {
+    return 20.0 + c_.heating_k * (1.0 - std::exp(-t_s / c_.heating_tau_s));
+  }
   static double hdopAt(double t_s) {
     return ((t_s >= 200.0 && t_s < 230.0) || (t_s >= 700.0 && t_s < 720.0)) ? 4.0 : 1.0;
   }
@@ -143,7 +147,9 @@ class FlightSimulation {
         if (!out) {
           const double hdop = hdopAt(t);
           const double sigma = c_.uere_m * 1.5 * hdop;
-          double z = h + sigma * n01(rng);
+          const long lag = std::lround(c_.gps_latency_s * 1000.0);
+          const double h_epoch = k >= lag ? truth_[k - lag].altitude_m : truth_.front().altitude_m;
+          double z = h_epoch + sigma * n01(rng);
           if (c_.gps_walk_m > 0.0) {
             const double phi = std::exp(-1.0 / (c_.gps_rate_hz * c_.gps_walk_tau_s));
             gps_walk_ = first_walk_ ? c_.gps_walk_m * n01(rng)

@@ -431,9 +431,13 @@ class AltitudeEstimator {
   // weather's (a QNH is another place's, rounded to 1 hPa ~ 8 m), so the GPS gets
   // it with initial_bias_stddev_m.
   void openBias() {
-    const Scalar level_stddev_m =
-        config_.reference.mode == ReferenceMode::kQnh ? config_.kalman.initial_bias_stddev_m : Scalar(0);
-    fused_.openBias(level_stddev_m, config_.kalman.initial_bias_rate_stddev_mps);
+    if (config_.reference.mode == ReferenceMode::kGps && !reference_fallback_) {
+      fused_.openBiasAtGpsLevel(config_.kalman.initial_bias_rate_stddev_mps);
+    } else {
+      const Scalar level_stddev_m =
+          config_.reference.mode == ReferenceMode::kQnh ? config_.kalman.initial_bias_stddev_m : Scalar(0);
+      fused_.openBias(level_stddev_m, config_.kalman.initial_bias_rate_stddev_mps);
+    }
     bias_opened_ = true;
   }
 

@@ -136,6 +136,21 @@ class KalmanAltitude {
     P_[kD][kV] -= vr;
   }
 
+  // The barometer's level was set from the GPS's mean (kGps reference): its error is the
+  // GPS's correlated error g of that time. Open the bias level with g's variance and
+  // fully correlated with g (b = g then, h = sum - b), so that the level is learnt only
+  // as fast as g decorrelates from it (tau_g), not from the next fixes' repetition of the
+  // same error. Without the g state: openBias(0, rate) (the level stays).
+  void openBiasAtGpsLevel(Scalar rate_stddev_mps) {
+    const Scalar vl = gps_error_variance_m2_ > Scalar(0) ? P_[kG][kG] : Scalar(0);
+    openBias(scalarSqrt(vl), rate_stddev_mps);
+    if (!(vl > Scalar(0))) return;
+    P_[kB][kG] += vl;
+    P_[kG][kB] += vl;
+    P_[kH][kG] -= vl;
+    P_[kG][kH] -= vl;
+  }
+
   bool initialized() const { return initialized_; }
 
   // Move the altitude (a new reference level), nothing else.
