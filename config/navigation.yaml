@@ -27,7 +27,7 @@ accel_bias_random_walk_mps3_rthz: 0.0002
 gyro_bias_random_walk_rps2_rthz: 0.00002
 baro_bias_random_walk_m_rthz: 0.05
 gps_bias_stddev_h_m: 0.7           # slowly varying part of the GPS error (Gauss-Markov state)
-gps_bias_stddev_v_m: 1.0
+gps_bias_stddev_v_m: 3.0           # m; a consumer receiver's vertical error: several metres, mostly slow
 gps_bias_time_constant_s: 60.0
 
 # Initialisation
@@ -59,10 +59,17 @@ use_gps_heading: true
 gps_heading_min_speed_mps: 5.0
 crab_angle_tolerance_rad: 0.1
 
-# Barometer (topic `altitude`, baro_altitude/Altitude)
+# Barometer (baro_altitude/Altitude)
 use_baro: true
+baro_topic: altitude/baro          # the barometer alone (altitude = baro_altitude's blend would count the GPS twice)
 baro_default_stddev_m: 0.5
 baro_stddev_floor_m: 0.2
+baro_reacquire_after_rejections: 25  # samples gated in a row -> baro offset re-seeded (0: never). Default 25
+# Known take-off altitude (m above MSL, converted with gps/geoid_separation or
+# geoid_separation_m): the absolute level from the barometer instead of the first fix.
+# takeoff_altitude_m: 220.0        # Default unset
+takeoff_altitude_stddev_m: 0.5     # m, its 1-sigma. Default 0.5
+# geoid_separation_m: 40.0         # m, overrides gps/geoid_separation. Default unset
 
 # Magnetometer heading (imu/mag, tesla)
 use_mag: true

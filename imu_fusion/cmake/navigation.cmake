@@ -35,6 +35,10 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_navigation_sim)
     target_link_libraries(test_navigation_sim imu_fusion_navigation)
   endif()
+  catkin_add_gtest(test_navigation_vertical test/test_navigation_vertical.cpp)
+  if(TARGET test_navigation_vertical)
+    target_link_libraries(test_navigation_vertical imu_fusion_navigation gtest_main)
+  endif()
 
   # The core over a real bag (rosbag C++ API); skips when the data is absent.
   find_package(rosbag QUIET)

@@ -75,7 +75,8 @@ NavigationRos::NavigationRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   mag_sub_ = nh_.subscribe("imu/mag", 100, &NavigationRos::onMag, this, ros::TransportHints().tcpNoDelay());
   fix_sub_ = nh_.subscribe("gps/fix", 10, &NavigationRos::onFix, this);
   vel_sub_ = nh_.subscribe("gps/vel", 10, &NavigationRos::onVelocity, this);
-  alt_sub_ = nh_.subscribe("altitude", 50, &NavigationRos::onAltitude, this);
+  alt_sub_ = nh_.subscribe(baro_topic_, 50, &NavigationRos::onAltitude, this);
+  geoid_sub_ = nh_.subscribe("gps/geoid_separation", 10, &NavigationRos::onGeoidSeparation, this);
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry/filtered", 50);
   naive_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry/naive", 50);
   fix_pub_ = nh_.advertise<sensor_msgs::NavSatFix>("gps/filtered", 10);
@@ -166,6 +167,21 @@ void NavigationRos::loadParameters() {
   pnh_.param("use_baro", c.use_baro, c.use_baro);
   pnh_.param("baro_default_stddev_m", c.baro_default_stddev_m, c.baro_default_stddev_m);
   pnh_.param("baro_stddev_floor_m", c.baro_stddev_floor_m, c.baro_stddev_floor_m);
+  pnh_.param<std::string>("baro_topic", baro_topic_, baro_topic_);
+  pnh_.param("baro_reacquire_after_rejections", c.baro_reacquire_after_rejections, c.baro_reacquire_after_rejections);
+  pnh_.param("takeoff_altitude_m", takeoff_altitude_msl_m_, takeoff_altitude_msl_m_);
+  pnh_.param("takeoff_altitude_stddev_m", c.takeoff_altitude_stddev_m, c.takeoff_altitude_stddev_m);
+  if (!std::isfinite(c.takeoff_altitude_stddev_m) || c.takeoff_altitude_stddev_m <= 0.0) {
+    ROS_WARN("navigation: ~takeoff_altitude_stddev_m must be > 0 m, using 0.5");
+    c.takeoff_altitude_stddev_m = 0.5;
+  }
+  if (std::isfinite(takeoff_altitude_msl_m_) && std::fabs(takeoff_altitude_msl_m_) > 1.0e4) {
+    ROS_WARN("navigation: ~takeoff_altitude_m %.1f m is not an altitude; ignored", takeoff_altitude_msl_m_);
+    takeoff_altitude_msl_m_ = std::numeric_limits<double>::quiet_NaN();
+  }
+  pnh_.param("geoid_separation_m", geoid_separation_m_, geoid_separation_m_);
+  if (std::isfinite(geoid_separation_m_)) geoid_source_ = "parameter ~geoid_separation_m";
+  c.takeoff_altitude_m = std::numeric_limits<double>::quiet_NaN();  // set once the separation is known
   pnh_.param("use_mag", c.use_mag, c.use_mag);
   pnh_.param("declination_rad", c.declination_rad, c.declination_rad);
   pnh_.param("mag_default_stddev_t", c.mag_default_stddev_t, c.mag_default_stddev_t);
@@ -181,6 +197,36 @@ void NavigationRos::loadParameters() {
   pnh_.param("covariance_rate_hz", c.covariance_rate_hz, c.covariance_rate_hz);
   pnh_.param("time_jump_back_tolerance_s", c.time_jump_back_tolerance_s, c.time_jump_back_tolerance_s);
   pnh_.param("max_measurement_age_s", c.max_measurement_age_s, c.max_measurement_age_s);
+}
+
+void NavigationRos::onGeoidSeparation(const gps_nmea_bridge::GeoidSeparation::ConstPtr& msg) {
+  if (geoid_source_ == "parameter ~geoid_separation_m") return;  // the parameter wins
+  if (!std::isfinite(msg->geoid_separation_m) || std::fabs(msg->geoid_separation_m) > 200.0) {
+    ROS_WARN_THROTTLE(10.0, "navigation: gps/geoid_separation %.1f m is not a geoid height; ignored",
+                      msg->geoid_separation_m);
+    return;
+  }
+  if (msg->source == gps_nmea_bridge::GeoidSeparation::SOURCE_NONE) {
+    geoid_source_ = "none (the GPS knows none)";
+    return;
+  }
+  geoid_separation_m_ = msg->geoid_separation_m;
+  geoid_source_ = msg->source == gps_nmea_bridge::GeoidSeparation::SOURCE_RECEIVER ? "receiver" : "geoid model";
+}
+
+void NavigationRos::applyTakeoffAltitude() {
+  if (takeoff_applied_ || !std::isfinite(takeoff_altitude_msl_m_) || std::isfinite(cfg_.takeoff_altitude_m) ||
+      nav_->running())
+    return;
+  if (!std::isfinite(geoid_separation_m_)) {
+    ROS_WARN_THROTTLE(10.0, "navigation: ~takeoff_altitude_m is set but no geoid separation is known "
+                      "(gps/geoid_separation, ~geoid_separation_m): the level comes from the GPS");
+    return;
+  }
+  cfg_.takeoff_altitude_m = takeoff_altitude_msl_m_ + geoid_separation_m_;
+  nav_->setConfig(cfg_);
+  ROS_INFO("navigation: take-off altitude %.2f m MSL + geoid separation %.2f m (%s) = %.2f m ellipsoidal",
+           takeoff_altitude_msl_m_, geoid_separation_m_, geoid_source_.c_str(), cfg_.takeoff_altitude_m);
 }
 
 bool NavigationRos::resolveImuMounting(const std::string& imu_frame, const ros::Time& stamp) {
@@ -231,6 +277,7 @@ void NavigationRos::onImu(const sensor_msgs::Imu::ConstPtr& msg) {
   if (!last_ros_now_.isZero() && now + ros::Duration(1.0) < last_ros_now_) {
     ROS_WARN("navigation: ROS time jumped back by %.1f s: resetting", (last_ros_now_ - now).toSec());
     nav_->reset();
+    takeoff_applied_ = false;  // a bag loop starts at the take-off again
     last_publish_stamp_ = ros::Time();
     tf_buffer_.clear();
     naive_start_t_s_ = -1.0;
@@ -260,6 +307,13 @@ void NavigationRos::onImu(const sensor_msgs::Imu::ConstPtr& msg) {
     naive_start_t_s_ = s.t_s;
     ROS_INFO("navigation: initialised at %.7f, %.7f, %.1f m (datum)", nav_->datum().latitudeDeg(),
              nav_->datum().longitudeDeg(), nav_->datum().altitudeM());
+    if (nav_->takeoffLevelUsed()) {
+      ROS_INFO("navigation: level from the take-off altitude (%.2f m ellipsoidal)", cfg_.takeoff_altitude_m);
+      // Once: a later re-initialisation (reset service) is not at the take-off point.
+      takeoff_applied_ = true;
+      cfg_.takeoff_altitude_m = std::numeric_limits<double>::quiet_NaN();
+      nav_->setConfig(cfg_);
+    }
   }
   if (!nav::isUsed(r)) return;
   if (publish_rate_hz_ > 0.0 && !last_publish_stamp_.isZero() && msg->header.stamp > last_publish_stamp_ &&
@@ -279,6 +333,7 @@ void NavigationRos::onMag(const sensor_msgs::MagneticField::ConstPtr& msg) {
 }
 
 void NavigationRos::onFix(const sensor_msgs::NavSatFix::ConstPtr& msg) {
+  applyTakeoffAltitude();  // before the fix that may initialise the filter
   nav::GpsFix f;
   f.t_s = msg->header.stamp.toSec();
   f.latitude_deg = msg->latitude;
@@ -303,7 +358,13 @@ void NavigationRos::onAltitude(const baro_altitude::Altitude::ConstPtr& msg) {
   b.t_s = msg->header.stamp.toSec();
   b.altitude_msl_m = msg->altitude_msl_m;
   b.variance_m2 = msg->altitude_msl_variance_m2 > 0.0 ? msg->altitude_msl_variance_m2 : -1.0;
-  warnRejected(nav::Sensor::kBaro, nav_->addBaro(b));
+  const nav::InputResult r = nav_->addBaro(b);
+  if (r == nav::InputResult::kResetBaroReacquired) {
+    ROS_WARN("navigation: baro input gated %d times in a row: offset re-seeded from the current height (%llu so far)",
+             cfg_.baro_reacquire_after_rejections,
+             static_cast<unsigned long long>(nav_->counters().get(nav::Sensor::kBaro, r)));
+  }
+  warnRejected(nav::Sensor::kBaro, r);
 }
 
 bool NavigationRos::onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
@@ -432,6 +493,11 @@ void NavigationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
   }
   stat.add("gps gated", c.get(nav::Sensor::kGpsFix, nav::InputResult::kRejectedGate));
   stat.add("gps re-acquired", c.get(nav::Sensor::kGpsFix, nav::InputResult::kResetGpsReacquired));
+  stat.add("baro gated", c.get(nav::Sensor::kBaro, nav::InputResult::kRejectedGate));
+  stat.add("baro re-acquired", c.get(nav::Sensor::kBaro, nav::InputResult::kResetBaroReacquired));
+  stat.add("geoid separation source", geoid_source_);
+  stat.add("geoid separation m", std::isfinite(geoid_separation_m_) ? std::to_string(geoid_separation_m_) : "unknown");
+  stat.add("level from", nav_->takeoffLevelUsed() ? "take-off altitude" : "GPS");
   stat.add("imu not finite", c.get(nav::Sensor::kImu, nav::InputResult::kRejectedNotFinite));
   stat.add("imu out of order", c.get(nav::Sensor::kImu, nav::InputResult::kRejectedOutOfOrder));
   stat.add("imu gaps bridged", c.get(nav::Sensor::kImu, nav::InputResult::kGapBridged));

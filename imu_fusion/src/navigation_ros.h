@@ -7,6 +7,7 @@
 #include <baro_altitude/Altitude.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/TwistStamped.h>
+#include <gps_nmea_bridge/GeoidSeparation.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
@@ -17,6 +18,7 @@
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -34,6 +36,10 @@ class NavigationRos {
   void onFix(const sensor_msgs::NavSatFix::ConstPtr& msg);
   void onVelocity(const geometry_msgs::TwistStamped::ConstPtr& msg);
   void onAltitude(const baro_altitude::Altitude::ConstPtr& msg);
+  void onGeoidSeparation(const gps_nmea_bridge::GeoidSeparation::ConstPtr& msg);
+  /// Take-off altitude MSL + geoid separation into the core's ellipsoidal take-off
+  /// height, once both are known and before the filter initialises.
+  void applyTakeoffAltitude();
   bool onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&);
   void publish(const ros::Time& stamp);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -47,6 +53,13 @@ class NavigationRos {
   std::string imu_topic_ = "imu/data_raw";
   bool publish_tf_ = true, publish_map_odom_ = true, naive_mode_ = false;
   double publish_rate_hz_ = 50.0, imu_tf_timeout_s_ = 2.0;
+  std::string baro_topic_ = "altitude/baro";
+  // Take-off altitude above MSL (NaN: unknown) and the geoid separation that makes it
+  // ellipsoidal: ~geoid_separation_m, else gps/geoid_separation (NaN: none yet).
+  double takeoff_altitude_msl_m_ = std::numeric_limits<double>::quiet_NaN();
+  double geoid_separation_m_ = std::numeric_limits<double>::quiet_NaN();
+  std::string geoid_source_ = "none yet";
+  bool takeoff_applied_ = false;
 
   bool mounting_known_ = false;
   ros::WallTime first_imu_wall_;
@@ -55,7 +68,7 @@ class NavigationRos {
   ros::Time last_ros_now_;
   double naive_start_t_s_ = -1.0;
 
-  ros::Subscriber imu_sub_, mag_sub_, fix_sub_, vel_sub_, alt_sub_;
+  ros::Subscriber imu_sub_, mag_sub_, fix_sub_, vel_sub_, alt_sub_, geoid_sub_;
   ros::Publisher odom_pub_, naive_pub_, fix_pub_, tf_pub_;
   ros::ServiceServer reset_srv_;
   tf2_ros::Buffer tf_buffer_;

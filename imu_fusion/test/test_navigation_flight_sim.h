@@ -46,9 +46,16 @@ struct SimConfig {
   double mag_noise_t = 0.3e-6;
   double baro_noise_m = 0.3;
   double baro_drift_mps = 0.01;        // 1 m per 100 s
+  /// A board warming after power-on: the baro reads baro_heating_m * (1 - exp(-t / tau))
+  /// too high (temperature rise x an unmeasured pressure coefficient, in metres).
+  double baro_heating_m = 0.0, baro_heating_tau_s = 120.0;
+  /// A step in the baro altitude from this time on (e.g. the baro node's reference
+  /// moving), m; 0: none.
+  double baro_step_m = 0.0, baro_step_t_s = 0.0;
   double geoid_separation_m = 40.0;    // ellipsoid - MSL
   double gps_white_h_m = 1.62, gps_white_v_m = 2.4;  // per axis
   double gps_gm_h_m = 0.7, gps_gm_v_m = 1.0, gps_gm_tau_s = 60.0;  // random-walk-like part
+  double gps_gm_tau_v_s = -1.0;  ///< vertical time constant; <= 0: gps_gm_tau_s
   double gps_vel_noise_mps = 0.1;
   /// Fix and velocity describe the epoch but arrive (and are stamped) this much later,
   /// as a receiver's computation and output delay makes them (s).
@@ -166,7 +173,9 @@ class FlightSim {
     const int baro_every = static_cast<int>(std::lround(cfg_.imu_rate_hz / cfg_.baro_rate_hz));
     const int gps_every = static_cast<int>(std::lround(cfg_.imu_rate_hz / cfg_.gps_rate_hz));
     Vec3 gm = Vec3::Zero();
-    const double gm_phi = std::exp(-gps_every * dt / cfg_.gps_gm_tau_s);
+    const double tau_v = cfg_.gps_gm_tau_v_s > 0.0 ? cfg_.gps_gm_tau_v_s : cfg_.gps_gm_tau_s;
+    const Vec3 gm_phi(std::exp(-gps_every * dt / cfg_.gps_gm_tau_s), std::exp(-gps_every * dt / cfg_.gps_gm_tau_s),
+                      std::exp(-gps_every * dt / tau_v));
     const Vec3 gm_sd(cfg_.gps_gm_h_m, cfg_.gps_gm_h_m, cfg_.gps_gm_v_m);
     gm = gm_sd.cwiseProduct(nvec());
     Vec3 w_prev = Vec3::Zero();
@@ -209,6 +218,9 @@ class FlightSim {
         b.baro.t_s = tr.t_s;
         b.baro.altitude_msl_m = cfg_.datum_alt_m - cfg_.geoid_separation_m + tr.p_m.z() +
                                 cfg_.baro_drift_mps * tr.t_s + cfg_.baro_noise_m * n01(rng);
+        if (cfg_.baro_heating_m != 0.0)
+          b.baro.altitude_msl_m += cfg_.baro_heating_m * (1.0 - std::exp(-tr.t_s / cfg_.baro_heating_tau_s));
+        if (cfg_.baro_step_m != 0.0 && tr.t_s >= cfg_.baro_step_t_s) b.baro.altitude_msl_m += cfg_.baro_step_m;
         b.baro.variance_m2 = cfg_.baro_noise_m * cfg_.baro_noise_m;
         events_.push_back(b);
       }
@@ -216,7 +228,8 @@ class FlightSim {
         // Measured at k, delivered (and stamped) at k + lag.
         const std::size_t k_out = k + gps_lag_samples;
         const double t_out = truth_[k_out].t_s;
-        gm = gm_phi * gm + std::sqrt(1.0 - gm_phi * gm_phi) * gm_sd.cwiseProduct(nvec());
+        gm = gm_phi.cwiseProduct(gm) +
+             (Vec3::Ones() - gm_phi.cwiseProduct(gm_phi)).cwiseSqrt().cwiseProduct(gm_sd.cwiseProduct(nvec()));
         const Vec3 white = Vec3(cfg_.gps_white_h_m, cfg_.gps_white_h_m, cfg_.gps_white_v_m).cwiseProduct(nvec());
         const Vec3 antenna = tr.p_m + tr.q * cfg_.gps_antenna_lever_arm_m;
         const Vec3 err = gm + white;

@@ -28,6 +28,11 @@ nav::NavigatorConfig configFor(const nav_sim::SimConfig& s) {
   c.gravity_mps2 = s.gravity_mps2;
   c.gps_delay_s = s.gps_latency_s;
   c.gps_velocity_vertical = s.gps_velocity_vertical;
+  // These tests isolate the filter's mechanics: it is told the simulator's GPS error
+  // model (the shipped default assumes a mostly correlated vertical error of 3 m; this
+  // simulator's is 2.4 m white + 1 m correlated). test_navigation_vertical runs the
+  // shipped defaults on sensors they do not describe.
+  c.process_noise.gps_bias_stddev_v_m = s.gps_gm_v_m;
   // The truth is expressed around the simulator's datum.
   c.datum_fixed = true;
   c.datum_latitude_deg = s.datum_lat_deg;

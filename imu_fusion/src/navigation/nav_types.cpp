@@ -23,6 +23,7 @@ const char* toString(InputResult r) {
     case InputResult::kResetGpsReacquired: return "GPS re-acquired: position re-seeded";
     case InputResult::kDecimated: return "skipped (rate limit)";
     case InputResult::kRejectedImplausible: return "rejected: accelerometer clipped or all zero";
+    case InputResult::kResetBaroReacquired: return "baro re-acquired: offset re-seeded after a run of gated samples";
   }
   return "unknown";
 }

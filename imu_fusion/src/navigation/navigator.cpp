@@ -94,6 +94,8 @@ void Navigator::reset() {
   last_gps_accepted_t_s_ = -1.0;
   gps_consecutive_rejections_ = 0;
   baro_offset_known_ = false;
+  baro_consecutive_rejections_ = 0;
+  takeoff_level_used_ = false;
   history_.clear();
 }
 
@@ -246,16 +248,41 @@ void Navigator::tryInitialise(const GpsFix* fix) {
   P.block<3, 3>(ErrorStateFilter::kAccelBias, ErrorStateFilter::kAccelBias) =
       Mat3::Identity() * cfg_.init_accel_bias_stddev_mps2 * cfg_.init_accel_bias_stddev_mps2;
   P(ErrorStateFilter::kBaroBias, ErrorStateFilter::kBaroBias) = 1.0;  // re-seeded by the first baro sample
+  // The first fix's correlated error: never more than its reported total less the white
+  // floor (a model sigma above what the receiver reports would make P indefinite).
+  const Mat3 R_fix = gpsCovariance(*fix);
   const double gh = cfg_.process_noise.gps_bias_stddev_h_m, gv = cfg_.process_noise.gps_bias_stddev_v_m;
-  P.block<3, 3>(ErrorStateFilter::kGpsBias, ErrorStateFilter::kGpsBias) = Vec3(gh * gh, gh * gh, gv * gv).asDiagonal();
+  const double fh2 = cfg_.gps_horizontal_stddev_floor_m * cfg_.gps_horizontal_stddev_floor_m;
+  const double fv2 = cfg_.gps_vertical_stddev_floor_m * cfg_.gps_vertical_stddev_floor_m;
+  const double gh2 = std::max(0.0, std::min(gh * gh, std::min(R_fix(0, 0), R_fix(1, 1)) - fh2));
+  const double gv2 = std::max(0.0, std::min(gv * gv, R_fix(2, 2) - fv2));
+  P.block<3, 3>(ErrorStateFilter::kGpsBias, ErrorStateFilter::kGpsBias) = Vec3(gh2, gh2, gv2).asDiagonal();
   // The first fix's own correlated error is part of the position uncertainty.
   P.block<3, 3>(ErrorStateFilter::kPos, ErrorStateFilter::kGpsBias) = -P.block<3, 3>(ErrorStateFilter::kGpsBias, ErrorStateFilter::kGpsBias);
   P.block<3, 3>(ErrorStateFilter::kGpsBias, ErrorStateFilter::kPos) = -P.block<3, 3>(ErrorStateFilter::kGpsBias, ErrorStateFilter::kGpsBias);
+  takeoff_level_used_ = std::isfinite(cfg_.takeoff_altitude_m) && datum_.isSet();
+  if (takeoff_level_used_) {
+    // Known take-off height: the position's up is that, and what the fix reads above it
+    // is the GPS's own (correlated) error, not the aircraft's.
+    const double z0 = cfg_.takeoff_altitude_m - datum_.altitudeM();
+    const double sd = cfg_.takeoff_altitude_stddev_m;
+    constexpr int kZ = ErrorStateFilter::kPos + 2, kG = ErrorStateFilter::kGpsBias + 2;
+    x.gps_bias_m.z() = x.position_m.z() - z0;
+    x.position_m.z() = z0;
+    const double fix_var = P(kZ, kZ);
+    P.row(kZ).setZero();
+    P.col(kZ).setZero();
+    P.row(kG).setZero();
+    P.col(kG).setZero();
+    P(kZ, kZ) = sd * sd;
+    P(kG, kG) = fix_var + sd * sd;
+  }
   filter_.initialise(x, P);
   history_.clear();
   odom_.reset(x.position_m);
   naive_.reset(x.position_m, x.velocity_mps);
   baro_offset_known_ = false;
+  baro_consecutive_rejections_ = 0;
   gps_consecutive_rejections_ = 0;
   last_gps_accepted_t_s_ = fix->t_s;
   phase_ = NavPhase::kRunning;
@@ -556,8 +583,7 @@ InputResult Navigator::addBaro(const BaroAltitude& b) {
   if (!baro_offset_known_) {
     // The baro's zero is arbitrary (MSL vs the datum's ellipsoidal height, weather):
     // its offset is a state, started from the current height estimate.
-    const double pz = filter_.state().position_m.z();
-    filter_.seedBaroBias(b.altitude_msl_m - pz, filter_.covariance()(ErrorStateFilter::kPos + 2, ErrorStateFilter::kPos + 2) + var);
+    seedBaroOffset(b.altitude_msl_m, var);
     baro_offset_known_ = true;
     return record(Sensor::kBaro, InputResult::kUsedForInit);
   }
@@ -566,9 +592,29 @@ InputResult Navigator::addBaro(const BaroAltitude& b) {
   H(0, ErrorStateFilter::kBaroBias) = 1.0;
   const double y = b.altitude_msl_m - (filter_.state().position_m.z() + filter_.state().baro_bias_m);
   const UpdateOutcome o = runUpdate<1>(Eigen::Matrix<double, 1, 1>(y), H, Eigen::Matrix<double, 1, 1>(var), gate1_);
-  return record(Sensor::kBaro, o.numerical_failure ? InputResult::kRejectedNumerical
-                               : o.accepted        ? InputResult::kAccepted
-                                                   : InputResult::kRejectedGate);
+  if (o.numerical_failure) return record(Sensor::kBaro, InputResult::kRejectedNumerical);
+  if (o.accepted) {
+    baro_consecutive_rejections_ = 0;
+    return record(Sensor::kBaro, InputResult::kAccepted);
+  }
+  if (++baro_consecutive_rejections_ < cfg_.baro_reacquire_after_rejections ||
+      cfg_.baro_reacquire_after_rejections <= 0) {
+    return record(Sensor::kBaro, InputResult::kRejectedGate);
+  }
+  // A run of gated samples: the offset moved faster than modelled (or the baro's
+  // reference stepped). Start it again from the current height instead of losing the
+  // barometer for good; the height itself is not moved.
+  seedBaroOffset(b.altitude_msl_m, var);
+  baro_consecutive_rejections_ = 0;
+  return record(Sensor::kBaro, InputResult::kResetBaroReacquired);
+}
+
+void Navigator::seedBaroOffset(double baro_altitude_m, double var_m2) {
+  // The offset then is baro - up, as uncertain as up plus one sample; uncorrelated with
+  // the rest, so the next samples refine the offset and leave the height to the others.
+  const double pz = filter_.state().position_m.z();
+  filter_.seedBaroBias(baro_altitude_m - pz,
+                       filter_.covariance()(ErrorStateFilter::kPos + 2, ErrorStateFilter::kPos + 2) + var_m2);
 }
 
 InputResult Navigator::addMag(const MagSample& m) {

@@ -23,7 +23,9 @@ struct ProcessNoise {
   double gyro_bias_random_walk_rps2_rthz = 2.0e-5;    ///< gyro bias instability
   double baro_bias_random_walk_m_rthz = 0.05;         ///< weather and heating drift
   double gps_bias_stddev_h_m = 0.7;                   ///< correlated GPS error, horizontal
-  double gps_bias_stddev_v_m = 1.0;                   ///< correlated GPS error, vertical
+  /// Correlated GPS error, vertical: a consumer receiver's vertical error is a few metres
+  /// and mostly slow (atmosphere, geometry, multipath), 1.5-2x the horizontal.
+  double gps_bias_stddev_v_m = 3.0;
   double gps_bias_time_constant_s = 60.0;
 };
 

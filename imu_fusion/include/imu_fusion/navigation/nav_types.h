@@ -83,13 +83,15 @@ enum class InputResult : std::uint8_t {
   kResetGpsReacquired,   ///< too many consecutive GPS rejections: position re-seeded from GPS
   kDecimated,            ///< valid, but skipped to keep the aid at its configured rate
   kRejectedImplausible,  ///< finite but impossible: accelerometer clipped or all zero
+  kResetBaroReacquired,  ///< too many consecutive baro rejections: baro offset re-seeded
 };
-constexpr int kInputResultCount = 18;
+constexpr int kInputResultCount = 19;
 const char* toString(InputResult r);
 
 inline bool isUsed(InputResult r) {
   return r == InputResult::kAccepted || r == InputResult::kUsedForInit ||
-         r == InputResult::kGapBridged || r == InputResult::kResetGpsReacquired;
+         r == InputResult::kGapBridged || r == InputResult::kResetGpsReacquired ||
+         r == InputResult::kResetBaroReacquired;
 }
 
 enum class Sensor : std::uint8_t { kImu = 0, kGpsFix, kGpsVelocity, kGpsCourse, kBaro, kMag, kOrientation };

@@ -11,6 +11,7 @@
 #include "imu_fusion/navigation/odom_frame.h"
 
 #include <deque>
+#include <limits>
 
 namespace imu_fusion {
 namespace navigation {
@@ -80,6 +81,20 @@ struct NavigatorConfig {
   bool use_baro = true;
   double baro_default_stddev_m = 0.5;
   double baro_stddev_floor_m = 0.2;
+  /// Consecutive baro samples outside the gate after which the baro offset is re-seeded
+  /// from the current height (<= 0: never). A barometer that the filter disagrees with for
+  /// a second at 25 Hz is not an outlier: the offset (weather, a reference step of the
+  /// baro node, heating) has moved faster than the model allows, and gating it out for
+  /// good would leave the height to the GPS alone.
+  int baro_reacquire_after_rejections = 25;
+
+  /// Height of the take-off point (where the filter initialises, at rest) above the
+  /// WGS 84 ellipsoid (m); NaN: unknown, the first fix gives the level. When known, the
+  /// first fix's vertical error goes into the GPS error state instead of the position,
+  /// and the barometer holds that level (the node converts a take-off altitude above MSL
+  /// with the geoid separation).
+  double takeoff_altitude_m = std::numeric_limits<double>::quiet_NaN();
+  double takeoff_altitude_stddev_m = 0.5;
 
   // Magnetometer heading.
   bool use_mag = true;
@@ -165,6 +180,8 @@ class Navigator {
   double lastGpsMahalanobis2() const { return last_gps_d2_; }
   double gateThreshold(int dof) const { return dof == 1 ? gate1_ : dof == 2 ? gate2_ : gate3_; }
   double gravity() const { return filter_.gravity(); }
+  /// Whether the filter's level came from the configured take-off altitude.
+  bool takeoffLevelUsed() const { return takeoff_level_used_; }
 
  private:
   InputResult record(Sensor s, InputResult r) {
@@ -180,6 +197,7 @@ class Navigator {
                           const Eigen::Matrix<double, M, M>& R, double gate);
   Vec3 removeLeverArm(const Vec3& f_body, const Vec3& w_body, double dt_s);
   Mat3 gpsCovariance(const GpsFix& f) const;
+  void seedBaroOffset(double baro_altitude_m, double var_m2);
 
   /// The IMU-propagated state at an earlier instant, for delayed measurements. The
   /// history is corrected together with the state (each update shifts it by the same
@@ -242,8 +260,10 @@ class Navigator {
   double last_gps_d2_ = 0.0;
   int gps_consecutive_rejections_ = 0;
 
-  // Baro: whether its offset state has been started.
+  // Baro: whether its offset state has been started, and the current run of gated samples.
   bool baro_offset_known_ = false;
+  int baro_consecutive_rejections_ = 0;
+  bool takeoff_level_used_ = false;
 
   std::deque<PastState> history_;  ///< oldest first, one per IMU prediction
 };
