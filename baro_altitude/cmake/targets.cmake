@@ -83,4 +83,6 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   add_rostest(test/baro_altitude_node.test
     DEPENDENCIES baro_altitude_node ${PROJECT_NAME}_generate_messages_py)
+  add_rostest(test/baro_altitude_geoid.test
+    DEPENDENCIES baro_altitude_node ${PROJECT_NAME}_generate_messages_py)
 endif()
