@@ -69,7 +69,7 @@ if(benchmark_FOUND)
 endif()
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_altitude_core test_altitude_simulation)
+  foreach(t test_altitude_core test_altitude_simulation test_altitude_vertical)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} baro_altitude_core gtest_main)
@@ -82,5 +82,7 @@ if(CATKIN_ENABLE_TESTING)
   endif()
   find_package(rostest REQUIRED)
   add_rostest(test/baro_altitude_node.test
+    DEPENDENCIES baro_altitude_node ${PROJECT_NAME}_generate_messages_py)
+  add_rostest(test/baro_altitude_geoid.test
     DEPENDENCIES baro_altitude_node ${PROJECT_NAME}_generate_messages_py)
 endif()
