@@ -93,6 +93,9 @@ def normalise(text):
     t = t.strip('`').strip()
     if t in ('unset', '—', '-') or t.startswith('required'):
         return UNSET
+    # NaN as "not set" (a parameter whose absence means something): the README's "unset".
+    if t in ('NAN', 'std::numeric_limits<double>::quiet_NaN()', 'std::nan("")'):
+        return UNSET
     if t.startswith('[') and t.endswith(']') or t.startswith('{') and t.endswith('}'):
         inner = t[1:-1].strip()
         return tuple(normalise(x) for x in inner.split(',')) if inner else ()
