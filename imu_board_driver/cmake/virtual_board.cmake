@@ -20,6 +20,7 @@ add_library(imu_board_sim
   src/sim/fault_plan.cpp
   src/sim/output_queue.cpp
   src/sim/board_engine.cpp
+  src/sim/calibration_session.cpp
   src/sim/simulated_board.cpp
   src/sim/replay_board.cpp
   src/sim/truth_csv.cpp
@@ -62,7 +63,7 @@ if(benchmark_FOUND)
 endif()
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_sim_trajectory test_sim_sensors test_sim_board test_sim_replay test_sim_runner)
+  foreach(t test_sim_trajectory test_sim_sensors test_sim_board test_sim_replay test_sim_runner test_sim_hidden)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/${t}.cpp)
       catkin_add_gtest(${t} test/${t}.cpp)
       if(TARGET ${t})

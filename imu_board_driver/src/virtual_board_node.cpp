@@ -118,13 +118,18 @@ int main(int argc, char** argv) {
 
   if (sim_board) {
     if (opt.print_truth_calibration) {
-      sim_board->truthCalibration().writeYaml(std::cout);
+      sim_board->writeTruthYaml(std::cout);
       std::cout << std::endl;
     }
     if (!opt.truth_calibration_yaml.empty()) {
       std::ofstream f(opt.truth_calibration_yaml);
-      sim_board->truthCalibration().writeYaml(f);
+      sim_board->writeTruthYaml(f);
       if (!f) ROS_ERROR("virtual_board: cannot write %s", opt.truth_calibration_yaml.c_str());
+    }
+    if (!opt.site_yaml.empty()) {
+      std::ofstream f(opt.site_yaml);
+      sim_board->writeSiteYaml(f);
+      if (!f) ROS_ERROR("virtual_board: cannot write %s", opt.site_yaml.c_str());
     }
     if (!opt.truth_csv.empty() && !csv.open(opt.truth_csv, opt.truth_csv_every_n, error)) {
       ROS_FATAL("virtual_board: %s", error.c_str());

@@ -5,9 +5,11 @@
 //
 //   virtual_board_capture --out=flight.raw --duration_s=150 --seed=3 --truth_csv=truth.csv
 //   virtual_board_capture --print-truth-calibration --unit=7   (only the YAML, unit 7's; add --out=... for frames too)
+//   virtual_board_capture --hidden=true --session=calibration --unit=3 --seed=1003 --out=session.raw
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -50,8 +52,18 @@ int main(int argc, char** argv) {
   if (!opt.replay_bag.empty()) { std::fprintf(stderr, "virtual_board_capture: replay_bag needs the ROS node\n"); return 2; }
   try {
     SimulatedBoard board(opt.sim);
+    auto write_file = [&](const std::string& path, void (SimulatedBoard::*what)(std::ostream&) const) {
+      if (path.empty()) return true;
+      std::ofstream f(path);
+      (board.*what)(f);
+      if (!f) std::fprintf(stderr, "virtual_board_capture: cannot write %s\n", path.c_str());
+      return static_cast<bool>(f);
+    };
+    if (!write_file(opt.truth_calibration_yaml, &SimulatedBoard::writeTruthYaml) ||
+        !write_file(opt.site_yaml, &SimulatedBoard::writeSiteYaml))
+      return 1;
     if (opt.print_truth_calibration) {
-      board.truthCalibration().writeYaml(std::cout);
+      board.writeTruthYaml(std::cout);
       std::cout.flush();
       if (!out_given) return 0;  // only the calibration was asked for
     }
@@ -64,7 +76,7 @@ int main(int argc, char** argv) {
     std::FILE* out = out_path == "-" ? stdout : std::fopen(out_path.c_str(), "wb");
     if (!out) { std::perror(out_path.c_str()); return 1; }
     OutputQueue queue(size_t(1) << 30);
-    const double end_s = opt.runner.max_run_s > 0 ? opt.runner.max_run_s : opt.sim.flight.duration_s;
+    const double end_s = opt.runner.max_run_s > 0 ? opt.runner.max_run_s : board.playDuration_s();
     for (double t = 0.0; t <= end_s; t += 0.05) {
       board.runUntil(std::min(t, end_s), queue);
       if (!queue.empty() && std::fwrite(queue.data(), 1, queue.size(), out) != queue.size()) {

@@ -133,7 +133,10 @@ void FlightTrajectory::plan(const FlightConfig& c) {
     double next_v = leg_speeds[i % 8];
     double bank = banks_deg[i % 4] * M_PI / 180.0;
     double rate = turn_rate(bank, next_v);
-    double turn_len = 2.0 * ramp_turn_s + std::max(0.0, M_PI / rate - ramp_turn_s);
+    auto turn_length = [&](double angle) { return 2.0 * ramp_turn_s + std::max(0.0, angle / rate - ramp_turn_s); };
+    // an S-turn: 90 deg right, then 270 deg left (the same heading change as a circuit turn)
+    const bool s_turn = c.s_turns && i % 3 == 2;
+    double turn_len = s_turn ? turn_length(M_PI / 2.0) + turn_length(1.5 * M_PI) : turn_length(M_PI);
     if (t + leg + turn_len + 4.0 > cruise_end) break;
     speed_.steps.push_back({t, std::min(4.0, leg), next_v - v});
     v = next_v;
@@ -144,7 +147,12 @@ void FlightTrajectory::plan(const FlightConfig& c) {
       gamma_sign = -gamma_sign;
     }
     t += leg;
-    t += add_turn(t, M_PI, bank, v);
+    if (s_turn) {
+      t += add_turn(t, -M_PI / 2.0, bank, v);
+      t += add_turn(t, 1.5 * M_PI, bank, v);
+    } else {
+      t += add_turn(t, M_PI, bank, v);
+    }
     ++i;
   }
   // final leg to the descent, slowing to the landing speed

@@ -72,6 +72,14 @@ void TruthCalibration::writeYaml(std::ostream& out) const {
   writeVec(out, mag_field_enu_tesla);
   out << "\n  accel_lever_arm_m: ";
   writeVec(out, accel_lever_arm_m);
+  out << "\n  accel_misalignment: ";
+  writeMat(out, accel_misalignment);
+  out << "\n  gyro_misalignment: ";
+  writeMat(out, gyro_misalignment);
+  out << "\n  gyro_bias_temp_coeff_dps_per_degc: ";
+  writeVec(out, gyro_bias_temp_coeff_dps_per_degc);
+  out << "\n  board_from_body: ";
+  writeMat(out, board_from_body);
   out << "\n  gyro_offset_note: \"gyro offset_counts is the bias at power-on; it then walks\"\n";
   out.precision(old_precision);
 }
@@ -92,6 +100,18 @@ SensorSuite::SensorSuite(const SensorSuiteConfig& c, uint64_t unit, uint64_t see
     gyro_scale_[i] = 1.0 + uniform(rng_params, c.gyro.scale_error_max);
     mag_hard_iron_tesla_[i] = uniform(rng_params, c.mag.hard_iron_max_mgauss) * 1e-7;
   }
+  // Misalignment and the gyro's temperature coefficient from a stream of their own, so that
+  // with their ranges at 0 every unit keeps the errors it had without them.
+  std::mt19937_64 rng_hidden(splitmix64(unit ^ 0x7007));
+  accel_misalignment_ = gyro_misalignment_ = Eigen::Matrix3d::Identity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      if (i == j) continue;
+      accel_misalignment_(i, j) = uniform(rng_hidden, c.accel.cross_axis_max);
+      gyro_misalignment_(i, j) = uniform(rng_hidden, c.gyro.cross_axis_max);
+    }
+  for (int i = 0; i < 3; ++i)
+    gyro_temp_coeff_counts_[i] = uniform(rng_hidden, c.gyro.bias_temp_coeff_max_dps_per_degc) * 14.375;
   mag_distortion_ = Eigen::Matrix3d::Identity();
   for (int i = 0; i < 3; ++i)
     for (int j = i; j < 3; ++j) {
@@ -108,7 +128,12 @@ SensorSuite::SensorSuite(const SensorSuiteConfig& c, uint64_t unit, uint64_t see
   truth_.mag_distortion = mag_distortion_;
   truth_.mag_soft_iron = mag_distortion_.inverse();
   truth_.baro_temperature_coeff_pa_per_degc = c.baro.temperature_coeff_pa_per_degc;
-  truth_.baro_reference_temperature_degc = c.baro.start_temperature_degc;
+  truth_.baro_reference_temperature_degc =
+      c.baro.error_from_start_temperature ? c.baro.start_temperature_degc : c.baro.error_reference_degc;
+  truth_.accel_misalignment = accel_misalignment_;
+  truth_.gyro_misalignment = gyro_misalignment_;
+  truth_.gyro_bias_temp_coeff_dps_per_degc = gyro_temp_coeff_counts_ / 14.375;
+  truth_.board_from_body = c.board_from_body;
   truth_.mag_field_enu_tesla = magneticFieldEnuTesla(c.mag.field);
   truth_.accel_lever_arm_m = c.accel.lever_arm_m;
   // Axis names for the driver: body axis i = sign * board axis j (body = M^T board).
@@ -150,14 +175,18 @@ RawImuCounts SensorSuite::imu(const SensorTruth& tr, double dt_s, double rate_hz
   const double accel_sigma = a.noise_mg / 3.9;
   const double gyro_sigma = g.noise_density_dps_rthz * std::sqrt(rate_hz) * 14.375;
   const double walk = g.bias_walk_dps_rts * 14.375 * std::sqrt(std::max(0.0, dt_s));
+  // cross-axis sensitivity acts on the true vector before each axis' scale and bias
+  const Eigen::Vector3d f = accel_misalignment_ * tr.accel_mps2;
+  const Eigen::Vector3d w = gyro_misalignment_ * tr.gyro_radps;
+  const double warm_degc = tr.temperature_degc - config_.baro.start_temperature_degc;
   int32_t acc[3], gyr[3];
   for (int i = 0; i < 3; ++i) {
-    double ca = tr.accel_mps2[i] / kAccelMps2PerCount * accel_scale_[i] + accel_bias_counts_[i] +
+    double ca = f[i] / kAccelMps2PerCount * accel_scale_[i] + accel_bias_counts_[i] +
                 accel_sigma * gauss(rng_accel_);
     acc[i] = clampRound(ca, accel_limit);
     gyro_bias_counts_[i] += walk * gauss(rng_gyro_);
-    double cg = tr.gyro_radps[i] / kGyroRadpsPerCount * gyro_scale_[i] + gyro_bias_counts_[i] +
-                gyro_sigma * gauss(rng_gyro_);
+    double cg = w[i] / kGyroRadpsPerCount * gyro_scale_[i] + gyro_bias_counts_[i] +
+                gyro_temp_coeff_counts_[i] * warm_degc + gyro_sigma * gauss(rng_gyro_);
     gyr[i] = clampRound(cg, gyro_limit);
   }
   return {acc[0], acc[1], acc[2], gyr[0], gyr[1], gyr[2]};
@@ -177,7 +206,8 @@ RawMagCounts SensorSuite::mag(const SensorTruth& tr) {
 
 RawBaro SensorSuite::baro(const SensorTruth& tr) {
   const BaroModelConfig& b = config_.baro;
-  double err = b.temperature_coeff_pa_per_degc * (tr.temperature_degc - b.start_temperature_degc);
+  const double t_ref = b.error_from_start_temperature ? b.start_temperature_degc : b.error_reference_degc;
+  double err = b.temperature_coeff_pa_per_degc * (tr.temperature_degc - t_ref);
   double p = tr.pressure_pa + err + b.noise_pa * gauss(rng_baro_);
   double t = tr.temperature_degc + b.temperature_noise_degc * gauss(rng_baro_);
   return {static_cast<int32_t>(std::nearbyint(p)), static_cast<int32_t>(std::nearbyint(t * 10.0))};

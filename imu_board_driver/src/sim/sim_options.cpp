@@ -32,6 +32,9 @@ const std::vector<VirtualBoardOptions::Info>& VirtualBoardOptions::table() {
       {"port", "path", "symlink to the pty the driver opens"},
       {"unit", "", "which hardware unit: seeds the sensors' errors (biases, scale errors, hard/soft iron), fixed per unit; 1 matches config/virtual_board_calibration.yaml"},
       {"seed", "", "seed of the run's random processes: noise, gyro bias walk, GPS, faults (same unit and seed, same stream)"},
+      {"hidden", "bool", "draw what a real board hides from unit and seed: misalignment, gyro bias temperature drift, barometer coefficient, mounting, site, field, weather, warm-up, correlated GPS errors and latency (overrides those options)"},
+      {"session", "text", "flight, or calibration: the thesis's calibration session (rest, six positions, turns, sphere, warm-up) with an L frame at each phase"},
+      {"calibration_turn_deg", "deg", "calibration session: angle of the measured turn about each axis (180 or 360 in the thesis)"},
       {"duration_s", "s", "length of the simulated flight, ground phases included (>= about 90)"},
       {"speed", "x", "board seconds per wall second (10: ten times faster than real time)"},
       {"rate_hz", "Hz", "accelerometer and gyroscope rate: one D frame per sample while streaming"},
@@ -69,6 +72,7 @@ const std::vector<VirtualBoardOptions::Info>& VirtualBoardOptions::table() {
       {"truth_fix_rate_hz", "Hz", "rate of virtual_board/truth_fix (sensor_msgs/NavSatFix)"},
       {"print_truth_calibration", "bool", "print the sensors' true calibration (YAML) at start"},
       {"truth_calibration_yaml", "path", "write the true calibration (YAML, driver schema) there"},
+      {"site_yaml", "path", "write the field as its user knows it (charted declination, YAML over config/) there"},
       {"replay_bag", "path", "replay this bag's IMU and magnetometer as board frames instead of flying"},
       {"replay_imu_topic", "topic", "sensor_msgs/Imu topic of the replayed bag"},
       {"replay_mag_topic", "topic", "sensor_msgs/MagneticField topic (tesla) of the replayed bag"},
@@ -109,6 +113,14 @@ bool VirtualBoardOptions::set(const std::string& name, const std::string& v, std
     sim.line.seed = static_cast<uint64_t>(d);
     return true;
   }
+  if (name == "hidden") return flag(sim.hidden);
+  if (name == "session") {
+    if (v == "flight") { sim.session = SimulatedBoardConfig::Session::kFlight; return true; }
+    if (v == "calibration") { sim.session = SimulatedBoardConfig::Session::kCalibration; return true; }
+    error = "session: '" + v + "' is neither flight nor calibration";
+    return false;
+  }
+  if (name == "calibration_turn_deg") return num(sim.calibration_session.turn_deg, 10.0, 3600.0);
   if (name == "duration_s") return num(sim.flight.duration_s, 1.0, 1e6);
   if (name == "speed") return num(runner.speed, 0.01, 1000.0);
   if (name == "rate_hz") return num(sim.imu_rate_hz, 1.0, 20000.0);
@@ -161,6 +173,7 @@ bool VirtualBoardOptions::set(const std::string& name, const std::string& v, std
   if (name == "truth_fix_rate_hz") return num(truth_fix_rate_hz, 0.0, 20000.0);
   if (name == "print_truth_calibration") return flag(print_truth_calibration);
   if (name == "truth_calibration_yaml") { truth_calibration_yaml = v; return true; }
+  if (name == "site_yaml") { site_yaml = v; return true; }
   if (name == "replay_bag") { replay_bag = v; return true; }
   if (name == "replay_imu_topic") { replay_imu_topic = v; return true; }
   if (name == "replay_mag_topic") { replay_mag_topic = v; return true; }
@@ -175,6 +188,9 @@ std::string VirtualBoardOptions::get(const std::string& name) const {
   if (name == "port") return runner.port;
   if (name == "unit") return std::to_string(sim.unit);
   if (name == "seed") return std::to_string(sim.line.seed);
+  if (name == "hidden") return tf(sim.hidden);
+  if (name == "session") return sim.session == SimulatedBoardConfig::Session::kCalibration ? "calibration" : "flight";
+  if (name == "calibration_turn_deg") return fmt(sim.calibration_session.turn_deg);
   if (name == "duration_s") return fmt(sim.flight.duration_s);
   if (name == "speed") return fmt(runner.speed);
   if (name == "rate_hz") return fmt(sim.imu_rate_hz);
@@ -212,6 +228,7 @@ std::string VirtualBoardOptions::get(const std::string& name) const {
   if (name == "truth_fix_rate_hz") return fmt(truth_fix_rate_hz);
   if (name == "print_truth_calibration") return tf(print_truth_calibration);
   if (name == "truth_calibration_yaml") return truth_calibration_yaml;
+  if (name == "site_yaml") return site_yaml;
   if (name == "replay_bag") return replay_bag;
   if (name == "replay_imu_topic") return replay_imu_topic;
   if (name == "replay_mag_topic") return replay_mag_topic;

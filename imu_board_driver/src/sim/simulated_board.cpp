@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <iomanip>
+#include <random>
 #include <stdexcept>
 
 namespace imu_board {
@@ -22,15 +24,75 @@ void rpyOf(const Eigen::Quaterniond& q, double& roll, double& pitch, double& yaw
   yaw = std::atan2(r(1, 0), r(0, 0));
 }
 
+uint64_t mix(uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+// The configuration the board really runs: the hidden draws when asked for, and a
+// calibration session without a GPS outage.
+SimulatedBoardConfig prepared(const SimulatedBoardConfig& c) {
+  SimulatedBoardConfig p = c.hidden ? drawHidden(c) : c;
+  if (p.session == SimulatedBoardConfig::Session::kCalibration) p.gps.outage_duration_s = 0.0;
+  return p;
+}
+
 }  // namespace
 
-SimulatedBoard::SimulatedBoard(const SimulatedBoardConfig& c)
-    : BoardEngine(c.line),
-      config_(c),
-      trajectory_(c.flight),
-      geodesy_(c.geo),
-      sensors_(c.sensors, c.unit, c.line.seed),
-      gps_(c.gps, geodesy_, c.line.seed, c.flight.duration_s) {
+SimulatedBoardConfig drawHidden(const SimulatedBoardConfig& c) {
+  SimulatedBoardConfig h = c;
+  std::mt19937_64 unit_rng(mix(c.unit ^ 0x8008)), day_rng(mix(c.line.seed ^ 0x9009));
+  auto in = [](std::mt19937_64& rng, double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
+  // The hardware (the unit).
+  h.sensors.accel.cross_axis_max = 0.01;
+  h.sensors.gyro.cross_axis_max = 0.01;
+  h.sensors.gyro.bias_temp_coeff_max_dps_per_degc = 0.02;
+  h.sensors.baro.temperature_coeff_pa_per_degc = in(unit_rng, -5.0, 5.0);
+  h.sensors.baro.error_from_start_temperature = false;
+  h.sensors.baro.error_reference_degc = in(unit_rng, 15.0, 35.0);
+  Eigen::Vector3d axis(in(unit_rng, -1, 1), in(unit_rng, -1, 1), in(unit_rng, -1, 1));
+  const double mount_rad = in(unit_rng, 0.5, 1.5) * M_PI / 180.0;
+  h.sensors.board_from_body = Eigen::AngleAxisd(mount_rad, axis.normalized()).toRotationMatrix() * c.sensors.board_from_body;
+  // The day and the field (the seed).
+  h.geo.start_lat_deg = in(day_rng, 44.0, 54.0);
+  h.geo.start_lon_deg = in(day_rng, -5.0, 30.0);
+  h.geo.start_alt_msl_m = in(day_rng, 0.0, 600.0);
+  h.geo.geoid_separation_m = in(day_rng, -30.0, 60.0);
+  MagneticFieldConfig& f = h.sensors.mag.field;
+  f.declination_deg = in(day_rng, -12.0, 15.0);
+  f.chart_error_deg = in(day_rng, -0.5, 0.5);
+  f.inclination_deg = in(day_rng, 60.0, 70.0);
+  f.total_uT = in(day_rng, 46.0, 52.0);
+  BaroModelConfig& b = h.sensors.baro;
+  b.sea_level_pa = in(day_rng, 99500.0, 103000.0);
+  b.weather_drift_pa_per_s = in(day_rng, -300.0, 300.0) / 3600.0;
+  b.start_temperature_degc = in(day_rng, 5.0, 30.0);
+  b.warmup_degc = in(day_rng, 7.0, 13.0);
+  b.warmup_tau_s = in(day_rng, 60.0, 240.0);
+  h.gps.white_sigma_m_per_hdop = 0.8;
+  h.gps.walk_sigma_m_per_hdop = 1.2;
+  h.gps.walk_tau_s = in(day_rng, 60.0, 300.0);
+  h.gps.vertical_factor = 1.7;
+  h.gps.latency_s = in(day_rng, 0.0, 0.2);
+  h.flight.initial_yaw_rad = in(day_rng, -M_PI, M_PI);
+  h.flight.s_turns = true;
+  h.calibration_session.initial_yaw_rad = h.flight.initial_yaw_rad;
+  return h;
+}
+
+SimulatedBoard::SimulatedBoard(const SimulatedBoardConfig& c_in)
+    : BoardEngine(c_in.line),
+      config_(prepared(c_in)),
+      trajectory_(config_.flight),
+      session_(config_.calibration_session),
+      geodesy_(config_.geo),
+      sensors_(config_.sensors, config_.unit, config_.line.seed),
+      gps_(config_.gps, geodesy_, config_.line.seed, config_.flight.duration_s) {
+  const SimulatedBoardConfig& c = config_;
   if (!(c.imu_rate_hz >= 1.0 && c.imu_rate_hz <= 20000.0))
     throw std::invalid_argument("imu_rate_hz must be in 1..20000");
   if (!(c.gather_rate_hz > 0.0 && c.gather_rate_hz <= c.imu_rate_hz))
@@ -47,14 +109,53 @@ SimulatedBoard::SimulatedBoard(const SimulatedBoardConfig& c)
   flight_started_ = c.line.stream_on_start;
 }
 
+double SimulatedBoard::playDuration_s() const {
+  return config_.session == SimulatedBoardConfig::Session::kCalibration ? session_.duration_s()
+                                                                        : trajectory_.duration_s();
+}
+
 bool SimulatedBoard::finished() const {
   if (config_.loop || !flight_started_) return false;
-  return nextTick_s() - flight_start_s_ >= trajectory_.duration_s();
+  return nextTick_s() - flight_start_s_ >= playDuration_s();
+}
+
+void SimulatedBoard::writeTruthYaml(std::ostream& out) const {
+  truthCalibration().writeYaml(out);
+  const SimulatedBoardConfig& c = config_;
+  const auto old_precision = out.precision();
+  out << std::setprecision(10);
+  out << "world:\n"
+      << "  site: {lat_deg: " << c.geo.start_lat_deg << ", lon_deg: " << c.geo.start_lon_deg
+      << ", alt_msl_m: " << c.geo.start_alt_msl_m << ", geoid_separation_m: " << c.geo.geoid_separation_m << "}\n"
+      << "  field: {declination_deg: " << c.sensors.mag.field.declination_deg
+      << ", charted_declination_deg: " << c.sensors.mag.field.declination_deg + c.sensors.mag.field.chart_error_deg
+      << ", inclination_deg: " << c.sensors.mag.field.inclination_deg << ", total_uT: " << c.sensors.mag.field.total_uT << "}\n"
+      << "  weather: {sea_level_pa: " << c.sensors.baro.sea_level_pa
+      << ", drift_pa_per_s: " << c.sensors.baro.weather_drift_pa_per_s << "}\n"
+      << "  board_temperature: {start_degc: " << c.sensors.baro.start_temperature_degc
+      << ", warmup_degc: " << c.sensors.baro.warmup_degc << ", warmup_tau_s: " << c.sensors.baro.warmup_tau_s << "}\n"
+      << "  gps: {white_sigma_m_per_hdop: " << c.gps.white_sigma_m_per_hdop
+      << ", walk_sigma_m_per_hdop: " << c.gps.walk_sigma_m_per_hdop << ", walk_tau_s: " << c.gps.walk_tau_s
+      << ", vertical_factor: " << c.gps.vertical_factor << ", latency_s: " << c.gps.latency_s << "}\n"
+      << "  initial_yaw_rad: " << c.flight.initial_yaw_rad << "\n";
+  out.precision(old_precision);
+}
+
+void SimulatedBoard::writeSiteYaml(std::ostream& out) const {
+  const MagneticFieldConfig& f = config_.sensors.mag.field;
+  const double rad = (f.declination_deg + f.chart_error_deg) * M_PI / 180.0;
+  const auto old_precision = out.precision();
+  out << std::setprecision(8);
+  out << "# The field as its user knows it without a survey: the magnetic declination from a\n"
+         "# chart or a world magnetic model (rad, east positive). Load over config/.\n"
+      << "ahrs:\n  declination: " << rad << "\n"
+      << "navigation:\n  declination_rad: " << rad << "\n";
+  out.precision(old_precision);
 }
 
 VehicleState SimulatedBoard::lapState(double tf, int& lap) {
-  const double d = trajectory_.duration_s();
-  if (config_.loop) {
+  const double d = playDuration_s();
+  if (config_.loop && config_.session == SimulatedBoardConfig::Session::kFlight) {
     int want = static_cast<int>(std::floor(tf / d));
     while (lap_ < want) {  // the next lap starts where this one landed, heading as it stopped
       lap_offset_ += Eigen::AngleAxisd(lap_yaw_, Eigen::Vector3d::UnitZ()) * lap_end_position_;
@@ -64,6 +165,7 @@ VehicleState SimulatedBoard::lapState(double tf, int& lap) {
     tf -= lap_ * d;
   }
   lap = lap_;
+  if (config_.session == SimulatedBoardConfig::Session::kCalibration) return session_.stateAt(tf);
   VehicleState s = trajectory_.stateAt(tf);
   if (lap_ > 0) {
     Eigen::AngleAxisd rz(lap_yaw_, Eigen::Vector3d::UnitZ());
@@ -191,6 +293,13 @@ void SimulatedBoard::runUntil(double t_end_s, OutputQueue& out) {
     tr.alt_msl_m = geodesy_.mslFromEllipsoid(tr.alt_ellipsoid_m);
     tr.sensors = sensors_.truth(tr.state, tr.alt_msl_m, t);
     const double tf_lap = tr.state.t_s;
+    if (config_.session == SimulatedBoardConfig::Session::kCalibration && flight_started_) {
+      const size_t phase = session_.phaseAt(tf);
+      if (phase != session_phase_) {  // the operator's prompt, in the recording
+        session_phase_ = phase;
+        emitLog('L', "session: " + session_.phases()[phase].name, t, out);
+      }
+    }
     tr.hdop = gps_.hdopAt(tf_lap);
     tr.gps_outage = gps_.inOutage(tf_lap);
 

@@ -21,6 +21,7 @@ struct MagneticFieldConfig {
   double total_uT = 50.0;          // Krakow: about 50 uT
   double inclination_deg = 66.0;   // positive: field points down
   double declination_deg = 6.0;    // positive: magnetic north east of true north
+  double chart_error_deg = 0.0;    // a chart's (a world model's) declination = the true one + this
 };
 
 struct Geodesy {

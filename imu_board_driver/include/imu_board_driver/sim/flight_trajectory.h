@@ -1,6 +1,6 @@
 // Simulated flight of an RC aircraft in a local ENU frame around the start point:
 // still on the ground, take-off run, climb (with a turn), circuits of straight legs and
-// coordinated banked turns, descent, flare, roll-out, still again.
+// coordinated banked turns (optionally S-turns), descent, flare, roll-out, still again.
 //
 // The flight is built from three smooth profiles: airspeed V(t), heading rate
 // psi_dot(t) and flight-path angle gamma(t). Each is a constant plus a sum of steps
@@ -36,6 +36,7 @@ struct FlightConfig {
   double leg_s = 7.0;               // straight leg between turns
   double landing_speed_mps = 13.0;
   double descent_s = 26.0;          // the descent angle is solved so that it lands at z = 0
+  bool s_turns = false;             // every third circuit turn an S-turn (90 deg right, 270 deg left)
 };
 
 struct VehicleState {

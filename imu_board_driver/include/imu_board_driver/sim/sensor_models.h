@@ -29,6 +29,7 @@ struct AccelModelConfig {
   double scale_error_max = 0.01;    // per-axis scale error drawn in +-this
   Eigen::Vector3d lever_arm_m{0.005, 0.003, 0.0};  // accelerometer seen from the gyro / body origin
   double range_g = 16.0;            // clip
+  double cross_axis_max = 0.0;      // misalignment: off-diagonal sensitivities drawn in +-this
 };
 
 struct GyroModelConfig {
@@ -37,6 +38,8 @@ struct GyroModelConfig {
   double bias_walk_dps_rts = 0.004;      // bias random walk, deg/s per sqrt(s)
   double scale_error_max = 0.01;
   double range_dps = 2000.0;             // clip
+  double cross_axis_max = 0.0;           // misalignment: off-diagonal sensitivities drawn in +-this
+  double bias_temp_coeff_max_dps_per_degc = 0.0;  // bias change per degC of board temperature, drawn in +-this
 };
 
 struct MagModelConfig {
@@ -55,7 +58,10 @@ struct BaroModelConfig {
   double start_temperature_degc = 20.0;    // sensor temperature at power-on
   double warmup_degc = 5.0;                // heats up by this much ...
   double warmup_tau_s = 60.0;              // ... with this time constant
-  double temperature_coeff_pa_per_degc = 3.0;  // sensor error: +k * (T - T_start)
+  double temperature_coeff_pa_per_degc = 3.0;  // sensor error: +k * (T - T_ref)
+  // T_ref: the start temperature of the run (true), or this unit's own reference (false).
+  bool error_from_start_temperature = true;
+  double error_reference_degc = 25.0;
   double temperature_noise_degc = 0.05;
 };
 
@@ -80,6 +86,11 @@ struct TruthCalibration {
   double baro_reference_temperature_degc = 20.0;
   Eigen::Vector3d mag_field_enu_tesla;
   Eigen::Vector3d accel_lever_arm_m;
+  // What the driver's calibration model cannot hold (truth: block only).
+  Eigen::Matrix3d accel_misalignment = Eigen::Matrix3d::Identity();  // raw ~ misalignment * f
+  Eigen::Matrix3d gyro_misalignment = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d gyro_bias_temp_coeff_dps_per_degc = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d board_from_body = Eigen::Matrix3d::Identity();     // mounting
   std::string axes[3] = {"x", "y", "z"};  // driver axis map: imu_link from sensor axes
 
   // YAML in the driver's schema (calibration.h) plus a `truth:` block with the rest.
@@ -121,17 +132,19 @@ class SensorSuite {
   SensorTruth truth(const VehicleState& s, double altitude_msl_m, double t_s) const;
   // Noisy counts. imu() also advances the gyro bias walk by dt_s.
   RawImuCounts imu(const SensorTruth& truth, double dt_s, double rate_hz);
+  // Board temperature at board time t (the barometer's warm-up; the gyro bias follows it).
+  double temperatureDegc(double t_s) const;
   RawMagCounts mag(const SensorTruth& truth);
   RawBaro baro(const SensorTruth& truth);
   Eigen::Vector3d gyroBiasCounts() const { return gyro_bias_counts_; }
 
  private:
-  double temperatureDegc(double t_s) const;
-
   SensorSuiteConfig config_;
   TruthCalibration truth_;
   Eigen::Vector3d accel_bias_counts_, accel_scale_;
   Eigen::Vector3d gyro_bias_counts_, gyro_scale_;
+  Eigen::Matrix3d accel_misalignment_, gyro_misalignment_;
+  Eigen::Vector3d gyro_temp_coeff_counts_;  // per degC above the start temperature
   Eigen::Vector3d mag_hard_iron_tesla_;
   Eigen::Matrix3d mag_distortion_;
   std::mt19937_64 rng_accel_, rng_gyro_, rng_mag_, rng_baro_;

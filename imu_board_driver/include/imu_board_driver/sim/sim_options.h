@@ -26,6 +26,7 @@ struct VirtualBoardOptions {
   double truth_fix_rate_hz = 10.0;     // virtual_board/truth_fix (sensor_msgs/NavSatFix)
   bool print_truth_calibration = false;
   std::string truth_calibration_yaml;  // non-empty: write the true calibration there
+  std::string site_yaml;               // non-empty: write the field as its user knows it there
   double replay_lead_in_s = 0.5;
   bool publish_clock = false;          // node: publish /clock = start time + board time
 

@@ -7,10 +7,12 @@
 
 #include <functional>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "imu_board_driver/sim/board_engine.h"
+#include "imu_board_driver/sim/calibration_session.h"
 #include "imu_board_driver/sim/earth_model.h"
 #include "imu_board_driver/sim/flight_trajectory.h"
 #include "imu_board_driver/sim/gps_model.h"
@@ -32,7 +34,25 @@ struct SimulatedBoardConfig {
   double imu_rate_hz = 400.0;
   double gather_rate_hz = 100.0;
   bool loop = false;  // fly again when the flight ends (each lap starts where the last landed)
+  // Draw what a real board and its field hide (drawHidden below) over the settings above.
+  bool hidden = false;
+  // What the board does: the flight, or a calibration session (calibration_session.h).
+  enum class Session { kFlight, kCalibration } session = Session::kFlight;
+  CalibrationSessionConfig calibration_session;
 };
+
+// What a real board and its field hide, drawn over c (the defaults stay as they are when
+// c.hidden is false). From the unit (the hardware): accelerometer and gyroscope
+// cross-axis sensitivity (+-1 %), the gyro bias' temperature coefficient (+-0.02 deg/s
+// per degC), the barometer's pressure-temperature coefficient (+-5 Pa/degC about a
+// reference of 15-35 degC), a mounting misalignment of 0.5-1.5 deg about a random axis.
+// From the seed (the day and the field): the site (latitude 44-54 N, longitude -5..30 E,
+// 0-600 m MSL, geoid separation -30..60 m), the field (declination -12..15 deg, charted
+// within +-0.5 deg of it, inclination 60-70 deg, 46-52 uT), the weather (QNH 995-1030 hPa,
+// drift up to +-3 hPa/h), the board's warm-up (7-13 degC from 5-30 degC, time constant
+// 60-240 s), the GPS (white 0.8 m and Gauss-Markov 1.2 m per unit HDOP, tau 60-300 s,
+// vertical 1.7x, latency 0-0.2 s) and the heading on the ground; the flight has S-turns.
+SimulatedBoardConfig drawHidden(const SimulatedBoardConfig& c);
 
 // Everything true about one sensor sample.
 struct TruthSample {
@@ -57,6 +77,15 @@ class SimulatedBoard : public BoardEngine {
 
   void setTruthCallback(std::function<void(const TruthSample&)> cb) { truth_cb_ = std::move(cb); }
   const TruthCalibration& truthCalibration() const { return sensors_.truthCalibration(); }
+  // The true calibration (TruthCalibration::writeYaml) plus a world: block (site, field,
+  // weather, warm-up, GPS errors): everything the stack is not told.
+  void writeTruthYaml(std::ostream& out) const;
+  // What a user knows of the field without surveying it: the charted magnetic declination,
+  // as parameters for the orientation and navigation nodes (loaded over config/).
+  void writeSiteYaml(std::ostream& out) const;
+  const CalibrationSession& session() const { return session_; }
+  // Length of what the board plays: the flight or the calibration session.
+  double playDuration_s() const;
   const FlightTrajectory& trajectory() const { return trajectory_; }
   const Geodesy& geodesy() const { return geodesy_; }
   const GpsModel& gps() const { return gps_; }
@@ -77,6 +106,7 @@ class SimulatedBoard : public BoardEngine {
 
   SimulatedBoardConfig config_;
   FlightTrajectory trajectory_;
+  CalibrationSession session_;
   Geodesy geodesy_;
   SensorSuite sensors_;
   GpsModel gps_;
@@ -104,6 +134,7 @@ class SimulatedBoard : public BoardEngine {
   double lap_yaw_ = 0.0;
   TruthSample truth_;
   bool started_log_ = false;
+  size_t session_phase_ = static_cast<size_t>(-1);  // last phase announced
 };
 
 }  // namespace sim
