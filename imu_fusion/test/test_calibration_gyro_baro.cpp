@@ -172,6 +172,36 @@ TEST(BaroCalibration, TemperatureCoefficientFromAWarmUp) {
   EXPECT_NE(none.error.find("warm"), std::string::npos) << none.error;
 }
 
+// A warm-up while the weather drifts (-3 hPa/h): the line alone mistakes the drift for
+// the sensor; with the trend beside it both come back.
+TEST(BaroCalibration, WeatherTrendTakenApartFromTheWarmUp) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double k_true = 1.5, trend_true = -300.0 / 3600.0, p20 = 98000.0;
+  std::vector<double> p, temp, time;
+  for (int i = 0; i < 25000; ++i) {
+    const double s = i / 30.0;  // 30 Hz for about 14 minutes
+    const double tc = std::round((12.0 + 10.0 * (1.0 - std::exp(-s / 120.0)) + 0.05 * g(rng)) * 10.0) / 10.0;
+    time.push_back(s);
+    temp.push_back(tc);
+    p.push_back(p20 + k_true * (tc - 20.0) + trend_true * (s - 400.0) + 3.0 * g(rng));
+  }
+  const BaroTemperatureFit line = fitBaroTemperatureCoefficient(p, temp, 20.0);
+  ASSERT_TRUE(line.ok) << line.error;
+  EXPECT_GT(std::fabs(line.coefficient_pa_per_degc - k_true), 1.0);
+  const BaroTemperatureFit f = fitBaroTemperatureAndTrend(p, temp, time, 20.0);
+  ASSERT_TRUE(f.ok) << f.error;
+  EXPECT_NEAR(f.coefficient_pa_per_degc, k_true, 0.1);
+  EXPECT_NEAR(f.trend_pa_per_s, trend_true, 0.002);
+  EXPECT_NEAR(f.residual_std_pa, 3.0, 0.3);
+  // a temperature that only rises linearly cannot be told from the weather
+  std::vector<double> linear(temp.size());
+  for (size_t i = 0; i < linear.size(); ++i) linear[i] = 12.0 + 0.01 * time[i];
+  const BaroTemperatureFit ramp = fitBaroTemperatureAndTrend(p, linear, time, 20.0);
+  EXPECT_FALSE(ramp.ok);
+  EXPECT_NE(ramp.error.find("in step with time"), std::string::npos) << ramp.error;
+}
+
 TEST(BaroCalibration, SeaLevelPressureFromAKnownAltitude) {
   // ISA: 89874.6 Pa at 1000 m for 101325 Pa at sea level.
   EXPECT_NEAR(seaLevelPressurePa(89874.6, 1000.0), 101325.0, 2.0);

@@ -65,6 +65,47 @@ BaroTemperatureFit fitBaroTemperatureCoefficient(const std::vector<double>& p, c
   return f;
 }
 
+BaroTemperatureFit fitBaroTemperatureAndTrend(const std::vector<double>& p, const std::vector<double>& t,
+                                              const std::vector<double>& time, double reference,
+                                              double min_span_degc, double max_correlation,
+                                              std::size_t min_samples) {
+  // The checks (lengths, finiteness, samples, span) and the means of the line fit.
+  BaroTemperatureFit f = fitBaroTemperatureCoefficient(p, t, reference, min_span_degc, min_samples);
+  if (!f.ok) return f;
+  if (time.size() != p.size()) {
+    f.ok = false;
+    f.error = "time and pressure series differ in length";
+    return f;
+  }
+  const double n = static_cast<double>(p.size());
+  double tm = 0, pm = 0, sm = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) tm += t[i], pm += p[i], sm += time[i];
+  tm /= n, pm /= n, sm /= n;
+  // Normal equations of the centred two-regressor fit.
+  double stt = 0, sss = 0, sts = 0, stp = 0, ssp = 0, spp = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double dt = t[i] - tm, ds = time[i] - sm, dp = p[i] - pm;
+    stt += dt * dt, sss += ds * ds, sts += dt * ds, stp += dt * dp, ssp += ds * dp, spp += dp * dp;
+  }
+  const double corr = sts / std::sqrt(stt * sss);
+  if (!(std::fabs(corr) <= max_correlation)) {
+    std::ostringstream s;
+    s << "the temperature rose in step with time (correlation " << corr << "): the warm-up cannot be told from "
+      << "the weather; record longer, until the temperature settles";
+    f.ok = false;
+    f.error = s.str();
+    return f;
+  }
+  const double det = stt * sss - sts * sts;
+  f.coefficient_pa_per_degc = (stp * sss - ssp * sts) / det;
+  f.trend_pa_per_s = (ssp * stt - stp * sts) / det;
+  f.pressure_at_reference_pa = pm + f.coefficient_pa_per_degc * (reference - tm);
+  const double sse = std::max(0.0, spp - f.coefficient_pa_per_degc * stp - f.trend_pa_per_s * ssp);
+  f.r_squared = spp > 0 ? 1.0 - sse / spp : 1.0;
+  f.residual_std_pa = std::sqrt(sse / n);
+  return f;
+}
+
 double seaLevelPressurePa(double p_pa, double altitude_m) {
   if (!(p_pa >= 10000.0 && p_pa <= 120000.0) || !(altitude_m >= -500.0 && altitude_m <= 11000.0)) return NAN;
   return p_pa / std::pow(1.0 - kLapseRateKPerM * altitude_m / kSeaLevelTemperatureK, kExponent);

@@ -5,7 +5,7 @@
 //                        [--still-window-s 0.5] [--min-still-s 1]
 //   calibrate_tool gyro  --csv FILE [--unit dps|radps|counts] [--max-std X]
 //                        [--rotation-deg A --axis x|y|z [--offset x,y,z]]
-//   calibrate_tool baro  --csv FILE [--reference-temp-degc 20] [--min-span-degc 1]
+//   calibrate_tool baro  --csv FILE [--reference-temp-degc 20] [--min-span-degc 1] [--weather-trend]
 //                        [--known-altitude-m H]
 //   calibrate_tool gains (--csv FILE | --simulate-step-deg A | --series FILE) --kp K --ki K
 //                        [--initial-roll-deg R] [--initial-pitch-deg P] [--angle roll|pitch|yaw]
@@ -342,21 +342,25 @@ std::string baroCommand(Args& args) {
   const double min_span = args.num("min-span-degc", 1.0);
   const bool qnh = args.has("known-altitude-m");
   const double altitude = args.num("known-altitude-m", 0.0);
+  const bool trend = args.flag("weather-trend");
   const std::string csv = args.str("csv");
   args.checkAllUsed();
   if (csv.empty()) throw UsageError{"baro needs --csv FILE (t_s,p_pa,t_degc)"};
   CsvTable table;
   std::string error;
   if (!readCsvTable(csv, 3, table, error)) throw BadInput{error};
-  std::vector<double> p, temp;
-  for (const auto& row : table.rows) p.push_back(row[1]), temp.push_back(row[2]);
-  const BaroTemperatureFit f = fitBaroTemperatureCoefficient(p, temp, reference, min_span);
+  std::vector<double> p, temp, time;
+  for (const auto& row : table.rows) time.push_back(row[0]), p.push_back(row[1]), temp.push_back(row[2]);
+  // --weather-trend: a pressure trend in time fitted beside the temperature coefficient
+  const BaroTemperatureFit f = trend ? fitBaroTemperatureAndTrend(p, temp, time, reference, min_span)
+                                     : fitBaroTemperatureCoefficient(p, temp, reference, min_span);
   Json j;
   if (f.ok) {
     j.num("temperature_coefficient_pa_per_degc", f.coefficient_pa_per_degc)
         .num("reference_temperature_degc", f.reference_temperature_degc).num("r_squared", f.r_squared)
         .num("residual_std_pa", f.residual_std_pa).num("temperature_span_degc", f.temperature_span_degc)
         .num("pressure_at_reference_pa", f.pressure_at_reference_pa);
+    if (trend) j.num("weather_trend_pa_per_s", f.trend_pa_per_s);
   } else if (!qnh) {
     throw BadInput{"barometer temperature coefficient failed: " + f.error};
   }

@@ -20,7 +20,18 @@ struct BaroTemperatureFit {
   double residual_std_pa = 0.0;
   double temperature_span_degc = 0.0;    // max - min temperature of the recording
   std::size_t samples = 0;
+  double trend_pa_per_s = 0.0;           // weather trend fitted beside it (0 without)
 };
+
+// Least squares p = p_ref + coefficient (t - reference) + trend (time - mean time): the
+// weather's pressure change during the warm-up taken apart from the temperature's (the
+// warm-up is not linear in time). Errors as below, plus a temperature that rose too
+// nearly in step with time (|correlation| above max_correlation) to tell the two apart.
+BaroTemperatureFit fitBaroTemperatureAndTrend(const std::vector<double>& pressure_pa,
+                                              const std::vector<double>& temperature_degc,
+                                              const std::vector<double>& time_s, double reference_degc,
+                                              double min_span_degc = 1.0, double max_correlation = 0.995,
+                                              std::size_t min_samples = 10);
 
 // Least-squares line p = p_ref + coefficient (t - reference). Errors: fewer than
 // min_samples samples, lengths differ, non-finite values, or a temperature span below
