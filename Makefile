@@ -10,7 +10,7 @@ BUILD_DIR ?= build/ws
 JOBS ?= 2
 CMAKE_ARGS ?= -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=RelWithDebInfo
 
-.PHONY: setup configure build test demo clean
+.PHONY: setup configure build test demo eval clean
 
 setup:
 	@./scripts/setup.sh
@@ -34,6 +34,14 @@ test: build
 # The stack on the virtual board: a simulated flight, recorded and summarised.
 demo: build
 	@./scripts/demo.sh $(BUILD_DIR)
+
+# Accuracy on flights never seen (docs/eval.md): EVAL_SEEDS seeds (default 10), each a
+# tool-made calibration and a flight with the shipped configuration; a benchmark, not in
+# `make test`. Table to stdout and eval_output/eval.md, figures in eval_output/eval.json.
+EVAL_SEEDS ?= 10
+EVAL_SPEED ?= 2
+eval: build
+	@/usr/bin/python3 scripts/eval.py --build-dir $(BUILD_DIR) --seeds $(EVAL_SEEDS) --speed $(EVAL_SPEED)
 
 # The portable core (orientation filters, altitude blend, frame encoder) built for the
 # board's Cortex-M4F: prints code/data size, fails on heap/exception/RTTI/iostream use.

@@ -10,10 +10,19 @@ ellipsoidal altitude) and the stack's outputs, and writes:
   frames:   sent by the board, decoded/dropped/lost by the driver (last diagnostics)
   messages: count per topic
   orientation_rmse_deg: {roll, pitch, yaw, total}     imu/data vs truth
-  altitude_rmse_m:      {baro, gps, fused}            altitude/baro, gps/fix, altitude (MSL)
+  altitude_rmse_m:      {baro, gps, fused}            altitude/baro, gps/fix, altitude (MSL; the
+                        barometer's and altitude's from their first message whose variance
+                        claims the level, below (10 m)^2: msl_claimed_after_s)
   position_rmse_m:      {gps, fused, naive}           3-D, against the truth position
   velocity_rmse_mps:    {fused, naive}
   outage_drift_m:       fused position error when the GPS comes back after its longest gap
+  attitude_rmse_deg:    {imu_data, odometry}           total angle, imu/data and odometry/filtered
+  horizontal_rmse_m:    {gps, fused}                   gps/fix and gps/filtered, horizontal
+  vertical_rmse_m:      {gps, fused}                   the same, vertical (absolute)
+  height_rmse_m:        {gps, fused, altitude, baro}   height above the take-off point: each
+                        estimate less its own mean on the ground before the take-off run
+                        (altitude and altitude/baro: altitude_relative_m; altitude/baro so
+                        levelled is the barometer alone)
 
 Estimates are compared at their own stamps with the truth interpolated there. A figure
 whose inputs are not in the bag is null, with the reason under "notes".
@@ -27,6 +36,7 @@ import numpy as np
 import rosbag
 
 EARTH_RADIUS_M = 6378137.0
+MSL_VALID_VARIANCE_M2 = 100.0  # altitude_msl_m is scored once its variance is below (10 m)^2
 
 
 def stamp(msg, t):
@@ -143,11 +153,13 @@ def main():
     return finish(summary, args.out)
 
 
-def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0):
+def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0, series=None):
     """The figures of the module docstring from data = {topic: [(stamp_s, msg)]} (as
     read_bag returns; scripts/report passes its own reading of the bag) and the message
-    counts per topic."""
+    counts per topic. series: a dict to receive the error time series (name: (t, e))."""
     notes = []
+    if series is None:
+        series = {}
     summary = {"bag": bag_path, "messages": counts}
 
     def topic(name):
@@ -216,6 +228,7 @@ def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0):
         d = np.degrees(wrap(euler_xyz(q[k]) - euler_xyz(qt)))
         summary["orientation_rmse_deg"] = {"roll": rmse(d[:, 0]), "pitch": rmse(d[:, 1]),
                                            "yaw": rmse(d[:, 2]), "total": rmse(total)}
+        series["attitude imu/data (deg)"] = (t[k], total)
     else:
         notes.append("no imu/data")
 
@@ -234,16 +247,28 @@ def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0):
             truth_msl = interp_vec(t_truth, p_truth[:, 2:3], t[k])[:, 0] + alt0_msl
             return rmse(a[k] - truth_msl)
 
+        # MSL from the first message that claims it (variance below MSL_VALID_VARIANCE_M2:
+        # a gps-referenced barometer carries a provisional level until its reference is set)
+        def claimed(msgs):
+            valid = [i for i, (_, m) in enumerate(msgs) if m.altitude_msl_variance_m2 < MSL_VALID_VARIANCE_M2]
+            return msgs[valid[0]:] if valid else []
+
+        for key, name in (("baro", "altitude/baro"), ("fused", "altitude")):
+            msgs = topic(name)
+            if msgs and claimed(msgs):
+                summary.setdefault("msl_claimed_after_s", {})[key] = claimed(msgs)[0][0] - t_truth[0]
         alt["baro"] = alt_rmse("altitude/baro",
-                               [(s, m.altitude_msl_m) for s, m in topic("altitude/baro")])
+                               [(s, m.altitude_msl_m) for s, m in claimed(topic("altitude/baro"))])
         alt["gps"] = alt_rmse("gps/fix", [(s, m.altitude - geoid_separation_m)
                                           for s, m in topic("gps/fix") if m.status.status >= 0])
-        alt["fused"] = alt_rmse("altitude", [(s, m.altitude_msl_m) for s, m in topic("altitude")])
+        alt["fused"] = alt_rmse("altitude", [(s, m.altitude_msl_m) for s, m in claimed(topic("altitude"))])
         summary["altitude_rmse_m"] = alt
 
     # --- position and velocity ------------------------------------------------------
     pos, vel = {}, {}
     if datum is not None:
+        fix_vectors = {}
+
         def fix_errors(name):
             fixes = [(s, m) for s, m in topic(name) if m.status.status >= 0]
             if not fixes:
@@ -251,7 +276,10 @@ def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0):
             t = np.array([s for s, _ in fixes])
             llh = np.array([[m.latitude, m.longitude, m.altitude] for _, m in fixes])
             k = keep(t)
-            enu = geodetic_to_enu(llh[k, 0], llh[k, 1], llh[k, 2], *datum)
+            enu_all = geodetic_to_enu(llh[:, 0], llh[:, 1], llh[:, 2], *datum)
+            enu = enu_all[k]
+            # kept errors, and every position (the ground phase levels the height above take-off)
+            fix_vectors[name] = (t[k], enu - interp_vec(t_truth, p_truth, t[k]), (t, enu_all))
             return t[k], np.linalg.norm(enu - interp_vec(t_truth, p_truth, t[k]), axis=1)
 
         _, e = fix_errors("gps/fix")
@@ -291,6 +319,39 @@ def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0):
         ev = np.linalg.norm(v_world - interp_vec(t_truth, v_truth, t[k]), axis=1)
         return ep, ev
 
+    odom = topic("odometry/filtered")
+    if odom:
+        t = np.array([s for s, _ in odom])
+        q = np.array([[m.pose.pose.orientation.w, m.pose.pose.orientation.x,
+                       m.pose.pose.orientation.y, m.pose.pose.orientation.z] for _, m in odom])
+        k = keep(t)
+        err = quat_mul(q[k], quat_conj(interp_quat(t_truth, q_truth, t[k])))
+        total = 2 * np.degrees(np.arccos(np.clip(np.abs(err[:, 0]), 0, 1)))
+        series["attitude odometry/filtered (deg)"] = (t[k], total)
+    attitude = {"imu_data": summary.get("orientation_rmse_deg", {}).get("total"),
+                "odometry": rmse(series["attitude odometry/filtered (deg)"][1]) if odom else None}
+    summary["attitude_rmse_deg"] = attitude
+
+    if datum is not None:
+        horizontal, vertical = {}, {}
+        for key, name in (("gps", "gps/fix"), ("fused", "gps/filtered")):
+            if name in fix_vectors:
+                t, e, _ = fix_vectors[name]
+                horizontal[key] = rmse(np.linalg.norm(e[:, :2], axis=1))
+                vertical[key] = rmse(e[:, 2])
+                series["horizontal %s (m)" % name] = (t, np.linalg.norm(e[:, :2], axis=1))
+                series["vertical %s (m)" % name] = (t, e[:, 2])
+            else:
+                horizontal[key] = vertical[key] = None
+        summary["horizontal_rmse_m"] = horizontal
+        summary["vertical_rmse_m"] = vertical
+        summary["height_rmse_m"] = height_above_takeoff(
+            t_truth, p_truth, v_truth, {
+                "gps": fix_vectors["gps/fix"][2] if "gps/fix" in fix_vectors else None,
+                "fused": fix_vectors["gps/filtered"][2] if "gps/filtered" in fix_vectors else None,
+                "altitude": altitude_series(topic("altitude")),
+                "baro": altitude_series(topic("altitude/baro"))}, notes, series)
+
     ep, ev = odom_errors("odometry/filtered")
     if ev is not None:
         vel["fused"] = rmse(ev)
@@ -306,6 +367,46 @@ def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0):
     summary["velocity_rmse_mps"] = vel
     summary["notes"] = notes
     return summary
+
+
+def altitude_series(msgs):
+    """(t, N x 3 array with the height above the start point in the last column) of
+    baro_altitude's messages."""
+    if not msgs:
+        return None
+    t = np.array([s for s, _ in msgs])
+    a = np.array([m.altitude_relative_m for _, m in msgs])
+    return t, np.stack([np.zeros_like(a), np.zeros_like(a), a], axis=1)
+
+
+def height_above_takeoff(t_truth, p_truth, v_truth, estimates, notes, series):
+    """RMS error of the height above the take-off point: each estimate (t, N x 3 positions,
+    up last) levelled by its own mean on the ground before the take-off run, the truth by
+    its own. The ground window: from 2 s after the start to 0.5 s before the first motion."""
+    moving = np.nonzero(np.linalg.norm(v_truth, axis=1) > 0.2)[0]
+    if not len(moving):
+        notes.append("the truth never moves: height above take-off unavailable")
+        return {}
+    t0, t1 = t_truth[0] + 2.0, t_truth[moving[0]] - 0.5
+    ground = (t_truth >= t0) & (t_truth <= t1)
+    z0 = float(np.mean(p_truth[ground, 2])) if ground.any() else 0.0
+    out = {}
+    for key, value in estimates.items():
+        if value is None:
+            out[key] = None
+            continue
+        t, p = value
+        on_ground = (t >= t0) & (t <= t1)
+        if not on_ground.any():
+            notes.append("no %s on the ground before the take-off: its height above take-off unavailable" % key)
+            out[key] = None
+            continue
+        after = (t > t1) & inside(t_truth, t)
+        h = p[after, 2] - np.mean(p[on_ground, 2])
+        e = h - (np.interp(t[after], t_truth, p_truth[:, 2]) - z0)
+        out[key] = rmse(e)
+        series["height above take-off %s (m)" % key] = (t[after], e)
+    return out
 
 
 def json_safe(value):

@@ -22,6 +22,11 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t ${replay_tests})
     add_rostest(${t})
   endforeach()
+  # make eval's pipeline on one short seed (scripts/eval.py, issue 18).
+  file(GLOB eval_tests RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.test)
+  foreach(t ${eval_tests})
+    add_rostest(${t})
+  endforeach()
   # The Cortex-M4F image under QEMU against the host build (issue 8, scripts/mcu.sh).
   file(GLOB mcu_tests RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/mcu/*.test)
   foreach(t ${mcu_tests})
