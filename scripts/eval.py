@@ -138,6 +138,21 @@ def run_seed(a, k, capture):
     return result
 
 
+def rescore_seed(r):
+    """A seed of a previous run scored again from its bag."""
+    if not os.path.exists(r.get("bag") or ""):
+        r = dict(r, error="no bag kept (run with --keep-bags)")
+        r.pop("summary", None)
+        return r
+    data, counts = demo_summary.read_bag(r["bag"])
+    series = {}
+    r = dict(r)
+    r["summary"] = demo_summary.score(data, counts, r["bag"], r["world"]["site"]["geoid_separation_m"],
+                                      series=series)
+    r["_series"] = series
+    return r
+
+
 def aggregate(results):
     table = []
     good = [r for r in results if "summary" in r]
@@ -164,8 +179,13 @@ def markdown(table, results, a):
              (len(results), sum(1 for r in results if "summary" in r), a.duration_s), "",
              "| figure | estimate mean | worst | raw GPS mean | worst | barometer mean | worst |",
              "|---|---|---|---|---|---|---|"]
+    scored = sum(1 for r in results if "summary" in r)
     for row in table:
-        lines.append("| %s %s%s%s|" % (row["figure"], cell(row, "estimate"), cell(row, "gps"), cell(row, "baro")))
+        n = row["estimate"]["seeds"]
+        label = row["figure"] + ("" if n == scored else " [%d of %d seeds]" % (n, scored))
+        lines.append("| %s %s%s%s|" % (label, cell(row, "estimate"), cell(row, "gps"), cell(row, "baro")))
+    lines += ["", "altitude_msl_m is scored from the first message whose variance claims the level "
+                  "(below (10 m)^2); a seed where it never does counts out of that row."]
     lost = [r["summary"]["frames"].get("lost") for r in results if "summary" in r]
     lines += ["", "Samples lost by the driver per seed: %s." % ", ".join("n/a" if v is None else str(v) for v in lost)]
     for r in results:
@@ -223,6 +243,8 @@ def main():
                          "100 = the driver's gather rate, four times less to decode)")
     ap.add_argument("--keep-bags", action="store_true", help="keep every seed's bag (default: the worst only)")
     ap.add_argument("--no-plots", action="store_true")
+    ap.add_argument("--rescore", action="store_true",
+                    help="score the bags of a previous run in --out again (kept with --keep-bags), no flights")
     a = ap.parse_args()
     a.out = os.path.abspath(a.out)
     a.build_dir = os.path.abspath(a.build_dir)
@@ -242,9 +264,13 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     results = []
     t_start = time.time()
+    previous = {}
+    if a.rescore:
+        with open(os.path.join(a.out, "eval.json")) as f:
+            previous = {r["seed"]: r for r in json.load(f)["seeds"]}
     for k in range(a.first_seed, a.first_seed + a.seeds):
         t_seed = time.time()
-        r = run_seed(a, k, capture)
+        r = rescore_seed(previous[k]) if a.rescore else run_seed(a, k, capture)
         results.append(r)
         figures = r.get("summary", {})
         log("seed %d: %s in %.0f s" % (k, "imu/data %.2f deg, gps/filtered horizontal %.2f m, height %.2f m" % (
@@ -269,7 +295,7 @@ def main():
         geoid = worst["world"]["site"]["geoid_separation_m"]
         subprocess.run([os.path.join(TOP, "scripts", "report"), worst["bag"], "--out", os.path.join(wdir, "report"),
                         "--geoid-separation-m", str(geoid)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    if not a.keep_bags:
+    if not a.keep_bags and not a.rescore:
         for r in results:
             if "bag" in r and r is not worst and os.path.exists(r["bag"]):
                 os.remove(r["bag"])
