@@ -248,15 +248,20 @@ def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0, ser
             return rmse(a[k] - truth_msl)
 
         # MSL from the first message that claims it (variance below MSL_VALID_VARIANCE_M2:
-        # a gps-referenced barometer carries a provisional level until its reference is set)
+        # a gps-referenced barometer carries a provisional level until its reference is set).
+        # A node whose level never claims that precision (its GPS reports a larger vertical
+        # error) is scored over the whole flight, and the summary says it never claimed it.
         def claimed(msgs):
             valid = [i for i, (_, m) in enumerate(msgs) if m.altitude_msl_variance_m2 < MSL_VALID_VARIANCE_M2]
-            return msgs[valid[0]:] if valid else []
+            return msgs[valid[0]:] if valid else msgs
 
         for key, name in (("baro", "altitude/baro"), ("fused", "altitude")):
             msgs = topic(name)
-            if msgs and claimed(msgs):
-                summary.setdefault("msl_claimed_after_s", {})[key] = claimed(msgs)[0][0] - t_truth[0]
+            valid = [s for s, m in msgs if m.altitude_msl_variance_m2 < MSL_VALID_VARIANCE_M2]
+            summary.setdefault("msl_claimed_after_s", {})[key] = valid[0] - t_truth[0] if valid else None
+            if msgs and not valid:
+                notes.append("%s never claimed its MSL level (variance >= %.0f m^2): scored throughout"
+                             % (name, MSL_VALID_VARIANCE_M2))
         alt["baro"] = alt_rmse("altitude/baro",
                                [(s, m.altitude_msl_m) for s, m in claimed(topic("altitude/baro"))])
         alt["gps"] = alt_rmse("gps/fix", [(s, m.altitude - geoid_separation_m)

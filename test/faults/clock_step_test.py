@@ -40,6 +40,8 @@ class ClockStep(unittest.TestCase):
 
     def tearDown(self):
         self.board.close()
+        # The next run's driver must not start on this run's last offset.
+        self.write_offset("+0")
 
     def write_offset(self, text):
         with open(self.offset_file + ".tmp", "w") as f:
@@ -73,8 +75,11 @@ class ClockStep(unittest.TestCase):
     def test_steps_back_and_forward(self):
         self.assertTrue(wait_for(lambda: len(self.recent(1.0)) > 150, 30.0), "no imu/data_raw")
         self.assertTrue(wait_for(lambda: abs(self.offset_now()) < 0.5, 10.0))
+        # Steps counted so far (a driver that started on a stale offset file saw the
+        # "+0" written above as one): only the steps below are this test's.
+        time.sleep(1.5)
+        expected_steps = self.steps()
         figures = []
-        expected_steps = 0
         for offset, step in (("-5", -5.0), ("+0", 5.0), ("-3600", -3600.0), ("+0", 3600.0),
                              ("+7200", 7200.0), ("+0", -7200.0)):
             before = self.offset_now()
