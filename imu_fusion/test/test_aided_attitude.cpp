@@ -257,7 +257,12 @@ nav::NavigatorConfig nodeDefaults(double declination_rad) {
 
 FlightResult fly(const nav_sim::FlightSim& sim, const FlightOptions& opt) {
   const double declination = 0.1;  // the simulator's field
-  nav::Navigator navr(nodeDefaults(declination));
+  // Told the simulator's vertical GPS model, as test_navigation_sim is: the shipped 3 m
+  // correlated vertical error gates some of this simulator's mostly white fixes, and the
+  // offer's switch counts here isolate the selection, not the gate.
+  nav::NavigatorConfig config = nodeDefaults(declination);
+  config.process_noise.gps_bias_stddev_v_m = sim.config().gps_gm_v_m;
+  nav::Navigator navr(config);
   AhrsCore ahrs(declination);
   AidedAttitude aided(opt.blend);
   const AttitudeOfferGate gate;
