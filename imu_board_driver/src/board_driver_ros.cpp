@@ -327,10 +327,22 @@ void BoardDriverRos::readLoop() {
     }
     if (n == 0) continue;
 
-    const double host_time_s = ros::Time::now().toSec();
+    const ros::Time host_now = ros::Time::now();
+    const double host_time_s = host_now.toSec();
     read_steady_s_ = steadyNowS();
     frames_.clear();
     decoder_.feed(buf, static_cast<size_t>(n), frames_);
+    if (host_now.isZero()) {
+      // use_sim_time before the first /clock: there is no time to stamp with (a stamp
+      // near 1970 would be taken for a time jump by every consumer), so the frames are
+      // decoded (the decoder stays in step) and counted, not published.
+      if (!frames_.empty()) {
+        ROS_WARN_ONCE("use_sim_time and no /clock yet: board frames are dropped until the clock runs");
+        std::lock_guard<std::mutex> lock(stats_mutex_);
+        frames_before_clock_ += frames_.size();
+      }
+      continue;
+    }
     for (const Frame& frame : frames_) handleFrame(frame, host_time_s);
     std::lock_guard<std::mutex> lock(stats_mutex_);
     counters_snapshot_ = decoder_.counters();
@@ -708,6 +720,7 @@ void BoardDriverRos::diagnoseConnection(diagnostic_updater::DiagnosticStatusWrap
   stat.add("board clock resets", board_resets_);
   stat.add("board clock drift (ppm)", drift_ppm_);
   stat.add("host clock steps", host_clock_steps_);
+  stat.add("frames before /clock (dropped)", frames_before_clock_);
   stat.add("last host clock step (s)", last_host_clock_step_s_);
   stat.add("board errors (E frames)", board_errors_);
   stat.add("last board error", last_board_error_);

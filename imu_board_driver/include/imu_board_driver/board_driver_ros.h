@@ -154,6 +154,7 @@ class BoardDriverRos {
   double last_data_steady_s_ = 0;
   double drift_ppm_ = 0;
   uint64_t host_clock_steps_ = 0;
+  uint64_t frames_before_clock_ = 0;  // use_sim_time, no /clock yet: not stampable
   double last_host_clock_step_s_ = 0;
   // Per sensor (kSensor*): readings' arrival, and the board's own status flags.
   enum { kSensorImu, kSensorMag, kSensorBaro, kSensorGps, kSensors };
