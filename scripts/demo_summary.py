@@ -265,7 +265,8 @@ def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0, ser
         alt["baro"] = alt_rmse("altitude/baro",
                                [(s, m.altitude_msl_m) for s, m in claimed(topic("altitude/baro"))])
         alt["gps"] = alt_rmse("gps/fix", [(s, m.altitude - geoid_separation_m)
-                                          for s, m in topic("gps/fix") if m.status.status >= 0])
+                                          for s, m in topic("gps/fix")
+                                          if m.status.status >= 0 and math.isfinite(m.altitude)])
         alt["fused"] = alt_rmse("altitude", [(s, m.altitude_msl_m) for s, m in claimed(topic("altitude"))])
         summary["altitude_rmse_m"] = alt
 
@@ -343,7 +344,10 @@ def score(data, counts, bag_path, geoid_separation_m=40.0, skip_start_s=5.0, ser
             if name in fix_vectors:
                 t, e, _ = fix_vectors[name]
                 horizontal[key] = rmse(np.linalg.norm(e[:, :2], axis=1))
-                vertical[key] = rmse(e[:, 2])
+                # A 2D fix has no altitude (NaN): the raw GPS's vertical row skips it; an
+                # estimate's NaN stays in and shows as no figure.
+                up = e[np.isfinite(e[:, 2]), 2] if key == "gps" else e[:, 2]
+                vertical[key] = rmse(up)
                 series["horizontal %s (m)" % name] = (t, np.linalg.norm(e[:, :2], axis=1))
                 series["vertical %s (m)" % name] = (t, e[:, 2])
             else:
@@ -401,6 +405,8 @@ def height_above_takeoff(t_truth, p_truth, v_truth, estimates, notes, series):
             out[key] = None
             continue
         t, p = value
+        if key == "gps":  # a 2D fix has no altitude
+            t, p = t[np.isfinite(p[:, 2])], p[np.isfinite(p[:, 2])]
         on_ground = (t >= t0) & (t <= t1)
         if not on_ground.any():
             notes.append("no %s on the ground before the take-off: its height above take-off unavailable" % key)
