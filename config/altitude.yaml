@@ -68,6 +68,6 @@ hdop_gps_weight: 1.0               # GPS weight times 1/HDOP^2. Default 1
 baro_timeout_s: 1.0                # s. Default 1
 gps_timeout_s: 3.0                 # s (GPS at 1 Hz). Default 3
 imu_timeout_s: 0.2                 # s. Default 0.2
-time_jump_reset_s: 1.0             # s, a stamp this far back resets the estimator. Default 1
+time_jump_back_s: 1.0              # s, a stamp this far back resets the estimator (formerly time_jump_reset_s). Default 1
 max_measurement_lag_s: 1.0         # s, older than the filter state: used at its own time up to this. Default 1
 frame_id: ""                       # header frame of the output; empty: the input's. Default ""

@@ -23,8 +23,10 @@ aided_timeout_s: 0.5         # s, default 0.5: no imu/data_nav for this long -> 
 aided_blend_s: 2.0           # s, default 2.0: each switch is blended over this long (no jump in yaw or tilt); 0 = at once
 
 # Input robustness (imu_fusion/README.md, "Time, clipping, magnets"); values = defaults.
+# Time-step policy of every filter (input_gate.h; the same time_jump_back_s as the
+# navigation filter and baro_altitude).
 time_jump_back_s: 1.0        # s, default 1.0: stamps this far back reset (bag loop); less: sample skipped
-max_gap_s: 0.5               # s, default 0.5: a longer forward gap re-aligns instead of being integrated
+max_dt_s: 0.5                # s, default 0.5: a longer forward gap re-aligns instead of being integrated (formerly max_gap_s)
 accel_clip_mps2: 150.0       # m/s^2, default 150 (96 % of the ADXL345's +-16 g): an axis at it = clipped, gyro only; 0 off
 mag_reject_ratio: 2.0        # unitless, default 2: |m| beyond 2x / under 1/2 of the field always rejected; <= 1 off
 mag_expected_norm: 0.0       # imu/mag unit (T), default 0 = learn the field from the first readings
@@ -44,7 +46,7 @@ lever_arm_z_m: 0.0
 # yaw rates that are not turns); on the aircraft it is on.
 airspeed_mps: 0.0            # configured forward speed when gps/vel is missing, 0 = unknown
 speed_timeout_s: 2.0
-forward_accel_compensation: 1  # 1: also remove the forward acceleration dv/dt of the gps/vel speed (take-off run, climb); 0 off. Default 1
+forward_accel_compensation: true  # also remove the forward acceleration dv/dt of the gps/vel speed (take-off run, climb). Default true
 turn_rate_threshold_rad_s: 0.1  # rad/s, on for the aircraft. Default 0 (off)
 turn_rate_tau_s: 2.0
 

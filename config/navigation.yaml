@@ -99,5 +99,5 @@ covariance_rate_hz: 100.0          # covariance propagation rate (the nominal st
                                    # sample; updates and outputs always bring it up to date first);
                                    # <= 0: every sample
 max_imu_dt_s: 0.1
-time_jump_back_tolerance_s: 0.1
+time_jump_back_s: 1.0              # s, an IMU stamp this far back resets the filter; less: skipped (formerly time_jump_back_tolerance_s). Default 1.0
 max_measurement_age_s: 0.5

@@ -87,13 +87,16 @@ bool loadParams(const ros::NodeHandle& pnh, NodeParams& p, std::string& error) {
   param(pnh, "baro_timeout_s", c.baro_timeout_s);
   param(pnh, "gps_timeout_s", c.gps_timeout_s);
   param(pnh, "imu_timeout_s", c.imu_timeout_s);
-  param(pnh, "time_jump_reset_s", c.time_jump_reset_s);
+  if (pnh.getParam("time_jump_reset_s", c.time_jump_back_s))
+    ROS_WARN("baro_altitude: ~time_jump_reset_s is now ~time_jump_back_s (the stack's one time-jump policy): "
+             "using %.3f s", c.time_jump_back_s);
+  param(pnh, "time_jump_back_s", c.time_jump_back_s);
   param(pnh, "max_measurement_lag_s", c.max_measurement_lag_s);
 
   const double positives[] = {k.baro_stddev_m, k.accel_noise_density, k.imu_accel_noise_density,
                               k.gps_gate_chi2, c.gps_default_stddev_m, c.gps_min_stddev_m, p.gps_uere_m,
                               c.reference.averaging_time_s, c.baro_timeout_s, c.gps_timeout_s,
-                              c.imu_timeout_s, h.hdop_threshold, h.baro_weight, c.time_jump_reset_s,
+                              c.imu_timeout_s, h.hdop_threshold, h.baro_weight, c.time_jump_back_s,
                               c.max_measurement_lag_s};
   for (double v : positives)
     if (!(v > 0.0) || !std::isfinite(v)) {

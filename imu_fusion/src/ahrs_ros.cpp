@@ -12,6 +12,8 @@
 #include <tf2/LinearMath/Transform.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 
+#include "imu_fusion/gravity.h"
+
 namespace imu_fusion {
 
 using orientation::Euler;
@@ -53,8 +55,6 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   pnh_.param("declination", declination_rad_, 0.0);
   pnh_.param("yaw_offset", yaw_offset_rad_, 0.0);
   pnh_.param("orientation_stddev", orientation_stddev_, 0.0);
-  pnh_.param("time_jump_back_s", time_jump_back_s_, 1.0);
-  pnh_.param("max_gap_s", max_gap_s_, 0.5);
   pnh_.param("accel_clip_mps2", accel_clip_mps2_, 150.0);
   pnh_.param("mag_reject_ratio", mag_reject_ratio_, 2.0);
   pnh_.param("mag_expected_norm", mag_expected_norm_, 0.0);
@@ -72,8 +72,6 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
     aided_params.blend_s = 2.0;
   }
   aided_.setParams(aided_params);
-  if (!(time_jump_back_s_ > 0)) time_jump_back_s_ = 1.0;
-  if (!(max_gap_s_ > 0)) max_gap_s_ = 0.5;
   std::string world;
   pnh_.param<std::string>("world_frame", world, "enu");
   if (world == "enu") world_ = World::kEnu;
@@ -95,6 +93,7 @@ AhrsRos::AhrsRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   }
   ROS_INFO("ahrs: filter %s, world %s, fixed frame %s", filter_->name().c_str(), world.c_str(), fixed_frame_.c_str());
 
+  acceptFormerParameterForms();
   // The reconfigure server reads every ~<param> from the parameter server at start and
   // calls reconfigure() with the full set; later changes arrive the same way.
   reconfigure_server_ = std::make_unique<dynamic_reconfigure::Server<OrientationConfig>>(mutex_, pnh_);
@@ -153,20 +152,47 @@ void AhrsRos::reconfigure(OrientationConfig& config, uint32_t) {
   applyConfig(config);
 }
 
+// Parameters renamed or retyped since earlier releases: still read, with a warning.
+// ~max_gap_s is the filters' max_dt_s (one time-step policy); booleans were 0/1 numbers.
+void AhrsRos::acceptFormerParameterForms() {
+  double gap_s;
+  if (pnh_.getParam("max_gap_s", gap_s)) {
+    if (pnh_.hasParam("max_dt_s")) {
+      ROS_WARN("ahrs: ~max_gap_s is now ~max_dt_s; both are set: ~max_dt_s is used");
+    } else {
+      ROS_WARN("ahrs: ~max_gap_s is now ~max_dt_s (the filters' time-step policy): using %.3f s", gap_s);
+      pnh_.setParam("max_dt_s", gap_s);
+    }
+  }
+  for (const char* name : {"forward_accel_compensation", "mag_heading_only"}) {
+    XmlRpc::XmlRpcValue v;
+    if (!pnh_.getParam(name, v)) continue;
+    if (v.getType() == XmlRpc::XmlRpcValue::TypeInt || v.getType() == XmlRpc::XmlRpcValue::TypeDouble) {
+      const double number = v.getType() == XmlRpc::XmlRpcValue::TypeInt ? static_cast<int>(v) : static_cast<double>(v);
+      const bool on = number > 0.5;
+      ROS_WARN("ahrs: ~%s is a boolean now: read %g as %s", name, number, on ? "true" : "false");
+      pnh_.setParam(name, on);
+    }
+  }
+}
+
 void AhrsRos::applyConfig(const OrientationConfig& config) {
-  // Every double parameter of the config goes to the filter; a filter ignores the
-  // parameters it does not have.
+  // Every number and boolean of the config goes to the filter (a boolean as 0/1); a
+  // filter ignores the parameters it does not have.
   for (const auto& d : OrientationConfig::__getParamDescriptions__()) {
-    if (d->type != "double") continue;
+    if (d->type != "double" && d->type != "bool") continue;
     boost::any value;
     d->getValue(config, value);
-    const double v = boost::any_cast<double>(value);
+    const double v = d->type == "bool" ? (boost::any_cast<bool>(value) ? 1.0 : 0.0) : boost::any_cast<double>(value);
     filter_->setParam(d->name, v);
     // The node's magnetometer monitor uses the same mag_* parameters as the filters.
     mag_params_.visit([&](const char* n, double& ref, const char*) {
       if (d->name == n) ref = v;
     });
   }
+  // The stream's time-step policy is the filters' (input_gate.h).
+  filter_->getParam("time_jump_back_s", &step_policy_.time_jump_back_s);
+  filter_->getParam("max_dt_s", &step_policy_.max_dt_s);
 }
 
 void AhrsRos::resetFilter(const std::string& why, const ros::Time& stamp) {
@@ -186,7 +212,7 @@ void AhrsRos::resetFilter(const std::string& why, const ros::Time& stamp) {
   // those of the new one (they may overtake the IMU sample that tells of the jump) stay.
   pending_mag_.erase(std::remove_if(pending_mag_.begin(), pending_mag_.end(),
                                     [&](const PendingMag& p) {
-                                      return std::fabs((p.stamp - stamp).toSec()) >= time_jump_back_s_;
+                                      return std::fabs((p.stamp - stamp).toSec()) >= step_policy_.time_jump_back_s;
                                     }),
                      pending_mag_.end());
 }
@@ -228,13 +254,14 @@ void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
 
   if (started_) {
     const double step = (stamp - last_stamp_).toSec();
-    if (step <= 0 && -step >= time_jump_back_s_) {
+    const orientation::StepAction action = orientation::classifyStep(step, step_policy_);
+    if (action == orientation::StepAction::kResetJumpBack) {
       ++count_.resets_time_jump;
       char why[160];
       std::snprintf(why, sizeof why, "time jumped backwards by %.3f s (>= ~time_jump_back_s %.2f s)", -step,
-                    time_jump_back_s_);
+                    step_policy_.time_jump_back_s);
       resetFilter(why, stamp);
-    } else if (step <= 0) {
+    } else if (action == orientation::StepAction::kSkip) {
       // Out of order or repeated (two transports, a driver re-sending): the sample's
       // time has already been integrated; skipping it is exact, resetting would not be.
       if (step == 0) ++count_.duplicate; else ++count_.out_of_order;
@@ -242,12 +269,13 @@ void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
                         "skipped (%lu out of order, %lu duplicate so far)", -step, count_.out_of_order,
                         count_.duplicate);
       return;
-    } else if (step > max_gap_s_) {
+    } else if (action == orientation::StepAction::kResetGap) {
       // What the sensor did during the gap is unknown: one huge step would integrate
       // this sample's rate over it; re-aligning is honest.
       ++count_.resets_gap;
       char why[160];
-      std::snprintf(why, sizeof why, "gap of %.3f s in imu/data_raw (> ~max_gap_s %.2f s)", step, max_gap_s_);
+      std::snprintf(why, sizeof why, "gap of %.3f s in imu/data_raw (> ~max_dt_s %.2f s)", step,
+                    step_policy_.max_dt_s);
       resetFilter(why, stamp);
     }
   }
@@ -262,7 +290,7 @@ void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
     align_start_ = stamp;
     // Tilt error of a one-sample alignment: the accelerometer's noise (its reported
     // covariance) and its departure from g (acceleration other than gravity).
-    double g = 9.81;
+    double g = kStandardGravityMps2;
     filter_->getParam("gravity_mps2", &g);
     const double sigma_a = msg->linear_acceleration_covariance[0] > 0
                                ? std::sqrt(msg->linear_acceleration_covariance[0]) : 0.0;
@@ -365,7 +393,7 @@ void AhrsRos::applyMag(const double* mag, const ros::Time& stamp) {
   }
   const Vec3<double> me = filter_->quaternion().rotate(m);
   double dt = 0;
-  if (have_mag_stamp_ && stamp > last_mag_stamp_) dt = std::min((stamp - last_mag_stamp_).toSec(), max_gap_s_);
+  if (have_mag_stamp_ && stamp > last_mag_stamp_) dt = std::min((stamp - last_mag_stamp_).toSec(), step_policy_.max_dt_s);
   last_mag_stamp_ = stamp;
   have_mag_stamp_ = true;
   const bool moving = last_gyr_rate_rad_s_ > mag_params_.mag_new_field_min_rate_rad_s;
@@ -402,7 +430,7 @@ void AhrsRos::magCallback(const sensor_msgs::MagneticField::ConstPtr& msg) {
   // sample of the same time. Far behind it (the clock jumped back and this reading
   // overtook the IMU sample that will say so): kept for the new time line. Bounded: a
   // magnetometer without an IMU stream keeps only its newest readings.
-  if (!started_ || ts > last_stamp_ || (last_stamp_ - ts).toSec() >= time_jump_back_s_) {
+  if (!started_ || ts > last_stamp_ || (last_stamp_ - ts).toSec() >= step_policy_.time_jump_back_s) {
     PendingMag p;
     p.stamp = ts;
     std::copy(mag, mag + 3, p.m);

@@ -31,6 +31,7 @@
 
 #include "imu_fusion/OrientationConfig.h"
 #include "imu_fusion/aided_attitude.h"
+#include "imu_fusion/orientation/input_gate.h"
 #include "imu_fusion/orientation/mag_field_monitor.h"
 #include "imu_fusion/orientation/orientation_filter.h"
 
@@ -54,6 +55,7 @@ class AhrsRos {
   bool ahrsOrientationAt(const ros::Time& ts, orientation::Quat<double>* q) const;
   void reconfigure(OrientationConfig& config, uint32_t level);
   void applyConfig(const OrientationConfig& config);
+  void acceptFormerParameterForms();
   // Forget the filter state; the next valid sample starts a new alignment. `why` is
   // logged once (a reset is an event, not a stream). Pending magnetometer readings
   // within time_jump_back_s of `stamp` are kept (they belong to the new time line).
@@ -122,8 +124,7 @@ class AhrsRos {
   double align_tilt_std_rad_ = 0, align_tan_dip_ = 0;
 
   // Parameters of the input checks (README "AHRS node").
-  double time_jump_back_s_ = 1.0;   // >= this back: reset; less: skip the sample
-  double max_gap_s_ = 0.5;          // forward gap above this: re-align instead of integrating
+  orientation::GateParams<double> step_policy_;  // the filter's time_jump_back_s, max_dt_s
   double accel_clip_mps2_ = 150.0;  // any axis at or above: clipped (0 disables)
   double mag_reject_ratio_ = 2.0;   // |m| beyond ratio x / ref: always rejected (0 disables)
   double mag_expected_norm_ = 0.0;  // > 0: the reference norm instead of the learned one

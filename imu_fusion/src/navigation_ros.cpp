@@ -197,7 +197,10 @@ void NavigationRos::loadParameters() {
   pnh_.param("orientation_yaw_offset_rad", c.orientation_yaw_offset_rad, c.orientation_yaw_offset_rad);
   pnh_.param("max_imu_dt_s", c.max_imu_dt_s, c.max_imu_dt_s);
   pnh_.param("covariance_rate_hz", c.covariance_rate_hz, c.covariance_rate_hz);
-  pnh_.param("time_jump_back_tolerance_s", c.time_jump_back_tolerance_s, c.time_jump_back_tolerance_s);
+  if (pnh_.getParam("time_jump_back_tolerance_s", c.time_jump_back_s))
+    ROS_WARN("navigation: ~time_jump_back_tolerance_s is now ~time_jump_back_s (the stack's one time-jump "
+             "policy): using %.3f s", c.time_jump_back_s);
+  pnh_.param("time_jump_back_s", c.time_jump_back_s, c.time_jump_back_s);
   pnh_.param("max_measurement_age_s", c.max_measurement_age_s, c.max_measurement_age_s);
 }
 

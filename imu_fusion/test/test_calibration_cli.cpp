@@ -152,7 +152,7 @@ TEST(CalibrateCommand, AccPosesInCountsGiveDriverOffsetsAndGains) {
         f << v[0] << ',' << v[1] << ',' << v[2] << '\n';
       }
   }
-  const CommandResult r = runCalibrate("acc --poses --unit counts --method six --csv '" + csv + "' --out '" + yaml + "'");
+  const CommandResult r = runCalibrate("acc --poses --unit counts --method six --gravity-mps2 9.81 --csv '" + csv + "' --out '" + yaml + "'");
   ASSERT_EQ(r.code, 0) << r.out;
   imu_board::BoardCalibration cal;
   std::string error;

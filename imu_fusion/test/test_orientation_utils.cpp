@@ -5,7 +5,9 @@
 #include <cmath>
 
 #include "driven_preprocessor.h"
+#include "imu_fusion/gravity.h"
 #include "imu_fusion/orientation/accel_preprocessor.h"
+#include "imu_fusion/orientation/input_gate.h"
 #include "imu_fusion/orientation/mag_field_monitor.h"
 #include "imu_fusion/orientation/rest_detector.h"
 #include "imu_fusion/orientation/mahony.h"
@@ -185,6 +187,37 @@ TEST(Common, MagMonitorRejectsAndAcceptsNewField) {
   EXPECT_NEAR(m.referenceNorm(), 70, 1.0);
 }
 
+// The one time-step policy: integrate, skip (repeated / slightly older), reset on a jump
+// back of time_jump_back_s or more, reset on a forward gap beyond max_dt_s.
+TEST(Common, TimeStepPolicy) {
+  GateParams<double> p;
+  EXPECT_EQ(classifyStep(0.01, p), StepAction::kIntegrate);
+  EXPECT_EQ(classifyStep(p.max_dt_s, p), StepAction::kIntegrate);
+  EXPECT_EQ(classifyStep(p.max_dt_s + 1e-6, p), StepAction::kResetGap);
+  EXPECT_EQ(classifyStep(0.0, p), StepAction::kSkip);
+  EXPECT_EQ(classifyStep(-0.5, p), StepAction::kSkip);
+  EXPECT_EQ(classifyStep(-p.time_jump_back_s, p), StepAction::kResetJumpBack);
+  EXPECT_EQ(classifyStep(-3600.0, p), StepAction::kResetJumpBack);
+  // Every filter carries the same two parameters with the same defaults.
+  for (const auto& name : orientationFilterNames()) {
+    double back = 0, gap = 0;
+    auto f = makeOrientationFilter(name);
+    ASSERT_TRUE(f->getParam("time_jump_back_s", &back)) << name;
+    ASSERT_TRUE(f->getParam("max_dt_s", &gap)) << name;
+    EXPECT_EQ(back, 1.0) << name;
+    EXPECT_EQ(gap, 0.5) << name;
+  }
+}
+
+// One gravity constant: the filters that use gravity default to standard gravity.
+TEST(Common, GravityIsStandardGravity) {
+  for (const auto& name : orientationFilterNames()) {
+    double g = 0;
+    if (makeOrientationFilter(name)->getParam("gravity_mps2", &g)) EXPECT_EQ(g, imu_fusion::kStandardGravityMps2) << name;
+  }
+  EXPECT_EQ(defaultGravityMps2<float>(), 9.80665f);
+}
+
 TEST(Selection, EveryNameWorksAndParamsAreSettable) {
   for (const auto& name : orientationFilterNames()) {
     auto f = makeOrientationFilter(name);
@@ -231,9 +264,12 @@ TEST(Selection, CfgMatchesCore) {
   ss << in.rdbuf();
   const std::string text = ss.str();
   std::map<std::string, double> cfg;
-  const std::regex re(R"re(gen\.add\("([a-z0-9_]+)", double_t, 0, "[^"]*", ([-0-9.e+]+), )re");
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)
-    cfg[(*it)[1]] = std::stod((*it)[2]);
+  // Doubles as numbers, booleans (bool_t) as True/False: the cores take both as doubles.
+  const std::regex re(R"re(gen\.add\("([a-z0-9_]+)", (?:double_t|bool_t), 0, "[^"]*", ([-0-9.e+]+|True|False)[,)])re");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it) {
+    const std::string v = (*it)[2];
+    cfg[(*it)[1]] = v == "True" ? 1.0 : v == "False" ? 0.0 : std::stod(v);
+  }
   ASSERT_GT(cfg.size(), 40u);
   for (const auto& name : orientationFilterNames()) {
     for (const auto& p : makeOrientationFilter(name)->params()) {
@@ -252,7 +288,7 @@ TEST(Selection, CfgListsExactlyTheFiltersThatUseEachParameter) {
   ss << in.rdbuf();
   const std::string text = ss.str();
   std::map<std::string, std::string> listed;
-  const std::regex re(R"re(gen\.add\("([a-z0-9_]+)", double_t, 0, "[^"]*\[([a-z, ]+)\]", )re");
+  const std::regex re(R"re(gen\.add\("([a-z0-9_]+)", (?:double_t|bool_t), 0, "[^"]*\[([a-z, ]+)\]", )re");
   for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it)
     listed[(*it)[1]] = (*it)[2];
   ASSERT_GT(listed.size(), 40u);

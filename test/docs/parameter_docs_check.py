@@ -548,7 +548,7 @@ class ParameterDocs(unittest.TestCase):
         _, applies = filter_parameters()
         cfg = read('imu_fusion/cfg/Orientation.cfg')
         entries = {}
-        for m in re.finditer(r'gen\.add\("(\w+)",\s*double_t,\s*\d+,\s*"((?:[^"\\]|\\.)*)",\s*([^,]+),', cfg):
+        for m in re.finditer(r'gen\.add\("(\w+)",\s*(?:double_t|bool_t),\s*\d+,\s*"((?:[^"\\]|\\.)*)",\s*([^,)]+)[,)]', cfg):
             entries[m.group(1)] = (m.group(2), normalise(m.group(3)))
         header = [h.lower() for h in frows[0]]
         fi = header.index('filters') if 'filters' in header else None

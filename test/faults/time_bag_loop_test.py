@@ -4,7 +4,7 @@
 The test writes a 6 s recording of a still board (imu/data_raw, imu/mag, pressure,
 gps/fix) and plays it three times over. At each loop /clock and every stamp jump back
 by 6 s. Documented behaviour: the AHRS resets its filter ("time jumped backwards",
-imu_fusion README) and baro_altitude resets its estimator (~time_jump_reset_s 1 s,
+imu_fusion README) and baro_altitude resets its estimator (~time_jump_back_s 1 s,
 counter resets_on_time_jump), and the navigation filter resets ("ROS time jumped back" in its
 log; its counters start over with it) with a history that stays bounded. Checked: all three reset at every loop,
 no output is ever

@@ -7,7 +7,7 @@ stamped with it, in phases:
   normal 2 s | /clock and stamps 30 s back, then normal 6 s.
 Documented behaviour (imu_fusion and baro_altitude READMEs): a stamp that did not
 advance is skipped by the AHRS with a throttled warning, a step back under
-~time_jump_reset_s (1 s) is no reset for baro_altitude, a jump back resets both.
+~time_jump_back_s (1 s) is no reset for baro_altitude, a jump back resets both.
 Checked: skips without resets for duplicates (both) and swaps (baro_altitude; the
 AHRS documents a reset on any backward stamp, so it resets there: counted and
 printed), exactly one reset of each at the jump, AHRS output stamps never repeat and go

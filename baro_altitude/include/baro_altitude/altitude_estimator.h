@@ -60,7 +60,7 @@ struct AltitudeEstimatorConfig {
   Scalar provisional_reference_stddev_m = Scalar(1000.0);
   Scalar gps_reacquire_after_s = Scalar(10.0);   // GPS gated out this long in a row: trust it again
   Scalar max_measurement_lag_s = Scalar(1.0);     // older than the state by more: rejected as stale
-  Scalar time_jump_reset_s = Scalar(1.0);         // a stamp this far back: kTimeJumpedBack
+  Scalar time_jump_back_s = Scalar(1.0);          // a stamp this far back: kTimeJumpedBack (the stack's policy)
   bool use_imu = false;
 };
 
@@ -375,7 +375,7 @@ class AltitudeEstimator {
 
   InputError checkStamp(int64_t t_us, bool have_previous, int64_t previous_us) const {
     if (!have_previous || t_us > previous_us) return InputError::kNone;
-    if (secondsBetween(t_us, previous_us) > config_.time_jump_reset_s) return InputError::kTimeJumpedBack;
+    if (secondsBetween(t_us, previous_us) >= config_.time_jump_back_s) return InputError::kTimeJumpedBack;
     return InputError::kTimeNotMonotonic;
   }
 

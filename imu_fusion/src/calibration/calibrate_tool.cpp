@@ -1,6 +1,6 @@
 // calibrate_tool: the offline calibration computations behind scripts/calibrate.
 //   calibrate_tool mag   --csv FILE [--unit gauss|uT|tesla|counts] [--method ellipsoid|minmax]
-//   calibrate_tool acc   --csv FILE [--unit g|mps2|counts] [--gravity-mps2 9.81]
+//   calibrate_tool acc   --csv FILE [--unit g|mps2|counts] [--gravity-mps2 9.80665]
 //                        [--method auto|six|ellipsoid|aligned] [--poses] [--still-rel-std 0.01]
 //                        [--still-window-s 0.5] [--min-still-s 1]
 //   calibrate_tool gyro  --csv FILE [--unit dps|radps|counts] [--max-std X]
@@ -34,13 +34,14 @@
 #include "imu_fusion/calibration/gyroscope_calibration.h"
 #include "imu_fusion/calibration/magnetometer_calibration.h"
 #include "imu_fusion/calibration/step_response.h"
+#include "imu_fusion/gravity.h"
 
 using namespace imu_fusion::calibration;
 
 namespace {
 
 // The board's datasheet scales (board-protocol.md section 4).
-constexpr double kStandardGravity = 9.80665;
+constexpr double kStandardGravity = imu_fusion::kStandardGravityMps2;
 constexpr double kAccelMps2PerCount = 0.0039 * kStandardGravity;  // ADXL345
 constexpr double kGyroCountsPerDps = 14.375;                      // ITG-3200
 constexpr double kMagCountsPerGauss = 1090.0;                     // HMC5883L gain 1
@@ -229,7 +230,7 @@ std::string magCommand(Args& args) {
 std::string accCommand(Args& args) {
   const std::string unit = args.str("unit", "g");
   const double cpu = countsPerUnit("acc", unit);
-  const double gravity_mps2 = args.num("gravity-mps2", 9.81);
+  const double gravity_mps2 = args.num("gravity-mps2", kStandardGravity);
   if (!(gravity_mps2 > 9.7 && gravity_mps2 < 9.9)) throw UsageError{"--gravity-mps2 must be a local gravity (9.7..9.9)"};
   const double gravity = unit == "g" ? gravity_mps2 / kStandardGravity
                          : unit == "mps2" ? gravity_mps2 : gravity_mps2 / kAccelMps2PerCount;

@@ -7,12 +7,13 @@
 #include <random>
 
 #include "imu_fusion/orientation/mahony.h"
+#include "imu_fusion/gravity.h"
 
 namespace imu_fusion {
 namespace calibration {
 namespace {
 constexpr double kDegPerRad = 180.0 / M_PI;
-constexpr double kGravity = 9.81;
+constexpr double kGravity = kStandardGravityMps2;
 
 // Specific force (up, g) seen by a board at roll/pitch: R^T e_z with R = Ry(p) Rx(r).
 Eigen::Vector3d upInBody(double roll_rad, double pitch_rad) {

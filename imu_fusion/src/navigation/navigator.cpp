@@ -332,7 +332,7 @@ InputResult Navigator::addImu(const ImuSample& s) {
   if (have_imu_t_) {
     dt = s.t_s - last_imu_t_s_;
     if (dt <= 0.0) {
-      if (dt < -cfg_.time_jump_back_tolerance_s) {
+      if (-dt >= cfg_.time_jump_back_s) {
         reset();
         record(Sensor::kImu, InputResult::kResetTimeJumpBack);
         // The sample itself opens the new session.

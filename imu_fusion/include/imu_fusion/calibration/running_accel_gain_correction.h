@@ -22,6 +22,8 @@
 #include <math.h>
 #include <stdint.h>
 
+#include "imu_fusion/gravity.h"
+
 namespace imu_fusion {
 namespace calibration {
 namespace running_gain_detail {
@@ -35,7 +37,7 @@ template <typename Scalar>
 class RunningAccelGainCorrection {
  public:
   struct Config {
-    Scalar gravity = Scalar(9.80665);     // m/s^2 (or the input's unit)
+    Scalar gravity = Scalar(kStandardGravityMps2);     // m/s^2 (or the input's unit)
     Scalar rest_tolerance = Scalar(0.1);  // relative | |a| - g | accepted as rest
     Scalar max_gyro_radps = Scalar(0.05); // rest: |w| below this
     uint32_t min_samples = 200;      // before factor() leaves 1

@@ -12,6 +12,8 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 
+#include "imu_fusion/gravity.h"
+
 namespace imu_fusion {
 namespace navigation {
 
@@ -130,7 +132,7 @@ class ErrorStateFilter {
   mutable PendingTransition pending_;
   double cov_interval_s_ = 0.0;
   ProcessNoise noise_;
-  double gravity_mps2_ = 9.80665;
+  double gravity_mps2_ = kStandardGravityMps2;
   Vec3 last_rate_body_rps_ = Vec3::Zero();
   Vec3 last_accel_world_mps2_ = Vec3::Zero();
 };

@@ -4,6 +4,7 @@
 // continuous odom frame, and the naive double-integration baseline.
 #pragma once
 
+#include "imu_fusion/gravity.h"
 #include "imu_fusion/navigation/error_state_filter.h"
 #include "imu_fusion/navigation/local_datum.h"
 #include "imu_fusion/navigation/naive_integrator.h"
@@ -20,7 +21,7 @@ struct NavigatorConfig {
   ProcessNoise process_noise;
 
   // Gravity: this magnitude, or WGS 84 normal gravity at the datum.
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = kStandardGravityMps2;
   bool gravity_from_latitude = false;
 
   // Mounting. body_from_imu rotates imu_link vectors into base_link.
@@ -120,7 +121,7 @@ struct NavigatorConfig {
   /// propagations, same accuracy (README, navigation section).
   double covariance_rate_hz = 100.0;
   double max_imu_dt_s = 0.1;                ///< larger gaps are bridged, not integrated
-  double time_jump_back_tolerance_s = 0.1;  ///< older IMU stamps: skipped; beyond: reset
+  double time_jump_back_s = 1.0;  ///< an IMU stamp this far back resets; less: skipped (the AHRS's policy)
   double max_measurement_age_s = 0.5;       ///< |t_meas - t_filter| allowed for aids
 };
 

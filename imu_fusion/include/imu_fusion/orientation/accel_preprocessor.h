@@ -12,6 +12,7 @@
 // Portable: no heap, no exceptions, fixed-size state, Scalar float or double.
 #pragma once
 
+#include "imu_fusion/gravity.h"
 #include "imu_fusion/orientation/low_pass.h"
 #include "imu_fusion/orientation/quaternion.h"
 #include "imu_fusion/orientation/scalar_math.h"
@@ -19,10 +20,10 @@
 namespace imu_fusion {
 namespace orientation {
 
-// Gravity's magnitude the orientation filters assume by default, m/s^2: the one
-// constant of the orientation core (the accelerometer input is in m/s^2).
+// Gravity's magnitude the orientation filters assume by default, m/s^2 (the
+// accelerometer input is in m/s^2): standard gravity, the stack's one constant.
 template <typename S>
-constexpr S defaultGravityMps2() { return S(9.81); }
+constexpr S defaultGravityMps2() { return S(kStandardGravityMps2); }
 
 // The accelerometer model of Mahony and the default filter. Defaults describe the board
 // of the thesis (table 2) and an RC aircraft; all are runtime-settable.

@@ -20,15 +20,19 @@ struct GateParams {
   // gyro rad/s (100 rad/s = 5700 deg/s), accelerometer m/s^2 (100 g).
   S max_gyro_rad_s = S(100);
   S max_acc_mps2 = S(1000);
-  // Largest time step integrated in one update; longer steps are clamped, s. This is the
-  // cores' whole time-step policy: a longer gap is integrated as max_dt_s.
+  // The time-step policy of the whole orientation path (classifyStep below): a step
+  // longer than max_dt_s is a gap (an update clamps it to max_dt_s; the AHRS node
+  // re-aligns instead), a stamp time_jump_back_s or more behind the last one is a new
+  // time line (reset), a smaller step back is a sample out of order (skipped), s.
   S max_dt_s = S(0.5);
+  S time_jump_back_s = S(1.0);
 
   template <class V>
   void visit(V&& v) {
     v("max_gyro_rad_s", max_gyro_rad_s, "gyro readings above this are invalid, rad/s");
     v("max_acc_mps2", max_acc_mps2, "accelerometer readings above this are invalid, m/s^2");
     v("max_dt_s", max_dt_s, "largest integrated time step, s");
+    v("time_jump_back_s", time_jump_back_s, "a stamp this far behind the last one resets, s");
   }
 };
 
@@ -73,6 +77,20 @@ bool acceptStepAndGyro(S* dt, S max_dt_s, S designed_dt_s, const InputLimits<S>&
   *g2 = n2;
   *new_step = !sameStep(d, designed_dt_s);
   return true;
+}
+
+// What a stream of stamped samples does with the step from the last sample's stamp.
+enum class StepAction : unsigned char {
+  kIntegrate,      // 0 < step <= max_dt_s
+  kSkip,           // a repeated or slightly older stamp: its time is already integrated
+  kResetJumpBack,  // time_jump_back_s or more back: a new time line (bag loop, /clock reset)
+  kResetGap,       // longer than max_dt_s: the motion in between is unknown
+};
+
+template <typename S>
+StepAction classifyStep(S step_s, const GateParams<S>& p) {
+  if (step_s <= S(0)) return -step_s >= p.time_jump_back_s ? StepAction::kResetJumpBack : StepAction::kSkip;
+  return step_s > p.max_dt_s ? StepAction::kResetGap : StepAction::kIntegrate;
 }
 
 }  // namespace orientation
