@@ -81,6 +81,7 @@ NavigationRos::NavigationRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry/filtered", 50);
   naive_pub_ = nh_.advertise<nav_msgs::Odometry>("odometry/naive", 50);
   fix_pub_ = nh_.advertise<sensor_msgs::NavSatFix>("gps/filtered", 10);
+  accel_pub_ = nh_.advertise<geometry_msgs::AccelWithCovarianceStamped>("accel/filtered", 50);
   if (offer_attitude_) attitude_pub_ = nh_.advertise<sensor_msgs::Imu>("imu/data_nav", 50);
   // /tf as tf2_ros::TransformBroadcaster advertises it (absolute name, queue 100), but
   // published as a shared pointer (the broadcaster publishes by value).
@@ -446,6 +447,7 @@ void NavigationRos::publish(const ros::Time& stamp) {
   }
   odom_pub_.publish(odom_msg);
   naive_pub_.publish(naive_msg);
+  if (!naive_mode_) publishAcceleration(o, stamp);
 
   if (publish_tf_) {
     const tf2_msgs::TFMessage::Ptr tf_msg = boost::make_shared<tf2_msgs::TFMessage>();
@@ -469,6 +471,32 @@ void NavigationRos::publish(const ros::Time& stamp) {
   fix.position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_KNOWN;
   fix_pub_.publish(fix_msg);
   diagnostics_.update();
+}
+
+bool NavigationRos::publishAcceleration(const nav::NavOutput& o, const ros::Time& stamp) {
+  // The sample's white noise: density^2 times the IMU rate.
+  const double density = cfg_.process_noise.accel_noise_density_mps2_rthz;
+  const double noise_var = o.imu_dt_s > 0.0 ? density * density / o.imu_dt_s : 0.0;
+  const nav::Vec3 a = o.linearAccelerationBody();
+  const nav::Mat3 C = o.linearAccelerationCovariance(noise_var);
+  if (!a.allFinite() || !C.allFinite()) {
+    ++accel_not_finite_;
+    ROS_WARN_THROTTLE(5.0, "navigation: acceleration not finite, accel/filtered not published (%llu so far)",
+                      static_cast<unsigned long long>(accel_not_finite_));
+    return false;
+  }
+  const geometry_msgs::AccelWithCovarianceStamped::Ptr msg = boost::make_shared<geometry_msgs::AccelWithCovarianceStamped>();
+  msg->header.stamp = stamp;
+  msg->header.frame_id = base_frame_;
+  msg->accel.accel.linear.x = a.x();
+  msg->accel.accel.linear.y = a.y();
+  msg->accel.accel.linear.z = a.z();
+  // Angular acceleration is not estimated: zero, with its covariance, as robot_localization leaves it.
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) msg->accel.covariance[6 * r + c] = C(r, c);
+  accel_pub_.publish(msg);
+  ++accel_published_;
+  return true;
 }
 
 void NavigationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
@@ -507,6 +535,8 @@ void NavigationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
   stat.add("time jumps back", c.get(nav::Sensor::kImu, nav::InputResult::kResetTimeJumpBack));
   stat.add("attitude offered on imu/data_nav", offering_);
   stat.add("attitude offers", attitude_offers_);
+  stat.add("accel/filtered published", accel_published_);
+  stat.add("accel/filtered not finite", accel_not_finite_);
 }
 
 // ---------------------------------------------------------------------------------------

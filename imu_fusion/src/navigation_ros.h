@@ -7,6 +7,7 @@
 
 #include <baro_altitude/Altitude.h>
 #include <diagnostic_updater/diagnostic_updater.h>
+#include <geometry_msgs/AccelWithCovarianceStamped.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <gps_nmea_bridge/GeoidSeparation.h>
 #include <nav_msgs/Odometry.h>
@@ -43,6 +44,8 @@ class NavigationRos {
   void applyTakeoffAltitude();
   bool onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&);
   void publish(const ros::Time& stamp);
+  // accel/filtered: gravity-free acceleration in base_link; false (and counted) when not finite.
+  bool publishAcceleration(const navigation::NavOutput& o, const ros::Time& stamp);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void warnRejected(navigation::Sensor sensor, navigation::InputResult r);
   // imu/data_nav: the filter's attitude of the IMU frame, while GPS-aided (README
@@ -74,7 +77,8 @@ class NavigationRos {
   double naive_start_t_s_ = -1.0;
 
   ros::Subscriber imu_sub_, mag_sub_, fix_sub_, vel_sub_, alt_sub_, geoid_sub_;
-  ros::Publisher odom_pub_, naive_pub_, fix_pub_, tf_pub_;
+  ros::Publisher odom_pub_, naive_pub_, fix_pub_, tf_pub_, accel_pub_;
+  std::uint64_t accel_published_ = 0, accel_not_finite_ = 0;
   ros::ServiceServer reset_srv_;
 
   ros::Publisher attitude_pub_;  // imu/data_nav

@@ -2,9 +2,11 @@
 // published as imu/data_raw (in a rotated imu_link), imu/mag, gps/fix, gps/vel in real
 // time; checks that odometry/filtered is published, finite, with a positive definite
 // covariance and near the truth, that tf map -> odom -> base_link exists, that
-// gps/filtered and odometry/naive come too, and that ~reset works.
+// gps/filtered and odometry/naive come too, that accel/filtered (base_link) follows the
+// flight's body acceleration and starts only once the filter runs, and that ~reset works.
 #include "test_navigation_flight_sim.h"
 
+#include <geometry_msgs/AccelWithCovarianceStamped.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
@@ -19,6 +21,9 @@
 #include <Eigen/Cholesky>
 
 #include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <vector>
 
 namespace nav = imu_fusion::navigation;
 using nav::Quat;
@@ -30,6 +35,7 @@ struct Received {
   nav_msgs::Odometry last_odom;
   int n_odom = 0, n_naive = 0, n_fix = 0;
   bool all_finite = true, cov_positive = true;
+  std::vector<geometry_msgs::AccelWithCovarianceStamped> accel;
 };
 
 void checkOdom(const nav_msgs::Odometry& o, Received& r) {
@@ -60,6 +66,12 @@ TEST(NavigationNode, PublishesOdometryTfAndFilteredFix) {
                                                         [&](const nav_msgs::Odometry::ConstPtr&) { ++rx.n_naive; });
   ros::Subscriber s3 = nh.subscribe<sensor_msgs::NavSatFix>("gps/filtered", 100,
                                                             [&](const sensor_msgs::NavSatFix::ConstPtr&) { ++rx.n_fix; });
+  std::mutex accel_mutex;
+  ros::Subscriber s4 = nh.subscribe<geometry_msgs::AccelWithCovarianceStamped>(
+      "accel/filtered", 1000, [&](const geometry_msgs::AccelWithCovarianceStamped::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(accel_mutex);
+        rx.accel.push_back(*m);
+      });
   ros::Publisher imu_pub = nh.advertise<sensor_msgs::Imu>("imu/data_raw", 1000);
   ros::Publisher mag_pub = nh.advertise<sensor_msgs::MagneticField>("imu/mag", 200);
   ros::Publisher fix_pub = nh.advertise<sensor_msgs::NavSatFix>("gps/fix", 10);
@@ -92,7 +104,9 @@ TEST(NavigationNode, PublishesOdometryTfAndFilteredFix) {
   const ros::Time t0 = ros::Time::now();
   const ros::WallTime w0 = ros::WallTime::now();
   const Quat q_imu_body = q_body_imu.conjugate();
+  double first_fix_t_s = -1.0;
   for (const nav_sim::Event& e : sim.events()) {
+    if (e.type == nav_sim::EventType::kGpsFix && first_fix_t_s < 0.0) first_fix_t_s = e.t_s;
     // Real time: a burst is fine, the stamps carry the timing.
     const double ahead = e.t_s - (ros::WallTime::now() - w0).toSec();
     if (ahead > 0.002) ros::WallDuration(ahead).sleep();
@@ -169,6 +183,38 @@ TEST(NavigationNode, PublishesOdometryTfAndFilteredFix) {
   EXPECT_TRUE(tf_buffer.canTransform("map", "odom", ros::Time(0), ros::Duration(1.0)));
   EXPECT_TRUE(tf_buffer.canTransform("odom", "base_link", ros::Time(0), ros::Duration(1.0)));
   EXPECT_TRUE(tf_buffer.canTransform("map", "base_link", ros::Time(0), ros::Duration(1.0)));
+
+  // accel/filtered: in base_link, finite, never before the filter initialised (at the
+  // first fix), and the truth's body acceleration once the biases have had a few seconds.
+  std::lock_guard<std::mutex> lock(accel_mutex);
+  ASSERT_GT(rx.accel.size(), 100u);
+  double err_sq = 0.0, nees_sum = 0.0, accel_sq = 0.0;
+  int n = 0;
+  for (const auto& m : rx.accel) {
+    EXPECT_EQ(m.header.frame_id, "base_link");
+    const double t = (m.header.stamp - t0).toSec();
+    EXPECT_GE(t, first_fix_t_s - 1e-6);
+    const Vec3 a(m.accel.accel.linear.x, m.accel.accel.linear.y, m.accel.accel.linear.z);
+    Eigen::Matrix3d C;
+    for (int i = 0; i < 9; ++i) C(i / 3, i % 3) = m.accel.covariance[6 * (i / 3) + i % 3];
+    ASSERT_TRUE(a.allFinite() && C.allFinite());
+    ASSERT_EQ(Eigen::LLT<Eigen::Matrix3d>(C).info(), Eigen::Success);
+    const std::size_t k = static_cast<std::size_t>(std::lround(t * sc.imu_rate_hz));
+    if (t < first_fix_t_s + 4.0 || k < 1 || k + 1 >= sim.truth().size()) continue;
+    const auto& tr = sim.truth();
+    const Vec3 truth = tr[k].q.conjugate() * ((tr[k + 1].v_mps - tr[k - 1].v_mps) / (tr[k + 1].t_s - tr[k - 1].t_s));
+    const Vec3 d = a - truth;
+    err_sq += d.squaredNorm();
+    accel_sq += truth.squaredNorm();
+    nees_sum += d.dot(C.ldlt().solve(d));
+    ++n;
+  }
+  ASSERT_GT(n, 100);
+  const double rmse = std::sqrt(err_sq / n), nees = nees_sum / n;
+  std::printf("accel/filtered: %zu messages, %d scored: RMSE %.3f m/s^2 against a truth of RMS %.3f, mean NEES %.2f\n",
+              rx.accel.size(), n, rmse, std::sqrt(accel_sq / n), nees);
+  EXPECT_LT(rmse, 0.3);
+  EXPECT_LT(nees, 6.0);
 
   ASSERT_TRUE(ros::service::waitForService("navigation_node/reset", ros::Duration(2.0)));
   std_srvs::Empty srv;

@@ -15,6 +15,7 @@
 #include <random>
 
 namespace nav = imu_fusion::navigation;
+using nav::Quat;
 using nav::Vec3;
 using nav_sim::Event;
 using nav_sim::EventType;
@@ -957,4 +958,102 @@ TEST(NavigationUpdate, FilterUpdateEqualsTheDenseFormulas) {
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
+}
+
+// ---------------------------------------------------------------------------------------
+// accel/filtered: the gravity-free body acceleration and its covariance.
+
+namespace {
+
+/// The truth's acceleration of the body origin in the body frame at truth index k.
+Vec3 truthAccelBody(const nav_sim::FlightSim& sim, std::size_t k) {
+  const auto& tr = sim.truth();
+  const double dt = tr[k + 1].t_s - tr[k - 1].t_s;
+  return tr[k].q.conjugate() * ((tr[k + 1].v_mps - tr[k - 1].v_mps) / dt);
+}
+
+}  // namespace
+
+TEST(NavigationAcceleration, MatchesTheTruthAndItsCovarianceIsConsistent) {
+  const nav_sim::FlightSim& sim = defaultFlight();
+  const nav::NavigatorConfig cfg = configFor(sim.config());
+  nav::Navigator navr(cfg);
+  const double rate = sim.config().imu_rate_hz;
+  double err_sq = 0.0, raw_err_sq = 0.0, nees_sum = 0.0;
+  int n = 0;
+  bool finite = true;
+  run(sim, navr, 0.0, nullptr, [&](const Event& e, const nav::Navigator& nv) {
+    if (e.t_s < 20.0 || e.truth_index + 1 >= sim.truth().size()) return;
+    const nav::NavOutput o = nv.output();
+    const Vec3 a = o.linearAccelerationBody();
+    const double noise_var = cfg.process_noise.accel_noise_density_mps2_rthz *
+                             cfg.process_noise.accel_noise_density_mps2_rthz / o.imu_dt_s;
+    const nav::Mat3 C = o.linearAccelerationCovariance(noise_var);
+    finite = finite && a.allFinite() && C.allFinite();
+    const Vec3 d = a - truthAccelBody(sim, e.truth_index);
+    // The same sample with only gravity removed (no bias): what the bias estimate buys.
+    const Vec3 raw = e.imu.accel_mps2 + o.state.orientation.conjugate() * Vec3(0, 0, -o.gravity_mps2);
+    err_sq += d.squaredNorm();
+    raw_err_sq += (raw - truthAccelBody(sim, e.truth_index)).squaredNorm();
+    nees_sum += d.dot(C.ldlt().solve(d));
+    ++n;
+  });
+  ASSERT_GT(n, 1000);
+  EXPECT_NEAR(1.0 / navr.output().imu_dt_s, rate, 1e-6);
+  const double rmse = std::sqrt(err_sq / n), raw_rmse = std::sqrt(raw_err_sq / n), nees = nees_sum / n;
+  std::printf("accel/filtered vs truth after 20 s: RMSE %.3f m/s^2 (bias not removed: %.3f), mean NEES %.2f (3 dof)\n",
+              rmse, raw_rmse, nees);
+  EXPECT_TRUE(finite);
+  // The sensor's own noise is 0.039 m/s^2 per axis (0.068 in 3-D); the bias (0.45 m/s^2
+  // in 3-D) is removed.
+  EXPECT_LT(rmse, 0.15);
+  EXPECT_LT(rmse, 0.5 * raw_rmse);
+  // Consistent: neither overconfident (NEES >> 3) nor uselessly loose (NEES << 3).
+  EXPECT_GT(nees, 0.5);
+  EXPECT_LT(nees, 6.0);
+}
+
+TEST(NavigationAcceleration, CovarianceIsThatOfTheSampledErrorState) {
+  // A state tilted and turning, with a correlated attitude / accelerometer-bias covariance:
+  // the linearised covariance against Monte-Carlo samples of the error state.
+  nav::NavOutput o;
+  o.state.orientation = Quat(Eigen::AngleAxisd(0.7, Vec3::UnitZ()) * Eigen::AngleAxisd(0.3, Vec3::UnitY()) *
+                             Eigen::AngleAxisd(-0.5, Vec3::UnitX()));
+  o.specific_force_body_mps2 = Vec3(1.0, -2.0, 9.0);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  Eigen::Matrix<double, 6, 6> L = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c <= r; ++c) L(r, c) = (r == c ? 1.0 : 0.3) * (r < 3 ? 0.02 : 0.05) * (1.0 + 0.1 * r);
+  const Eigen::Matrix<double, 6, 6> P6 = L * L.transpose();
+  o.covariance.setZero();
+  o.covariance.block<3, 3>(nav::ErrorStateFilter::kAtt, nav::ErrorStateFilter::kAtt) = P6.block<3, 3>(0, 0);
+  o.covariance.block<3, 3>(nav::ErrorStateFilter::kAtt, nav::ErrorStateFilter::kAccelBias) = P6.block<3, 3>(0, 3);
+  o.covariance.block<3, 3>(nav::ErrorStateFilter::kAccelBias, nav::ErrorStateFilter::kAtt) = P6.block<3, 3>(3, 0);
+  o.covariance.block<3, 3>(nav::ErrorStateFilter::kAccelBias, nav::ErrorStateFilter::kAccelBias) = P6.block<3, 3>(3, 3);
+  const Vec3 a0 = o.linearAccelerationBody();
+  nav::Mat3 mc = nav::Mat3::Zero();
+  const int N = 200000;
+  for (int i = 0; i < N; ++i) {
+    Eigen::Matrix<double, 6, 1> z;
+    for (int j = 0; j < 6; ++j) z(j) = n01(rng);
+    const Eigen::Matrix<double, 6, 1> dx = L * z;
+    // True state: q_true = q Exp(dtheta), true bias = estimate + db_a (so f_true = f - db_a).
+    nav::NavOutput t = o;
+    t.state.orientation = o.state.orientation * nav::quatExp(dx.head<3>());
+    t.specific_force_body_mps2 = o.specific_force_body_mps2 - dx.tail<3>();
+    const Vec3 d = t.linearAccelerationBody() - a0;
+    mc += d * d.transpose();
+  }
+  mc /= N;
+  const nav::Mat3 C = o.linearAccelerationCovariance(0.0);
+  std::printf("linearised vs sampled acceleration covariance, largest difference %.2e of %.2e\n",
+              (C - mc).cwiseAbs().maxCoeff(), C.cwiseAbs().maxCoeff());
+  EXPECT_LT((C - mc).cwiseAbs().maxCoeff(), 0.03 * C.cwiseAbs().maxCoeff());
+  // The sample noise is added on the diagonal.
+  EXPECT_NEAR(o.linearAccelerationCovariance(0.25)(1, 1) - C(1, 1), 0.25, 1e-12);
+  // At rest and level the acceleration is zero.
+  nav::NavOutput rest;
+  rest.specific_force_body_mps2 = Vec3(0.0, 0.0, rest.gravity_mps2);
+  EXPECT_LT(rest.linearAccelerationBody().norm(), 1e-12);
 }

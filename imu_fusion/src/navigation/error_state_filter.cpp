@@ -34,6 +34,7 @@ void ErrorStateFilter::initialise(const NominalState& x, const ErrorCovariance& 
   pending_ = PendingTransition();  // P is the covariance at the filter time
   last_rate_body_rps_.setZero();
   last_accel_world_mps2_.setZero();
+  last_force_body_mps2_ = -(x_.orientation.conjugate() * gravityVector());  // at rest until the first step
 }
 
 void ErrorStateFilter::predict(const Vec3& f_meas, const Vec3& w_meas, double dt) {
@@ -50,6 +51,7 @@ void ErrorStateFilter::predict(const Vec3& f_meas, const Vec3& w_meas, double dt
   x_.orientation = (x_.orientation * dq).normalized();
   last_rate_body_rps_ = w;
   last_accel_world_mps2_ = a_world;
+  last_force_body_mps2_ = f;
   const double gm_phi = std::exp(-dt / std::max(noise_.gps_bias_time_constant_s, 1e-3));
   x_.gps_bias_m *= gm_phi;
 

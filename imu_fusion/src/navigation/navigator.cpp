@@ -55,6 +55,27 @@ Mat3 NavOutput::attitudeCovarianceWorld() const {
   return R * covariance.block<3, 3>(6, 6) * R.transpose();
 }
 
+Vec3 NavOutput::linearAccelerationBody() const {
+  // a = f + R' g: the specific force less the (body-frame) gravity reaction.
+  return specific_force_body_mps2 + state.orientation.conjugate() * Vec3(0.0, 0.0, -gravity_mps2);
+}
+
+Mat3 NavOutput::linearAccelerationCovariance(double noise_variance_mps2_2) const {
+  // Jacobian of a with respect to the error state [dtheta, db_a]: [ [R' g]x, -I ].
+  const Vec3 g_body = state.orientation.conjugate() * Vec3(0.0, 0.0, -gravity_mps2);
+  Eigen::Matrix<double, 3, 6> J;
+  J.leftCols<3>() = skew(g_body);
+  J.rightCols<3>() = -Mat3::Identity();
+  Eigen::Matrix<double, 6, 6> P;
+  P.block<3, 3>(0, 0) = covariance.block<3, 3>(ErrorStateFilter::kAtt, ErrorStateFilter::kAtt);
+  P.block<3, 3>(0, 3) = covariance.block<3, 3>(ErrorStateFilter::kAtt, ErrorStateFilter::kAccelBias);
+  P.block<3, 3>(3, 0) = covariance.block<3, 3>(ErrorStateFilter::kAccelBias, ErrorStateFilter::kAtt);
+  P.block<3, 3>(3, 3) = covariance.block<3, 3>(ErrorStateFilter::kAccelBias, ErrorStateFilter::kAccelBias);
+  // Propagated covariance, plus the sample's own noise; symmetrised against rounding.
+  const Mat3 C = J * P * J.transpose() + Mat3::Identity() * std::max(0.0, noise_variance_mps2_2);
+  return 0.5 * (C + C.transpose());
+}
+
 Navigator::Navigator(const NavigatorConfig& config) {
   setConfig(config);
   reset();
@@ -79,6 +100,7 @@ void Navigator::reset() {
   filter_.setGravity(cfg_.gravity_from_latitude && datum_.isSet() ? datum_.normalGravityMps2() : cfg_.gravity_mps2);
   naive_.clear();
   have_imu_t_ = false;
+  last_imu_dt_s_ = 0.0;
   have_prev_rate_ = false;
   angular_accel_body_rps2_.setZero();
   window_n_ = 0;
@@ -344,6 +366,7 @@ InputResult Navigator::addImu(const ImuSample& s) {
   }
   have_imu_t_ = true;
   last_imu_t_s_ = s.t_s;
+  if (dt > 0.0 && dt <= cfg_.max_imu_dt_s) last_imu_dt_s_ = dt;
 
   const Vec3 f_body_raw = cfg_.body_from_imu * s.accel_mps2;
   const Vec3 w_body = cfg_.body_from_imu * s.gyro_rps;
@@ -680,6 +703,9 @@ NavOutput Navigator::output(bool sync_covariance) const {
   o.naive_position_m = naive_.position();
   o.naive_velocity_mps = naive_.velocity();
   o.naive_orientation = naive_.orientation();
+  o.specific_force_body_mps2 = filter_.lastSpecificForce();
+  o.gravity_mps2 = filter_.gravity();
+  o.imu_dt_s = last_imu_dt_s_;
   return o;
 }
 

@@ -105,6 +105,8 @@ class ErrorStateFilter {
   const Vec3& lastAngularRate() const { return last_rate_body_rps_; }
   /// World-frame acceleration (gravity removed) of the last prediction.
   const Vec3& lastAccelerationWorld() const { return last_accel_world_mps2_; }
+  /// Bias-corrected specific force of the last prediction, body frame.
+  const Vec3& lastSpecificForce() const { return last_force_body_mps2_; }
 
  private:
   /// Product Phi = F_k ... F_1 of the first-order transitions F = I + A dt of the pending
@@ -133,6 +135,7 @@ class ErrorStateFilter {
   double gravity_mps2_ = 9.80665;
   Vec3 last_rate_body_rps_ = Vec3::Zero();
   Vec3 last_accel_world_mps2_ = Vec3::Zero();
+  Vec3 last_force_body_mps2_ = Vec3::Zero();
 };
 
 /// Skew-symmetric (cross-product) matrix: skew(a) * b = a x b.

@@ -137,10 +137,22 @@ struct NavOutput {
   Vec3 naive_position_m = Vec3::Zero();
   Vec3 naive_velocity_mps = Vec3::Zero();
   Quat naive_orientation = Quat::Identity();
+  /// Bias- and lever-arm-corrected specific force of the last IMU sample (body frame),
+  /// the gravity removed from it and that sample's interval, for the acceleration.
+  Vec3 specific_force_body_mps2 = Vec3::Zero();
+  double gravity_mps2 = 9.80665;
+  double imu_dt_s = 0.0;
   /// Position covariance (3x3, map) and attitude covariance about the map axes (3x3).
   Mat3 positionCovariance() const { return covariance.block<3, 3>(0, 0); }
   Mat3 velocityCovariance() const { return covariance.block<3, 3>(3, 3); }
   Mat3 attitudeCovarianceWorld() const;
+  /// Gravity-free acceleration of the body origin in the body frame (m/s^2):
+  /// a = (f - b_a) + R' g, the corrected specific force plus gravity seen in the body.
+  Vec3 linearAccelerationBody() const;
+  /// Its covariance (m^2/s^4) to first order in the error state: an attitude error
+  /// dtheta tilts the gravity removed by [R' g]x dtheta, an accelerometer bias error
+  /// adds -db_a, and the sample's own white noise adds `noise_variance_mps2_2` per axis.
+  Mat3 linearAccelerationCovariance(double noise_variance_mps2_2) const;
 };
 
 class Navigator {
@@ -227,6 +239,7 @@ class Navigator {
   // Time.
   bool have_imu_t_ = false;
   double last_imu_t_s_ = 0.0;
+  double last_imu_dt_s_ = 0.0;  ///< interval of the last integrated sample
   // Lever arm: previous bias-corrected rate and filtered angular acceleration.
   bool have_prev_rate_ = false;
   Vec3 prev_rate_body_rps_ = Vec3::Zero();
