@@ -1,4 +1,4 @@
-# gps_nmea_bridge_node: NMEA 0183 -> gps/fix, gps/vel, gps/time_reference. Loaded into
+# gps_nmea_bridge_node: NMEA 0183 -> gps/fix, gps/vel(_cov), gps/heading, gps/course, gps/time_reference. Loaded into
 # the node's private namespace (<rosparam command="load" file=".../config/gps.yaml"/>).
 # Every key is optional; the default is given after "Default". Units in the names.
 # Full description: gps_nmea_bridge/README.md.
@@ -23,6 +23,12 @@ uere_rtk_fixed_m: 0.05     # m, RTK fixed (quality 4). Default 0.05
 
 epoch_timeout_s: 0.3       # s of silence that closes an epoch whose end is not learned yet. Default 0.3
 fix_timeout_s: 2.0         # s without sentences (ERROR) / without a fix (WARN) on diagnostics. Default 2.0
+
+# Heading (HDT/THS) on gps/heading, course over ground on gps/course, velocity with
+# covariance on gps/vel_cov. NMEA carries no accuracy for any of them.
+heading_stddev_rad: 0.02   # rad, 1 sigma of gps/heading's yaw. Default 0.02
+velocity_stddev_mps: 0.1   # m/s, 1 sigma per horizontal axis of gps/vel_cov (and the course's). Default 0.1
+course_min_speed_mps: 1.0  # m/s, gps/course only at or above this speed. Default 1.0
 
 # Geoid for receivers that send no geoid separation (GeographicLib; needs the model
 # installed, e.g. geographiclib-get-geoids egm96-5; else MSL altitude with one warning).

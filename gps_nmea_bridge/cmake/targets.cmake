@@ -71,6 +71,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/log_through_node.test DEPENDENCIES gps_nmea_bridge_node nmea_dump)
   add_rostest(test/skytraq_log_through_node.test DEPENDENCIES gps_nmea_bridge_node nmea_dump)
   add_rostest(test/serial_reconnect.test DEPENDENCIES gps_nmea_bridge_node)
+  add_rostest(test/heading_through_node.test DEPENDENCIES gps_nmea_bridge_node)
   # End to end with the virtual board (targets of imu_board_driver).
   if(TARGET virtual_board AND TARGET board_driver_node)
     add_rostest(test/virtual_board_gps.test

@@ -1,5 +1,7 @@
 #include "gps_nmea_bridge/epoch_assembler.h"
 
+#include <cstring>
+
 namespace gps_nmea {
 namespace {
 
@@ -215,8 +217,16 @@ void EpochAssembler::merge(const Sentence& s) {
       break;
     }
     case SentenceType::kHDT:
+      fill(&fix_.heading_deg, s.heading.heading_deg);
+      break;
     case SentenceType::kTHS:
-      if (s.heading.mode != 'V') fill(&fix_.heading_deg, s.heading.heading_deg);
+      // NMEA 4.1 mode: A autonomous, E estimated (dead reckoning), M manual, S simulator,
+      // V invalid; anything else is no valid heading either.
+      if (std::strchr("AEMS", s.heading.mode) != nullptr && s.heading.mode != '\0') {
+        fill(&fix_.heading_deg, s.heading.heading_deg);
+      } else {
+        ++counters_.heading_invalid;
+      }
       break;
     case SentenceType::kCount:
       break;

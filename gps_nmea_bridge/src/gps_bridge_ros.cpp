@@ -4,6 +4,8 @@
 
 #include <GeographicLib/Geoid.hpp>
 #include <geometry_msgs/TwistStamped.h>
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <sensor_msgs/Imu.h>
 #include <sensor_msgs/NavSatFix.h>
 #include <sensor_msgs/TimeReference.h>
 
@@ -24,6 +26,28 @@ const char* kind_name(uint32_t kind, char* buf) {
   buf[4] = type[2];
   buf[5] = '\0';
   return buf;
+}
+
+// A yaw as sensor_msgs/Imu with only an orientation: yaw about z, roll and pitch not
+// measured (kUnmeasuredVariance), angular velocity and acceleration not provided
+// (covariance element 0 = -1, as sensor_msgs/Imu says).
+sensor_msgs::Imu yaw_message(const std_msgs::Header& header, const Yaw& yaw) {
+  sensor_msgs::Imu m;
+  m.header = header;
+  m.orientation.w = std::cos(0.5 * yaw.yaw_rad);
+  m.orientation.z = std::sin(0.5 * yaw.yaw_rad);
+  m.orientation_covariance[0] = kUnmeasuredVariance;
+  m.orientation_covariance[4] = kUnmeasuredVariance;
+  m.orientation_covariance[8] = yaw.variance_rad2;
+  m.angular_velocity_covariance[0] = -1.0;
+  m.linear_acceleration_covariance[0] = -1.0;
+  return m;
+}
+
+void ensure_positive(const char* name, double* value, double def) {
+  if (std::isfinite(*value) && *value > 0.0) return;
+  ROS_ERROR("gps_nmea_bridge: ~%s must be positive; using %g", name, def);
+  *value = def;
 }
 
 }  // namespace
@@ -49,6 +73,15 @@ GpsBridgeRos::GpsBridgeRos(ros::NodeHandle& nh, ros::NodeHandle& pnh) : updater_
     }
   }
   if (!std::isfinite(epoch_timeout_s_) || epoch_timeout_s_ <= 0.0) epoch_timeout_s_ = 0.3;
+  pnh.param("heading_stddev_rad", motion_.heading_stddev_rad, motion_.heading_stddev_rad);
+  pnh.param("velocity_stddev_mps", motion_.velocity_stddev_mps, motion_.velocity_stddev_mps);
+  ensure_positive("heading_stddev_rad", &motion_.heading_stddev_rad, MotionConfig{}.heading_stddev_rad);
+  ensure_positive("velocity_stddev_mps", &motion_.velocity_stddev_mps, MotionConfig{}.velocity_stddev_mps);
+  pnh.param("course_min_speed_mps", motion_.course_min_speed_mps, motion_.course_min_speed_mps);
+  if (!std::isfinite(motion_.course_min_speed_mps) || motion_.course_min_speed_mps < 0.0) {
+    ROS_ERROR("gps_nmea_bridge: ~course_min_speed_mps must be >= 0; using 1.0");
+    motion_.course_min_speed_mps = 1.0;
+  }
   ParserOptions options;
   options.require_checksum = require_checksum;
   stream_.parser().set_options(options);
@@ -74,6 +107,9 @@ GpsBridgeRos::GpsBridgeRos(ros::NodeHandle& nh, ros::NodeHandle& pnh) : updater_
 
   fix_pub_ = nh.advertise<sensor_msgs::NavSatFix>("gps/fix", 10);
   vel_pub_ = nh.advertise<geometry_msgs::TwistStamped>("gps/vel", 10);
+  vel_cov_pub_ = nh.advertise<geometry_msgs::TwistWithCovarianceStamped>("gps/vel_cov", 10);
+  heading_pub_ = nh.advertise<sensor_msgs::Imu>("gps/heading", 10);
+  course_pub_ = nh.advertise<sensor_msgs::Imu>("gps/course", 10);
   time_pub_ = nh.advertise<sensor_msgs::TimeReference>("gps/time_reference", 10);
   // Latched: a consumer started late still learns the separation before the next fix.
   geoid_pub_ = nh.advertise<gps_nmea_bridge::GeoidSeparation>("gps/geoid_separation", 1, /*latch=*/true);
@@ -208,6 +244,24 @@ void GpsBridgeRos::on_fix(const Fix& fix) {
     vel.twist.linear.x = v->east_mps;
     vel.twist.linear.y = v->north_mps;
     vel_pub_.publish(vel);
+    // The same with its covariance: NMEA reports no velocity accuracy, so the parameter's.
+    geometry_msgs::TwistWithCovarianceStamped vel_cov;
+    vel_cov.header = out.header;
+    vel_cov.twist.twist = vel.twist;
+    const std::array<double, 9> c = velocity_covariance_enu(motion_);
+    for (int i = 0; i < 9; ++i) vel_cov.twist.covariance[6 * (i / 3) + i % 3] = c[i];
+    for (int i = 3; i < 6; ++i) vel_cov.twist.covariance[7 * i] = kUnmeasuredVariance;  // no angular rate
+    vel_cov_pub_.publish(vel_cov);
+  }
+  if (const auto yaw = heading_yaw(fix, motion_)) {
+    heading_pub_.publish(yaw_message(out.header, *yaw));
+    ++headings_published_;
+  }
+  if (const auto yaw = course_yaw(fix, motion_)) {
+    course_pub_.publish(yaw_message(out.header, *yaw));
+    ++courses_published_;
+  } else if (enu_velocity(fix)) {
+    ++courses_below_speed_;
   }
   if (!gnss_stamp.isZero()) {
     sensor_msgs::TimeReference tr;
@@ -260,6 +314,10 @@ void GpsBridgeRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("port reopens", port_reopens_);
   stat.add("fix age [s]", fix_age);
   stat.add("fixes published", fixes_published_);
+  stat.add("headings published", headings_published_);
+  stat.add("headings invalid (THS mode)", a.heading_invalid);
+  stat.add("courses published", courses_published_);
+  stat.add("courses below speed", courses_below_speed_);
   stat.add("geoid separation source", to_string(last_geoid_.source));
   stat.add("geoid separation [m]", last_geoid_.separation_m ? std::to_string(*last_geoid_.separation_m) : "unknown");
   if (last_fix_) {

@@ -1,5 +1,6 @@
 #include "gps_nmea_bridge/navsat_conversion.h"
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <limits>
@@ -97,6 +98,33 @@ std::optional<EnuVelocity> enu_velocity(const Fix& fix) {
   if (!fix.speed_mps || !fix.course_deg || nav_status_of(fix) == kNoFix) return std::nullopt;
   const double course_rad = *fix.course_deg * kPi / 180.0;
   return EnuVelocity{*fix.speed_mps * std::sin(course_rad), *fix.speed_mps * std::cos(course_rad)};
+}
+
+double enu_yaw_rad(double bearing_deg) {
+  // yaw = 90 deg - bearing, wrapped into (-180, 180].
+  double yaw_deg = std::fmod(90.0 - bearing_deg, 360.0);
+  if (yaw_deg <= -180.0) yaw_deg += 360.0;
+  if (yaw_deg > 180.0) yaw_deg -= 360.0;
+  return yaw_deg * kPi / 180.0;
+}
+
+std::optional<Yaw> heading_yaw(const Fix& fix, const MotionConfig& config) {
+  if (!fix.heading_deg || !std::isfinite(*fix.heading_deg)) return std::nullopt;
+  return Yaw{enu_yaw_rad(*fix.heading_deg), config.heading_stddev_rad * config.heading_stddev_rad};
+}
+
+std::optional<Yaw> course_yaw(const Fix& fix, const MotionConfig& config) {
+  if (!enu_velocity(fix) || !std::isfinite(*fix.course_deg) || !std::isfinite(*fix.speed_mps)) return std::nullopt;
+  // Below the threshold (and at a standstill) the course is noise.
+  const double speed = *fix.speed_mps;
+  if (speed < config.course_min_speed_mps || speed <= 0.0) return std::nullopt;
+  const double sigma_rad = std::min(config.velocity_stddev_mps / speed, kPi);
+  return Yaw{enu_yaw_rad(*fix.course_deg), sigma_rad * sigma_rad};
+}
+
+std::array<double, 9> velocity_covariance_enu(const MotionConfig& config) {
+  const double var = config.velocity_stddev_mps * config.velocity_stddev_mps;
+  return {var, 0.0, 0.0, 0.0, var, 0.0, 0.0, 0.0, kUnmeasuredVariance};
 }
 
 std::optional<double> unix_time_s(const Fix& fix) {

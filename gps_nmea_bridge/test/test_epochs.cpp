@@ -305,3 +305,29 @@ TEST(Epochs, RepairedRmcGivesVelocityAndDate) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Epochs, HeadingFromHdtAndValidThsOnlyInvalidThsCounted) {
+  SentenceFeed run;
+  run.feed({"$GPRMC,100000.00,A,5155.55442,N,00434.65873,E,10.0,45.0,210810,,,A", "$GPHDT,30.5,T"});
+  run.feed({"$GPRMC,100001.00,A,5155.55442,N,00434.65873,E,10.0,45.0,210810,,,A", "$GNTHS,90.0,A"});
+  run.feed({"$GPRMC,100002.00,A,5155.55442,N,00434.65873,E,10.0,45.0,210810,,,A", "$GNTHS,200.0,V"});
+  run.feed({"$GPRMC,100003.00,A,5155.55442,N,00434.65873,E,10.0,45.0,210810,,,A", "$GNTHS,350.0,E"});
+  run.feed({"$GPRMC,100004.00,A,5155.55442,N,00434.65873,E,10.0,45.0,210810,,,A", "$GNTHS,10.0,X"});
+  run.finish();
+  ASSERT_EQ(run.fixes.size(), 5u);
+  ASSERT_TRUE(run.fixes[0].heading_deg);
+  EXPECT_DOUBLE_EQ(*run.fixes[0].heading_deg, 30.5);
+  ASSERT_TRUE(run.fixes[1].heading_deg);
+  EXPECT_DOUBLE_EQ(*run.fixes[1].heading_deg, 90.0);
+  EXPECT_FALSE(run.fixes[2].heading_deg);  // V: invalid
+  ASSERT_TRUE(run.fixes[3].heading_deg);   // E: estimated, still a heading
+  EXPECT_DOUBLE_EQ(*run.fixes[3].heading_deg, 350.0);
+  EXPECT_FALSE(run.fixes[4].heading_deg);  // not a mode NMEA defines
+  EXPECT_EQ(run.stream.assembler().counters().heading_invalid, 2u);
+  // The heading never replaces the course over ground.
+  EXPECT_DOUBLE_EQ(*run.fixes[0].course_deg, 45.0);
+}
+
+}  // namespace

@@ -175,3 +175,59 @@ TEST(GeoidSeparation, ReceiverFirstThenItsLastThenModelElseNone) {
   h.geoid_sep_m = std::nan("");
   EXPECT_EQ(bare.update(h).source, GeoidSource::kNone);
 }
+
+TEST(Motion, BearingsBecomeEnuYaw) {
+  // REP 103: yaw counter-clockwise from east.
+  EXPECT_NEAR(enu_yaw_rad(0.0), M_PI / 2, 1e-12);     // north
+  EXPECT_NEAR(enu_yaw_rad(90.0), 0.0, 1e-12);         // east
+  EXPECT_NEAR(enu_yaw_rad(180.0), -M_PI / 2, 1e-12);  // south
+  EXPECT_NEAR(enu_yaw_rad(270.0), M_PI, 1e-12);       // west: +pi, not -pi
+  EXPECT_NEAR(enu_yaw_rad(350.0), 100.0 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(enu_yaw_rad(359.99), 90.01 * M_PI / 180, 1e-12);
+  for (double b = 0.0; b < 360.0; b += 7.3) {
+    const double y = enu_yaw_rad(b);
+    EXPECT_GT(y, -M_PI);
+    EXPECT_LE(y, M_PI);
+    // The same direction: east = cos(yaw) = sin(bearing).
+    EXPECT_NEAR(std::cos(y), std::sin(b * M_PI / 180), 1e-12);
+    EXPECT_NEAR(std::sin(y), std::cos(b * M_PI / 180), 1e-12);
+  }
+}
+
+TEST(Motion, HeadingCourseAndVelocityCovariance) {
+  MotionConfig c;
+  c.heading_stddev_rad = 0.03;
+  c.velocity_stddev_mps = 0.2;
+  c.course_min_speed_mps = 2.0;
+  Fix f = good_fix();
+  EXPECT_FALSE(heading_yaw(f, c));
+  f.heading_deg = 30.0;
+  const auto h = heading_yaw(f, c);
+  ASSERT_TRUE(h);
+  EXPECT_NEAR(h->yaw_rad, 60.0 * M_PI / 180, 1e-12);
+  EXPECT_DOUBLE_EQ(h->variance_rad2, 0.03 * 0.03);
+
+  // Course: only at or above the speed threshold, variance (sigma_v / speed)^2.
+  f.course_deg = 45.0;
+  f.speed_mps = 1.9;
+  EXPECT_FALSE(course_yaw(f, c));
+  f.speed_mps = 4.0;
+  const auto k = course_yaw(f, c);
+  ASSERT_TRUE(k);
+  EXPECT_NEAR(k->yaw_rad, M_PI / 4, 1e-12);
+  EXPECT_DOUBLE_EQ(k->variance_rad2, (0.2 / 4.0) * (0.2 / 4.0));
+  // Not without a valid fix, not with a threshold of zero at a standstill.
+  Fix no_fix = f;
+  no_fix.mode = 1;
+  no_fix.quality = 0;
+  EXPECT_FALSE(course_yaw(no_fix, c));
+  c.course_min_speed_mps = 0.0;
+  f.speed_mps = 0.0;
+  EXPECT_FALSE(course_yaw(f, c));
+
+  const std::array<double, 9> v = velocity_covariance_enu(c);
+  EXPECT_DOUBLE_EQ(v[0], 0.04);
+  EXPECT_DOUBLE_EQ(v[4], 0.04);
+  EXPECT_DOUBLE_EQ(v[8], kUnmeasuredVariance);
+  EXPECT_DOUBLE_EQ(v[1] + v[2] + v[3] + v[5] + v[6] + v[7], 0.0);
+}

@@ -39,7 +39,7 @@ struct Fix {
   std::optional<double> hdop, vdop, pdop;
   std::optional<double> speed_mps, course_deg;  // over ground; course from true north
   std::optional<double> sigma_lat_m, sigma_lon_m, sigma_alt_m, range_rms_m;  // GST
-  std::optional<double> heading_deg;  // HDT/THS, from true north
+  std::optional<double> heading_deg;  // HDT, or THS of mode A/E/M/S; from true north
   uint8_t systems = 0;  // GnssSystem bits of the systems used in the solution
 
   // Height above the WGS 84 ellipsoid: MSL altitude + geoid separation, when both known.
@@ -53,6 +53,7 @@ struct Fix {
 struct AssemblerCounters {
   uint64_t epochs = 0;        // fixes handed out
   uint64_t late = 0;          // sentences dropped for an epoch already closed (rule 3)
+  uint64_t heading_invalid = 0;  // THS whose mode is V (invalid) or unknown: heading dropped
 };
 
 class EpochAssembler {

@@ -42,9 +42,11 @@ class GpsBridgeRos {
   double epoch_timeout_s_ = 0.3;
   double fix_timeout_s_ = 2.0;
   ConversionConfig conversion_;
+  MotionConfig motion_;
 
   ros::Subscriber sentence_sub_;
   ros::Publisher fix_pub_, vel_pub_, time_pub_, geoid_pub_;
+  ros::Publisher vel_cov_pub_, heading_pub_, course_pub_;
   ros::Timer quiet_timer_, diag_timer_;
   diagnostic_updater::Updater updater_;
 
@@ -59,6 +61,7 @@ class GpsBridgeRos {
   GeoidSource last_geoid_source_ = GeoidSource::kNone;
   bool warned_msl_ = false;
   uint64_t fixes_published_ = 0;
+  uint64_t headings_published_ = 0, courses_published_ = 0, courses_below_speed_ = 0;
   uint64_t port_reopens_ = 0;
   std::string port_state_;
   uint64_t damaged_reported_ = 0;  // bad + malformed + truncated + over-long, last warned

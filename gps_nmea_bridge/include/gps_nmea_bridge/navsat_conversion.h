@@ -57,6 +57,37 @@ struct EnuVelocity {
 };
 std::optional<EnuVelocity> enu_velocity(const Fix& fix);
 
+// Variance given to what a message has a field for but the receiver does not measure
+// (roll and pitch of a GPS heading, vertical and angular velocity): large enough that a
+// filter fusing the field learns nothing from it.
+constexpr double kUnmeasuredVariance = 1.0e6;
+
+// Parameters of the heading, course and velocity outputs (README: parameters).
+struct MotionConfig {
+  double heading_stddev_rad = 0.02;   // HDT/THS heading, 1 sigma (NMEA carries none)
+  double velocity_stddev_mps = 0.1;   // horizontal velocity per axis, 1 sigma (NMEA carries none)
+  double course_min_speed_mps = 1.0;  // course over ground only at or above this speed
+};
+
+// A bearing in degrees clockwise from true north as a REP 103 ENU yaw: radians
+// counter-clockwise from east, in (-pi, pi].
+double enu_yaw_rad(double bearing_deg);
+
+struct Yaw {
+  double yaw_rad = 0.0;       // ENU
+  double variance_rad2 = 0.0;
+};
+// The true heading (HDT, or THS of a valid mode) as ENU yaw, variance
+// heading_stddev_rad^2; empty when the epoch has none.
+std::optional<Yaw> heading_yaw(const Fix& fix, const MotionConfig& config);
+// The course over ground (RMC/VTG) as ENU yaw when the fix is valid and the speed at
+// least course_min_speed_mps; variance (velocity_stddev_mps / speed)^2, the angle a
+// velocity error across the track turns it by.
+std::optional<Yaw> course_yaw(const Fix& fix, const MotionConfig& config);
+// ENU velocity covariance (row-major 3x3, m^2/s^2) of enu_velocity(): velocity_stddev_mps^2
+// east and north, kUnmeasuredVariance up (NMEA has no vertical speed).
+std::array<double, 9> velocity_covariance_enu(const MotionConfig& config);
+
 // UTC date + time of day to seconds since the Unix epoch; empty without a date.
 std::optional<double> unix_time_s(const Fix& fix);
 
