@@ -62,4 +62,5 @@ if(CATKIN_ENABLE_TESTING)
   # Synthetic, no data needed: stamps out of order / 60 s back / a gap, clipped
   # accelerometer, a magnet (issue 10).
   add_rostest(test/ahrs_robustness.test DEPENDENCIES ahrs_node)
+  add_rostest(test/ahrs_mag_frame.test DEPENDENCIES ahrs_node)
 endif()

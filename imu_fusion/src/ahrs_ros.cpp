@@ -203,6 +203,7 @@ void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
     return;
   }
   ++count_.imu;
+  imu_frame_ = msg->header.frame_id;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   double acc[3] = {a.x, a.y, a.z};
   bool acc_usable = true;
@@ -287,8 +288,9 @@ void AhrsRos::imuCallback(const sensor_msgs::Imu::ConstPtr& msg) {
   pending_mag_.erase(due, pending_mag_.end());
   std::stable_sort(ready.begin(), ready.end(),
                    [](const PendingMag& x, const PendingMag& y) { return x.stamp < y.stamp; });
-  for (const PendingMag& p : ready) {
+  for (PendingMag& p : ready) {
     double moved[3];
+    if (!magIntoImuFrame(p.frame, p.m)) continue;
     if (carryMagToNow(p.m, p.stamp, moved)) applyMag(moved, p.stamp);
     else ++count_.mag_stale;
   }
@@ -396,7 +398,7 @@ void AhrsRos::magCallback(const sensor_msgs::MagneticField::ConstPtr& msg) {
                       count_.mag_invalid);
     return;
   }
-  const double mag[3] = {m.x, m.y, m.z};
+  double mag[3] = {m.x, m.y, m.z};
   const ros::Time ts = msg->header.stamp;
   // Ahead of the IMU stream (or before the first sample): applied right after the IMU
   // sample of the same time. Far behind it (the clock jumped back and this reading
@@ -406,14 +408,47 @@ void AhrsRos::magCallback(const sensor_msgs::MagneticField::ConstPtr& msg) {
     PendingMag p;
     p.stamp = ts;
     std::copy(mag, mag + 3, p.m);
+    p.frame = msg->header.frame_id;
     pending_mag_.push_back(p);
     if (pending_mag_.size() > kMaxPendingMag) pending_mag_.pop_front();
     return;
   }
-  // Late: carried over the rotation since its stamp.
+  // Late: into the IMU's frame, then carried over the rotation since its stamp.
+  if (!magIntoImuFrame(msg->header.frame_id, mag)) return;
   double moved[3];
   if (carryMagToNow(mag, ts, moved)) applyMag(moved, ts);
   else ++count_.mag_stale;
+}
+
+bool AhrsRos::magIntoImuFrame(const std::string& mag_frame, double* m) {
+  // Same frame (or a sensor that names none): no rotation, no lookup.
+  if (mag_frame.empty() || mag_frame == imu_frame_ || imu_frame_.empty()) return true;
+  if (!have_mount_ || mount_imu_frame_ != imu_frame_ || mount_mag_frame_ != mag_frame) {
+    // A rigid mounting: looked up once for this pair of frames, then kept.
+    try {
+      ++count_.mag_tf_lookups;
+      const geometry_msgs::TransformStamped t = tf_buffer_.lookupTransform(imu_frame_, mag_frame, ros::Time(0));
+      tf2::fromMsg(t.transform.rotation, mount_);
+      mount_.normalize();
+      mount_imu_frame_ = imu_frame_;
+      mount_mag_frame_ = mag_frame;
+      have_mount_ = true;
+      ROS_INFO("ahrs: imu/mag in %s: rotated into %s by tf before fusion", mag_frame.c_str(), imu_frame_.c_str());
+    } catch (const tf2::TransformException& ex) {
+      // Fusing the reading unrotated would turn the heading by the mounting: dropped.
+      ++count_.mag_no_transform;
+      last_mag_no_tf_wall_ = ros::WallTime::now();
+      ROS_WARN_THROTTLE(5.0, "ahrs: no tf %s <- %s (%s): imu/mag reading dropped (%lu so far)", imu_frame_.c_str(),
+                        mag_frame.c_str(), ex.what(), count_.mag_no_transform);
+      return false;
+    }
+  }
+  // m_imu = q_imu_mag m_mag q_imu_mag*.
+  const tf2::Vector3 v = tf2::quatRotate(mount_, tf2::Vector3(m[0], m[1], m[2]));
+  m[0] = v.x();
+  m[1] = v.y();
+  m[2] = v.z();
+  return true;
 }
 
 void AhrsRos::velCallback(const geometry_msgs::TwistStamped::ConstPtr& msg) {
@@ -647,6 +682,8 @@ void AhrsRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
                   last_mag_ratio_);
     add(b);
   }
+  if (!last_mag_no_tf_wall_.isZero() && (now - last_mag_no_tf_wall_).toSec() < kWarnHoldS)
+    add("no tf from the magnetometer's frame to the IMU's: magnetometer readings dropped");
   // Which attitude imu/data carries; the AHRS alone is normal without GPS, so it is no warning.
   const bool aided = aided_attitude_ && aided_.source() == AidedAttitude::Source::kAided;
   const char* source = !aided_attitude_ ? "ahrs (aided_attitude off)" : aided ? "gps_aided" : "ahrs";
@@ -682,6 +719,8 @@ void AhrsRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   stat.add("mag_rejected", count_.mag_disturbed);
   stat.add("mag_invalid", count_.mag_invalid);
   stat.add("mag_stale", count_.mag_stale);
+  stat.add("mag_no_transform", count_.mag_no_transform);
+  stat.add("mag_tf_lookups", count_.mag_tf_lookups);
   stat.add("aligned_with_mag", count_.align_mag);
   stat.add("aligned_tilt_only", count_.align_tilt_only);
   stat.addf("mag_reference_norm", "%g", mag_expected_norm_ > 0 ? mag_expected_norm_ : mag_monitor_.referenceNorm());

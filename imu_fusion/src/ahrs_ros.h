@@ -25,6 +25,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/MagneticField.h>
+#include <tf2/LinearMath/Quaternion.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/transform_listener.h>
@@ -45,6 +46,9 @@ class AhrsRos {
 
   void imuCallback(const sensor_msgs::Imu::ConstPtr& msg);
   void magCallback(const sensor_msgs::MagneticField::ConstPtr& msg);
+  // A reading in `mag_frame` rotated into the IMU's frame (the static tf, looked up once
+  // per pair of frames); false when that transform is not known: the reading is dropped.
+  bool magIntoImuFrame(const std::string& mag_frame, double* m);
   void velCallback(const geometry_msgs::TwistStamped::ConstPtr& msg);
   // imu/data_nav: checked, then offered against the AHRS's orientation of its stamp
   // (kept until the AHRS has processed that stamp when it arrives first).
@@ -134,6 +138,11 @@ class AhrsRos {
   // (the field belongs to the place, not to the time line).
   orientation::MagFieldMonitor<double> mag_monitor_;
   orientation::MagRejectParams<double> mag_params_;
+  // The IMU's frame (imu/data_raw's frame_id) and the magnetometer's mounting in it.
+  std::string imu_frame_;
+  std::string mount_imu_frame_, mount_mag_frame_;  // the pair mount_ belongs to
+  bool have_mount_ = false;
+  tf2::Quaternion mount_;  // imu <- mag
   ros::Time last_mag_stamp_;
   bool have_mag_stamp_ = false;
   double last_gyr_rate_rad_s_ = 0;
@@ -144,9 +153,10 @@ class AhrsRos {
     unsigned long imu = 0, published = 0, imu_non_finite = 0, accel_invalid = 0, accel_clipped = 0;
     unsigned long out_of_order = 0, duplicate = 0, resets_time_jump = 0, resets_gap = 0;
     unsigned long mag_accepted = 0, mag_disturbed = 0, mag_invalid = 0, mag_stale = 0;
+    unsigned long mag_no_transform = 0, mag_tf_lookups = 0;
     unsigned long align_mag = 0, align_tilt_only = 0;
   } count_;
-  ros::WallTime last_imu_wall_, last_clip_wall_, last_mag_reject_wall_;
+  ros::WallTime last_imu_wall_, last_clip_wall_, last_mag_reject_wall_, last_mag_no_tf_wall_;
   diagnostic_updater::Updater diagnostics_;
   ros::WallTimer diag_timer_;
   // A magnetometer reading stamped after the last processed IMU sample (it overtook the
@@ -154,7 +164,8 @@ class AhrsRos {
   // corrections follows the stamps, not the transport; at most one sample period late.
   struct PendingMag {
     ros::Time stamp;
-    double m[3];
+    double m[3];        // in `frame`, rotated into the IMU's when applied
+    std::string frame;
   };
   std::deque<PendingMag> pending_mag_;  // bounded (kMaxPendingMag), oldest first
   static constexpr double kAlignFloorS = 1.0;
