@@ -9,6 +9,7 @@ topics:
   - {topic: /gps/nmea_sentence, rate_hz: 5}
   - {topic: /gps/fix, rate_hz: 0.8, max_rate_hz: 1.5, frame_id: gps}
   - {topic: /gps/vel, rate_hz: 0.8}
+  - {topic: /gps/vel_cov, rate_hz: 0.8, frame_id: gps}
   - {topic: /imu/data, rate_hz: 400, frame_id: imu_link}
   - {topic: /imu/data_ahrs, rate_hz: 400, frame_id: imu_link}
   - {topic: /imu/data_nav, rate_hz: 40, frame_id: imu_link}
@@ -16,6 +17,7 @@ topics:
   - {topic: /altitude/baro, rate_hz: 20}
   - {topic: /odometry/filtered, rate_hz: 40}
   - {topic: /odometry/naive, rate_hz: 40}
+  - {topic: /accel/filtered, rate_hz: 40, frame_id: base_link}
   - {topic: /gps/filtered, rate_hz: 10}
   - {topic: /diagnostics, rate_hz: 1}
 tf_chain: [[map, odom], [odom, base_link], [base_link, imu_link], [map, imu_link]]

@@ -61,6 +61,8 @@ COVARIANCES = {
     "sensor_msgs/MagneticField": [("magnetic_field_covariance", 3)],
     "sensor_msgs/NavSatFix": [("position_covariance", 3)],
     "nav_msgs/Odometry": [("pose.covariance", 6), ("twist.covariance", 6)],
+    "geometry_msgs/AccelWithCovarianceStamped": [("accel.covariance", 6)],
+    "geometry_msgs/TwistWithCovarianceStamped": [("twist.covariance", 6)],
 }
 
 
