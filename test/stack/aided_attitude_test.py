@@ -5,7 +5,8 @@ With GPS, imu/data carries the navigation filter's attitude: its covariance is n
 AHRS's (imu/data_ahrs) and the AHRS's diagnostics say gps_aided; in the outage, once the
 switch is blended, imu/data is the AHRS alone, orientation and covariance, and the
 diagnostics say ahrs; with the GPS back, aided again. imu/data stays near the truth
-while aided and does not jump at the switch to the AHRS.
+while aided and does not jump at the switch to the AHRS. accel/filtered (base_link) is the
+truth's body acceleration (its velocity differenced), with a consistent covariance.
 """
 import math
 import threading
@@ -14,6 +15,7 @@ import unittest
 import rospy
 import rostest
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import AccelWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, NavSatFix
 
@@ -35,6 +37,11 @@ def quat(o):
     return (o.w, o.x, o.y, o.z)
 
 
+def rotate(q, v):
+    """v rotated by the unit quaternion q (w, x, y, z)."""
+    return qmul(qmul(q, (0.0,) + tuple(v)), (q[0], -q[1], -q[2], -q[3]))[1:]
+
+
 class AidedAttitudeOnVirtualBoard(unittest.TestCase):
     def test_switches_through_an_outage(self):
         rospy.init_node("aided_attitude_test")
@@ -43,7 +50,7 @@ class AidedAttitudeOnVirtualBoard(unittest.TestCase):
         blend_s = float(rospy.get_param("/ahrs/aided_blend_s", 2.0))
         max_age_s = float(rospy.get_param("/navigation/aided_attitude_max_gps_age_s", 2.5))
         lock = threading.Lock()
-        imu, ahrs, truth, fixes, diag = {}, {}, [], [], []
+        imu, ahrs, truth, fixes, diag, accel = {}, {}, [], [], [], []
 
         def on_imu(store):
             def cb(m):
@@ -53,7 +60,15 @@ class AidedAttitudeOnVirtualBoard(unittest.TestCase):
 
         def on_truth(m):
             with lock:
-                truth.append((m.header.stamp.to_sec(), quat(m.pose.pose.orientation)))
+                truth.append((m.header.stamp.to_sec(), quat(m.pose.pose.orientation),
+                              (m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z)))
+
+        def on_accel(m):
+            c = m.accel.covariance
+            with lock:
+                accel.append((m.header.stamp.to_sec(), m.header.frame_id,
+                              (m.accel.accel.linear.x, m.accel.accel.linear.y, m.accel.accel.linear.z),
+                              [[c[6 * r + k] for k in range(3)] for r in range(3)]))
 
         def on_fix(m):
             if m.status.status >= 0:
@@ -72,9 +87,12 @@ class AidedAttitudeOnVirtualBoard(unittest.TestCase):
         rospy.Subscriber("virtual_board/truth", Odometry, on_truth, queue_size=500)
         rospy.Subscriber("gps/fix", NavSatFix, on_fix, queue_size=50)
         rospy.Subscriber("diagnostics", DiagnosticArray, on_diag, queue_size=100)
+        rospy.Subscriber("accel/filtered", AccelWithCovarianceStamped, on_accel, queue_size=5000)
         rospy.sleep(listen_s)
         with lock:
             imu, ahrs, truth, fixes, diag = dict(imu), dict(ahrs), list(truth), list(fixes), list(diag)
+            accel = list(accel)
+        self.checkAcceleration(accel, truth)
 
         self.assertGreater(len(fixes), 10, "too few GPS fixes")
         gaps = [(b - a, a, b) for a, b in zip(fixes, fixes[1:])]
@@ -128,6 +146,41 @@ class AidedAttitudeOnVirtualBoard(unittest.TestCase):
         self.assertIn("ahrs", sources)
         first_ahrs = sources.index("ahrs")
         self.assertIn("gps_aided", sources[first_ahrs:], "not gps_aided again after the outage: %s" % sources)
+
+    def checkAcceleration(self, accel, truth):
+        """accel/filtered against the truth's body acceleration: the truth's world velocity
+        differenced over its samples (board-clock spacing 1 / truth_rate_hz; the stamps are
+        the publishing times), rotated into base_link."""
+        rate = float(rospy.get_param("/virtual_board/truth_rate_hz", 50.0))
+        self.assertGreater(len(accel), 1000, "too few accel/filtered messages")
+        self.assertEqual({f for _, f, _, _ in accel}, {"base_link"})
+        v_world = [rotate(q, vb) for _, q, vb in truth]
+        truth_accel = []  # (stamp, body acceleration)
+        for k in range(1, len(truth) - 1):
+            a_world = [(v_world[k + 1][i] - v_world[k - 1][i]) * rate / 2.0 for i in range(3)]
+            q = truth[k][1]
+            truth_accel.append((truth[k][0], rotate((q[0], -q[1], -q[2], -q[3]), a_world)))
+        times = [t for t, _ in truth_accel]
+        err_sq, nees, truth_sq, n = 0.0, 0.0, 0.0, 0
+        j = 0
+        start = accel[0][0] + 5.0  # the accelerometer bias estimate settles
+        for t, _, a, c in accel:
+            while j + 1 < len(times) and abs(times[j + 1] - t) <= abs(times[j] - t):
+                j += 1
+            if t < start or not times or abs(times[j] - t) > 0.012:
+                continue
+            d = [a[i] - truth_accel[j][1][i] for i in range(3)]
+            err_sq += sum(x * x for x in d)
+            truth_sq += sum(x * x for x in truth_accel[j][1])
+            # Normalised by the diagonal (the cross terms are small): a per-axis NEES.
+            nees += sum(d[i] * d[i] / c[i][i] for i in range(3))
+            n += 1
+        self.assertGreater(n, 500, "too few accel/filtered messages matched to the truth")
+        rmse, mean_nees = math.sqrt(err_sq / n), nees / n
+        rospy.loginfo("accel/filtered vs the truth's body acceleration: %d samples, RMSE %.3f m/s^2 "
+                      "(truth RMS %.3f), mean NEES %.2f (3 axes)", n, rmse, math.sqrt(truth_sq / n), mean_nees)
+        self.assertLess(rmse, 0.5)
+        self.assertLess(mean_nees, 9.0)
 
 
 if __name__ == "__main__":
