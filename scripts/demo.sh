@@ -40,6 +40,7 @@ echo "demo: ${duration_s} s simulated flight on the virtual board (real time), r
 roslaunch -p "${DEMO_MASTER_PORT:-11321}" "$top/launch/virtual_board.launch" \
   duration_s:="$duration_s" record:=true bag:="$out/demo.bag" truth_csv:="$out/truth.csv" \
   hidden:=true unit:="$unit" seed:="$seed" calibration:="$out/calibration.yaml" site:="$out/site.yaml" \
+  port:="/tmp/imu_board_demo_$$" \
   > "$out/roslaunch.log" 2>&1 || true
 # rosbag record is stopped by roslaunch with SIGINT; give it a moment to close the bag.
 for _ in $(seq 1 20); do [ -f "$out/demo.bag" ] && break; sleep 0.5; done

@@ -87,7 +87,9 @@ def fly(a, k, seed_dir, calibration, site_yaml, bag):
     cmd = ["roslaunch", "-p", str(port), os.path.join(TOP, "launch", "virtual_board.launch"),
            "hidden:=true", "unit:=%d" % k, "seed:=%d" % k, "duration_s:=%g" % a.duration_s,
            "speed:=%g" % a.speed, "publish_clock:=true", "calibration:=" + calibration, "site:=" + site_yaml,
-           "record:=true", "bag:=" + bag]
+           "record:=true", "bag:=" + bag,
+           # A pty path of its own: another stack (a test, a demo) never takes this board.
+           "port:=/tmp/imu_board_eval_%d" % port]
     timeout = a.duration_s / a.speed + 120.0
     with open(os.path.join(seed_dir, "roslaunch.log"), "w") as out:
         p = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env, start_new_session=True)

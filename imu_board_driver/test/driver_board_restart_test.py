@@ -85,6 +85,8 @@ class BoardRestart(unittest.TestCase):
         finally:
             board.kill()
             board.wait()
+            if os.path.islink(self.port):  # a board killed with -9 leaves its pty link behind
+                os.unlink(self.port)
 
 
 if __name__ == "__main__":
