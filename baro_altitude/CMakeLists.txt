@@ -6,17 +6,15 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp std_msgs sensor_msgs diagnostic_updater nodelet pluginlib message_generation gps_nmea_bridge)
-
-include(cmake/messages.cmake OPTIONAL)   # add_message_files + generate_messages
+  roscpp std_msgs sensor_msgs diagnostic_updater nodelet pluginlib imu_stack_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES baro_altitude_core baro_altitude_ros
-  CATKIN_DEPENDS roscpp std_msgs sensor_msgs diagnostic_updater message_runtime gps_nmea_bridge)
+  CATKIN_DEPENDS roscpp std_msgs sensor_msgs diagnostic_updater imu_stack_msgs)
 
 set(IMU_STACK_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "real sensor data for tests")
 include_directories(include ${catkin_INCLUDE_DIRS})
 
-include(cmake/targets.cmake OPTIONAL)
-include(cmake/nodelets.cmake OPTIONAL)   # the node as a nodelet
+include(cmake/targets.cmake)
+include(cmake/nodelets.cmake)   # the node as a nodelet

@@ -10,11 +10,9 @@
   <depend>std_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>diagnostic_updater</depend>
-  <depend>message_generation</depend>
   <depend>nodelet</depend>    <!-- the node also as a nodelet (nodelet_plugins.xml) -->
   <depend>pluginlib</depend>
-  <depend>message_runtime</depend>
-  <depend>gps_nmea_bridge</depend>  <!-- GeoidSeparation.msg (gps/geoid_separation) -->
+  <depend>imu_stack_msgs</depend>  <!-- Altitude (out), GeoidSeparation (in) -->
   <test_depend>rostest</test_depend>
   <test_depend>rosbag</test_depend>
   <export>

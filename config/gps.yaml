@@ -26,6 +26,6 @@ fix_timeout_s: 2.0         # s without sentences (ERROR) / without a fix (WARN) 
 
 # Geoid for receivers that send no geoid separation (GeographicLib; needs the model
 # installed, e.g. geographiclib-get-geoids egm96-5; else MSL altitude with one warning).
-# The separation in use is published on gps/geoid_separation (gps_nmea_bridge/GeoidSeparation).
+# The separation in use is published on gps/geoid_separation (imu_stack_msgs/GeoidSeparation).
 geoid_model: egm96-5       # Default egm96-5
 geoid_path: ""             # directory of the geoid files, "" = GeographicLib's default. Default ""

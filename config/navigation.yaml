@@ -61,7 +61,7 @@ use_gps_heading: true
 gps_heading_min_speed_mps: 5.0
 crab_angle_tolerance_rad: 0.1
 
-# Barometer (baro_altitude/Altitude)
+# Barometer (imu_stack_msgs/Altitude)
 use_baro: true
 baro_topic: altitude/baro          # the barometer alone (altitude = baro_altitude's blend would count the GPS twice)
 baro_default_stddev_m: 0.5

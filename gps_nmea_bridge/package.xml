@@ -11,14 +11,13 @@
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>diagnostic_updater</depend>
-  <depend>imu_board_driver</depend>
+  <depend>imu_stack_msgs</depend>  <!-- NmeaSentence (in), GeoidSeparation (out) -->
   <depend>geographiclib</depend>
-  <depend>message_generation</depend>
-  <depend>message_runtime</depend>
   <depend>nodelet</depend>    <!-- the node also as a nodelet (nodelet_plugins.xml) -->
   <depend>pluginlib</depend>
   <exec_depend>rospy</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>imu_board_driver</test_depend>  <!-- virtual_board_gps.test -->
   <test_depend>rosbag</test_depend>
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>

@@ -7,7 +7,7 @@ add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
   roscpp roslib rosgraph_msgs sensor_msgs geometry_msgs nav_msgs diagnostic_msgs
-  imu_board_driver gps_nmea_bridge baro_altitude)
+  imu_stack_msgs gps_nmea_bridge)
 # Boost.Beast and Boost.Asio are header-only in 1.74; system for error_code.
 find_package(Boost REQUIRED COMPONENTS system)
 find_package(Threads REQUIRED)
@@ -16,7 +16,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ground_station_core
   CATKIN_DEPENDS roscpp roslib rosgraph_msgs sensor_msgs geometry_msgs nav_msgs diagnostic_msgs
-    imu_board_driver gps_nmea_bridge baro_altitude)
+    imu_stack_msgs gps_nmea_bridge)
 
 include_directories(include ${catkin_INCLUDE_DIRS})
 

@@ -13,12 +13,13 @@
   <depend>geometry_msgs</depend>
   <depend>nav_msgs</depend>
   <depend>diagnostic_msgs</depend>
-  <depend>imu_board_driver</depend>
-  <depend>gps_nmea_bridge</depend>
-  <depend>baro_altitude</depend>
+  <depend>imu_stack_msgs</depend>
+  <depend>gps_nmea_bridge</depend>  <!-- the NMEA parser (gps_nmea_parser) -->
   <depend>boost</depend>
   <exec_depend>rosbag</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>imu_board_driver</test_depend>
+  <test_depend>baro_altitude</test_depend>
   <test_depend>imu_fusion</test_depend>
   <test_depend>rospy</test_depend>
   <test_depend>python3-websocket</test_depend>

@@ -17,10 +17,9 @@
   <depend>nav_msgs</depend>   <!-- virtual_board: truth as nav_msgs/Odometry -->
   <depend>rosbag</depend>     <!-- virtual_board: replay of a bag -->
   <depend>rosgraph_msgs</depend>  <!-- virtual_board: ~publish_clock -->
-  <depend>message_generation</depend>
   <depend>nodelet</depend>    <!-- the node also as a nodelet (nodelet_plugins.xml) -->
   <depend>pluginlib</depend>
-  <depend>message_runtime</depend>
+  <depend>imu_stack_msgs</depend>  <!-- RawSample, NmeaSentence, SendFrame, Gather -->
   <test_depend>rostest</test_depend>
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>

@@ -7,7 +7,6 @@
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <depend>roscpp</depend>
-  <depend>std_msgs</depend>
   <depend>std_srvs</depend>
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
@@ -17,9 +16,7 @@
   <depend>tf2_geometry_msgs</depend>
   <depend>diagnostic_updater</depend>
   <depend>dynamic_reconfigure</depend>
-  <depend>imu_board_driver</depend>
-  <depend>baro_altitude</depend>
-  <depend>gps_nmea_bridge</depend>  <!-- imu_stack: the whole stack in one process -->
+  <depend>imu_stack_msgs</depend>  <!-- Altitude, GeoidSeparation (in); Gather (scripts/calibrate) -->
   <depend>nodelet</depend>    <!-- the node also as a nodelet (nodelet_plugins.xml) -->
   <depend>pluginlib</depend>
   <depend>tf2_msgs</depend>

@@ -74,7 +74,7 @@
   </group>
 
   <!-- One process, one thread. -->
-  <node if="$(eval arg('single_process') and not arg('use_nodelets'))" pkg="imu_fusion" type="imu_stack"
+  <node if="$(eval arg('single_process') and not arg('use_nodelets'))" pkg="imu_stack" type="imu_stack"
         name="imu_stack" output="screen">
     <param name="driver" value="$(arg driver_in_process)"/>
     <param name="gps" value="$(arg gps)"/>

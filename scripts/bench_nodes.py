@@ -40,7 +40,7 @@ def pick_build_dir(requested):
     # The nodes may not be built in the Release bench tree; fall back to the main tree.
     needed = ["devel/lib/imu_fusion/ahrs_node", "devel/lib/imu_fusion/latency_probe",
               "devel/lib/libimu_fusion_nodelets.so", "devel/lib/libimu_board_driver_nodelets.so",
-              "devel/lib/imu_fusion/imu_stack"]
+              "devel/lib/imu_stack/imu_stack"]
     for d in [requested, "build/ws"]:
         if d and all(os.path.exists(os.path.join(ROOT, d, f)) for f in needed):
             return os.path.join(ROOT, d)

@@ -11,6 +11,11 @@ import math
 import numpy as np
 import rosbag
 
+# The stack's types under their names since imu_stack_msgs and before (same md5sums:
+# older bags carry the old names).
+NMEA_TYPES = ("nmea_msgs/Sentence", "imu_stack_msgs/NmeaSentence", "imu_board_driver/NmeaSentence")
+ALTITUDE_TYPES = ("imu_stack_msgs/Altitude", "baro_altitude/Altitude")
+
 # role -> (message type or types, names in order of preference, find by type when no name matches)
 ROLES = collections.OrderedDict([
     ("imu_raw", ("sensor_msgs/Imu", ["imu/data_raw", "imu_raw", "imu/raw"], False)),
@@ -18,12 +23,12 @@ ROLES = collections.OrderedDict([
     ("mag", ("sensor_msgs/MagneticField", ["imu/mag", "mag", "imu/magnetic_field"], True)),
     ("pressure", ("sensor_msgs/FluidPressure", ["pressure", "imu/pressure"], True)),
     ("temperature", ("sensor_msgs/Temperature", ["temperature", "imu/temperature"], True)),
-    ("nmea", (("nmea_msgs/Sentence", "imu_board_driver/NmeaSentence"), ["gps/nmea_sentence", "nmea_sentence"], True)),
+    ("nmea", (NMEA_TYPES, ["gps/nmea_sentence", "nmea_sentence"], True)),
     ("gps_fix", ("sensor_msgs/NavSatFix", ["gps/fix", "fix", "gps/fix_raw"], True)),
     ("gps_vel", ("geometry_msgs/TwistStamped", ["gps/vel", "vel"], False)),
     ("gps_filtered", ("sensor_msgs/NavSatFix", ["gps/filtered"], False)),
-    ("altitude", ("baro_altitude/Altitude", ["altitude"], False)),
-    ("altitude_baro", ("baro_altitude/Altitude", ["altitude/baro"], False)),
+    ("altitude", (ALTITUDE_TYPES, ["altitude"], False)),
+    ("altitude_baro", (ALTITUDE_TYPES, ["altitude/baro"], False)),
     ("odom", ("nav_msgs/Odometry", ["odometry/filtered"], False)),
     ("odom_naive", ("nav_msgs/Odometry", ["odometry/naive"], False)),
     ("truth", ("nav_msgs/Odometry", ["virtual_board/truth"], False)),

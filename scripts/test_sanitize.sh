@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `make test-sanitize`: builds the ROS-free cores of the four packages and every
+# `make test-sanitize`: builds the ROS-free cores of the packages and every
 # ROS-free gtest (test/sanitize, found from the packages' cmake files) with
 # AddressSanitizer + UndefinedBehaviorSanitizer (+ LeakSanitizer), replays the fuzzers'
 # regression inputs, runs everything, and ends with "N passed, M failed, K skipped" (gtest cases;

@@ -10,6 +10,8 @@
   <test_depend>rosbag</test_depend>
   <test_depend>imu_board_driver</test_depend>
   <test_depend>imu_fusion</test_depend>
+  <test_depend>imu_stack</test_depend>
+  <test_depend>imu_stack_msgs</test_depend>
   <test_depend>gps_nmea_bridge</test_depend>
   <test_depend>baro_altitude</test_depend>
   <test_depend>imu_board_firmware</test_depend>

@@ -40,10 +40,10 @@ set_target_properties(ulog_altitude_compare PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_BIN_DESTINATION})
 
 # The node: thin ROS wiring around the core. The class (BaroAltitudeRos) is compiled
-# once into baro_altitude_ros, linked by the node, the nodelet and imu_fusion's imu_stack.
+# once into baro_altitude_ros, linked by the node, the nodelet and the single-process imu_stack.
 add_library(baro_altitude_ros src/baro_altitude_ros.cpp)
 target_link_libraries(baro_altitude_ros PUBLIC baro_altitude_core ${catkin_LIBRARIES})
-add_dependencies(baro_altitude_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+add_dependencies(baro_altitude_ros ${catkin_EXPORTED_TARGETS})
 add_executable(baro_altitude_node src/baro_altitude_node.cpp)
 target_link_libraries(baro_altitude_node baro_altitude_ros)
 
@@ -82,7 +82,7 @@ if(CATKIN_ENABLE_TESTING)
   endif()
   find_package(rostest REQUIRED)
   add_rostest(test/baro_altitude_node.test
-    DEPENDENCIES baro_altitude_node ${PROJECT_NAME}_generate_messages_py)
+    DEPENDENCIES baro_altitude_node imu_stack_msgs_generate_messages_py)
   add_rostest(test/baro_altitude_geoid.test
-    DEPENDENCIES baro_altitude_node ${PROJECT_NAME}_generate_messages_py)
+    DEPENDENCIES baro_altitude_node imu_stack_msgs_generate_messages_py)
 endif()

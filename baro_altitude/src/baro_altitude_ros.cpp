@@ -217,19 +217,19 @@ void BaroAltitudeRos::onFix(const sensor_msgs::NavSatFix::ConstPtr& msg) {
   publishIfNew(msg->header);
 }
 
-void BaroAltitudeRos::onGeoidSeparation(const gps_nmea_bridge::GeoidSeparation::ConstPtr& msg) {
+void BaroAltitudeRos::onGeoidSeparation(const imu_stack_msgs::GeoidSeparation::ConstPtr& msg) {
   if (!std::isfinite(msg->geoid_separation_m) || std::fabs(msg->geoid_separation_m) > 200.0) {
     handle(InputError::kNotFinite, "gps/geoid_separation");  // the geoid is within +-110 m
     return;
   }
   if (!have_geoid_msg_ || msg->source != geoid_msg_.source) {
-    if (msg->source == gps_nmea_bridge::GeoidSeparation::SOURCE_NONE)
+    if (msg->source == imu_stack_msgs::GeoidSeparation::SOURCE_NONE)
       ROS_WARN("baro_altitude: the GPS knows no geoid separation (receiver sends none, no geoid model): "
                "its altitude is taken as MSL, as gps_nmea_bridge publishes it then");
     else
       ROS_INFO("baro_altitude: geoid separation %.2f m from the %s (gps/geoid_separation)",
                msg->geoid_separation_m,
-               msg->source == gps_nmea_bridge::GeoidSeparation::SOURCE_RECEIVER ? "receiver" : "geoid model");
+               msg->source == imu_stack_msgs::GeoidSeparation::SOURCE_RECEIVER ? "receiver" : "geoid model");
   }
   geoid_msg_ = *msg;
   have_geoid_msg_ = true;
@@ -254,8 +254,8 @@ const char* BaroAltitudeRos::geoidSourceName() const {
   if (std::isfinite(params_.geoid_separation_m)) return "parameter ~geoid_separation_m";
   if (!have_geoid_msg_) return "unknown (no gps/geoid_separation yet): GPS not used";
   switch (geoid_msg_.source) {
-    case gps_nmea_bridge::GeoidSeparation::SOURCE_RECEIVER: return "receiver (gps/geoid_separation)";
-    case gps_nmea_bridge::GeoidSeparation::SOURCE_MODEL: return "geoid model (gps/geoid_separation)";
+    case imu_stack_msgs::GeoidSeparation::SOURCE_RECEIVER: return "receiver (gps/geoid_separation)";
+    case imu_stack_msgs::GeoidSeparation::SOURCE_MODEL: return "geoid model (gps/geoid_separation)";
     default: return "none known: GPS altitude is the receiver's MSL (gps/geoid_separation)";
   }
 }

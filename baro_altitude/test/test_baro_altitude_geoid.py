@@ -14,8 +14,8 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import FluidPressure, NavSatFix, NavSatStatus
 
-from baro_altitude.msg import Altitude
-from gps_nmea_bridge.msg import GeoidSeparation
+from imu_stack_msgs.msg import Altitude
+from imu_stack_msgs.msg import GeoidSeparation
 
 
 class GeoidTest(unittest.TestCase):

@@ -14,7 +14,7 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import FluidPressure, NavSatFix, NavSatStatus, Temperature
 
-from baro_altitude.msg import Altitude
+from imu_stack_msgs.msg import Altitude
 
 
 class NodeTest(unittest.TestCase):

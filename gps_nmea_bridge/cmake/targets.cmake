@@ -54,12 +54,12 @@ endif()
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_package(GeographicLib REQUIRED)
 # The class (GpsBridgeRos) is compiled once into gps_nmea_bridge_ros, linked by the
-# node, the nodelet and imu_fusion's single-process imu_stack.
+# node, the nodelet and the single-process imu_stack.
 add_library(gps_nmea_bridge_ros src/gps_bridge_ros.cpp)
 target_include_directories(gps_nmea_bridge_ros PRIVATE ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(gps_nmea_bridge_ros PUBLIC gps_nmea_parser ${catkin_LIBRARIES}
   ${GeographicLib_LIBRARIES} pthread)
-add_dependencies(gps_nmea_bridge_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+add_dependencies(gps_nmea_bridge_ros ${catkin_EXPORTED_TARGETS})
 install(TARGETS gps_nmea_bridge_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
@@ -72,10 +72,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/skytraq_log_through_node.test DEPENDENCIES gps_nmea_bridge_node nmea_dump)
   add_rostest(test/serial_reconnect.test DEPENDENCIES gps_nmea_bridge_node)
   # End to end with the virtual board (targets of imu_board_driver).
-  if(TARGET virtual_board AND TARGET board_driver_node)
-    add_rostest(test/virtual_board_gps.test
-      DEPENDENCIES gps_nmea_bridge_node virtual_board board_driver_node)
-  endif()
+  add_rostest(test/virtual_board_gps.test
+    DEPENDENCIES gps_nmea_bridge_node virtual_board board_driver_node)
 endif()
 
 # libFuzzer target over the whole decoding chain (issue 10's `make fuzz` can run it):

@@ -7,7 +7,7 @@
 #include <sensor_msgs/NavSatFix.h>
 #include <sensor_msgs/TimeReference.h>
 
-#include "gps_nmea_bridge/GeoidSeparation.h"
+#include "imu_stack_msgs/GeoidSeparation.h"
 
 #include "gps_nmea_bridge/serial_line.h"
 
@@ -76,7 +76,7 @@ GpsBridgeRos::GpsBridgeRos(ros::NodeHandle& nh, ros::NodeHandle& pnh) : updater_
   vel_pub_ = nh.advertise<geometry_msgs::TwistStamped>("gps/vel", 10);
   time_pub_ = nh.advertise<sensor_msgs::TimeReference>("gps/time_reference", 10);
   // Latched: a consumer started late still learns the separation before the next fix.
-  geoid_pub_ = nh.advertise<gps_nmea_bridge::GeoidSeparation>("gps/geoid_separation", 1, /*latch=*/true);
+  geoid_pub_ = nh.advertise<imu_stack_msgs::GeoidSeparation>("gps/geoid_separation", 1, /*latch=*/true);
 
   updater_.setHardwareID(port_.empty() ? "nmea-topic" : port_);
   updater_.add("GPS", this, &GpsBridgeRos::diagnose);
@@ -100,7 +100,7 @@ GpsBridgeRos::~GpsBridgeRos() {
   if (serial_thread_.joinable()) serial_thread_.join();
 }
 
-void GpsBridgeRos::on_sentence(const imu_board_driver::NmeaSentence::ConstPtr& msg) {
+void GpsBridgeRos::on_sentence(const imu_stack_msgs::NmeaSentence::ConstPtr& msg) {
   const ros::Time stamp = msg->header.stamp.isZero() ? ros::Time::now() : msg->header.stamp;
   std::lock_guard<std::mutex> lock(mutex_);
   last_sentence_time_ = ros::Time::now();
@@ -193,7 +193,7 @@ void GpsBridgeRos::on_fix(const Fix& fix) {
   fix_pub_.publish(out);
   ++fixes_published_;
   if (fix.has_position()) {
-    gps_nmea_bridge::GeoidSeparation g;
+    imu_stack_msgs::GeoidSeparation g;
     g.header = out.header;
     g.geoid_separation_m = geoid.separation_m.value_or(0.0);  // none: gps/fix altitude is MSL
     g.source = static_cast<uint8_t>(geoid.source);

@@ -1,6 +1,6 @@
 #include "ground_station_ros.h"
 
-#include <imu_board_driver/SendFrame.h>
+#include <imu_stack_msgs/SendFrame.h>
 #include <ros/package.h>
 
 #include <cmath>
@@ -223,7 +223,7 @@ void GroundStationRos::onVel(const geometry_msgs::TwistStamped::ConstPtr& m) {
   state_.gps.course_deg = c;
 }
 
-void GroundStationRos::onNmea(const imu_board_driver::NmeaSentence::ConstPtr& m) {
+void GroundStationRos::onNmea(const imu_stack_msgs::NmeaSentence::ConstPtr& m) {
   if (m->sentence.size() > 256) return;  // NMEA sentences are at most 82 characters
   std::lock_guard<std::mutex> lock(mutex_);
   gps_nmea::Sentence s;
@@ -260,12 +260,12 @@ void GroundStationRos::onOdometry(const nav_msgs::Odometry::ConstPtr& m) {
   if (auto v = finiteVec(p.x, p.y, p.z)) state_.fused_enu_m = v;
 }
 
-void GroundStationRos::onAltitude(const baro_altitude::Altitude::ConstPtr& m) {
+void GroundStationRos::onAltitude(const imu_stack_msgs::Altitude::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (std::isfinite(m->altitude_msl_m)) state_.fused_alt_m = m->altitude_msl_m;
 }
 
-void GroundStationRos::onBaroAltitude(const baro_altitude::Altitude::ConstPtr& m) {
+void GroundStationRos::onBaroAltitude(const imu_stack_msgs::Altitude::ConstPtr& m) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (std::isfinite(m->altitude_msl_m)) state_.baro_alt_m = m->altitude_msl_m;
 }
@@ -367,7 +367,7 @@ void GroundStationRos::command(const std::string& frame, Server::CommandDone don
       done(false, "the driver's service " + service + " is not available");
       return;
     }
-    imu_board_driver::SendFrame srv;
+    imu_stack_msgs::SendFrame srv;
     srv.request.frame = frame;
     if (!ros::service::call(service, srv)) {
       done(false, "the call to " + service + " failed");

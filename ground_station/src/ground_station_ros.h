@@ -15,10 +15,10 @@
 #include <thread>
 #include <vector>
 
-#include <baro_altitude/Altitude.h>
+#include <imu_stack_msgs/Altitude.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/TwistStamped.h>
-#include <imu_board_driver/NmeaSentence.h>
+#include <imu_stack_msgs/NmeaSentence.h>
 #include <nav_msgs/Odometry.h>
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/Imu.h>
@@ -45,10 +45,10 @@ class GroundStationRos {
   void onMag(const sensor_msgs::MagneticField::ConstPtr& m);
   void onFix(const sensor_msgs::NavSatFix::ConstPtr& m);
   void onVel(const geometry_msgs::TwistStamped::ConstPtr& m);
-  void onNmea(const imu_board_driver::NmeaSentence::ConstPtr& m);
+  void onNmea(const imu_stack_msgs::NmeaSentence::ConstPtr& m);
   void onOdometry(const nav_msgs::Odometry::ConstPtr& m);
-  void onAltitude(const baro_altitude::Altitude::ConstPtr& m);
-  void onBaroAltitude(const baro_altitude::Altitude::ConstPtr& m);
+  void onAltitude(const imu_stack_msgs::Altitude::ConstPtr& m);
+  void onBaroAltitude(const imu_stack_msgs::Altitude::ConstPtr& m);
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m);
   void onRosout(const rosgraph_msgs::Log::ConstPtr& m);
   void onCheckRecorder(const ros::WallTimerEvent&);

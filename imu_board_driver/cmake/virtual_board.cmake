@@ -44,9 +44,7 @@ target_link_libraries(imu_board_sim_bag PUBLIC imu_board_sim ${rosbag_LIBRARIES}
 add_executable(virtual_board src/virtual_board_node.cpp)
 target_include_directories(virtual_board PRIVATE ${nav_msgs_INCLUDE_DIRS} ${rosgraph_msgs_INCLUDE_DIRS})
 target_link_libraries(virtual_board imu_board_sim imu_board_sim_bag ${catkin_LIBRARIES})
-if(TARGET ${PROJECT_NAME}_generate_messages_cpp)
-  add_dependencies(virtual_board ${PROJECT_NAME}_generate_messages_cpp)
-endif()
+add_dependencies(virtual_board ${catkin_EXPORTED_TARGETS})
 
 install(TARGETS imu_board_sim imu_board_sim_bag virtual_board virtual_board_capture
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -13,7 +13,7 @@
 #include <sensor_msgs/MagneticField.h>
 #include <sensor_msgs/Temperature.h>
 
-#include "imu_board_driver/NmeaSentence.h"
+#include "imu_stack_msgs/NmeaSentence.h"
 
 namespace imu_board {
 namespace {

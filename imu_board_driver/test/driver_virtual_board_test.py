@@ -21,8 +21,8 @@ from sensor_msgs.msg import FluidPressure, Imu, MagneticField
 from std_msgs.msg import UInt64
 from std_srvs.srv import SetBool
 
-from imu_board_driver.msg import NmeaSentence
-from imu_board_driver.srv import SendFrame
+from imu_stack_msgs.msg import NmeaSentence
+from imu_stack_msgs.srv import SendFrame
 
 
 def isa_pressure_pa(alt_msl_m):

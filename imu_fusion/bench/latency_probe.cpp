@@ -1,4 +1,4 @@
-#include "latency_probe.h"
+#include "imu_fusion/latency_probe.h"
 
 #include <algorithm>
 

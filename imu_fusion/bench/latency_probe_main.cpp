@@ -4,7 +4,7 @@
 
 #include <ros/ros.h>
 
-#include "latency_probe.h"
+#include "imu_fusion/latency_probe.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "latency_probe");

@@ -36,16 +36,6 @@ if(CATKIN_ENABLE_TESTING)
       target_compile_definitions(${calibration_test} PRIVATE IMU_STACK_DATA_DIR="${IMU_STACK_DATA_DIR}")
     endif()
   endforeach()
-  # End to end: scripts/calibrate -> calibrate_tool -> YAML -> imu_board_driver's loader.
-  if(TARGET imu_board_core)
-    catkin_add_gtest(test_calibration_cli test/test_calibration_cli.cpp)
-    if(TARGET test_calibration_cli)
-      target_link_libraries(test_calibration_cli imu_board_core)
-      add_dependencies(test_calibration_cli calibrate_tool)
-      target_compile_definitions(test_calibration_cli PRIVATE
-        IMU_STACK_DATA_DIR="${IMU_STACK_DATA_DIR}"
-        CALIBRATE_TOOL="$<TARGET_FILE:calibrate_tool>"
-        CALIBRATE_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/calibrate")
-    endif()
-  endif()
+  # The end-to-end test (scripts/calibrate -> YAML -> the driver's loader) is
+  # imu_stack's test_calibration_cli: it needs both packages.
 endif()

@@ -9,15 +9,13 @@ install(TARGETS imu_fusion_latency_probe
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 
-if(TARGET imu_fusion_ahrs_ros AND TARGET imu_fusion_navigation_ros)
-  add_library(imu_fusion_nodelets src/fusion_nodelets.cpp)
-  target_link_libraries(imu_fusion_nodelets
-    imu_fusion_ahrs_ros imu_fusion_navigation_ros imu_fusion_latency_probe)
-  install(TARGETS imu_fusion_nodelets
-    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-  install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-endif()
+add_library(imu_fusion_nodelets src/fusion_nodelets.cpp)
+target_link_libraries(imu_fusion_nodelets
+  imu_fusion_ahrs_ros imu_fusion_navigation_ros imu_fusion_latency_probe)
+install(TARGETS imu_fusion_nodelets
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 add_executable(latency_probe bench/latency_probe_main.cpp)
 target_link_libraries(latency_probe imu_fusion_latency_probe)

@@ -1,7 +1,7 @@
 // imu_fusion/ahrs_node: orientation from imu/data_raw + imu/mag (README "AHRS node").
 #include <ros/ros.h>
 
-#include "ahrs_ros.h"
+#include "imu_fusion/ahrs_ros.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "ahrs");

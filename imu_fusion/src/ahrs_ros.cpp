@@ -1,4 +1,4 @@
-#include "ahrs_ros.h"
+#include "imu_fusion/ahrs_ros.h"
 
 #include <algorithm>
 #include <cmath>

@@ -8,9 +8,9 @@
 
 #include <string>
 
-#include "../bench/latency_probe.h"
-#include "ahrs_ros.h"
-#include "navigation_ros.h"
+#include "imu_fusion/latency_probe.h"
+#include "imu_fusion/ahrs_ros.h"
+#include "imu_fusion/navigation_ros.h"
 
 namespace imu_fusion {
 

@@ -1,4 +1,4 @@
-#include "navigation_ros.h"
+#include "imu_fusion/navigation_ros.h"
 
 #include <boost/make_shared.hpp>
 #include <geometry_msgs/TransformStamped.h>
@@ -201,19 +201,19 @@ void NavigationRos::loadParameters() {
   pnh_.param("max_measurement_age_s", c.max_measurement_age_s, c.max_measurement_age_s);
 }
 
-void NavigationRos::onGeoidSeparation(const gps_nmea_bridge::GeoidSeparation::ConstPtr& msg) {
+void NavigationRos::onGeoidSeparation(const imu_stack_msgs::GeoidSeparation::ConstPtr& msg) {
   if (geoid_source_ == "parameter ~geoid_separation_m") return;  // the parameter wins
   if (!std::isfinite(msg->geoid_separation_m) || std::fabs(msg->geoid_separation_m) > 200.0) {
     ROS_WARN_THROTTLE(10.0, "navigation: gps/geoid_separation %.1f m is not a geoid height; ignored",
                       msg->geoid_separation_m);
     return;
   }
-  if (msg->source == gps_nmea_bridge::GeoidSeparation::SOURCE_NONE) {
+  if (msg->source == imu_stack_msgs::GeoidSeparation::SOURCE_NONE) {
     geoid_source_ = "none (the GPS knows none)";
     return;
   }
   geoid_separation_m_ = msg->geoid_separation_m;
-  geoid_source_ = msg->source == gps_nmea_bridge::GeoidSeparation::SOURCE_RECEIVER ? "receiver" : "geoid model";
+  geoid_source_ = msg->source == imu_stack_msgs::GeoidSeparation::SOURCE_RECEIVER ? "receiver" : "geoid model";
 }
 
 void NavigationRos::applyTakeoffAltitude() {
@@ -356,7 +356,7 @@ void NavigationRos::onVelocity(const geometry_msgs::TwistStamped::ConstPtr& msg)
   warnRejected(nav::Sensor::kGpsVelocity, nav_->addGpsVelocity(v));
 }
 
-void NavigationRos::onAltitude(const baro_altitude::Altitude::ConstPtr& msg) {
+void NavigationRos::onAltitude(const imu_stack_msgs::Altitude::ConstPtr& msg) {
   nav::BaroAltitude b;
   b.t_s = msg->header.stamp.toSec();
   b.altitude_msl_m = msg->altitude_msl_m;

@@ -26,8 +26,8 @@ from rosgraph_msgs.msg import Log
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import FluidPressure, Imu, MagneticField, NavSatFix
 
-from imu_board_driver.msg import NmeaSentence
-from baro_altitude.msg import Altitude
+from imu_stack_msgs.msg import NmeaSentence
+from imu_stack_msgs.msg import Altitude
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from faults_common import wait_for  # noqa: E402

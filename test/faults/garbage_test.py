@@ -15,7 +15,7 @@ import unittest
 import rospy
 import rostest
 
-from imu_board_driver.msg import RawSample
+from imu_stack_msgs.msg import RawSample
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from faults_common import DriverDiagnostics, node_pid, rss_kb, wait_for  # noqa: E402

@@ -24,7 +24,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rosgraph_msgs.msg import Log
 from rospy.msg import AnyMsg
 
-from imu_board_driver.srv import SendFrame
+from imu_stack_msgs.srv import SendFrame
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from faults_common import node_pid, open_files, wait_for  # noqa: E402

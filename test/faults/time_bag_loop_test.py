@@ -24,7 +24,7 @@ import unittest
 import rosbag
 import rospy
 import rostest
-from baro_altitude.msg import Altitude
+from imu_stack_msgs.msg import Altitude
 from diagnostic_msgs.msg import DiagnosticArray
 from rosgraph_msgs.msg import Log
 from nav_msgs.msg import Odometry

@@ -17,8 +17,8 @@ import unittest
 import rospy
 import rostest
 from diagnostic_msgs.msg import DiagnosticArray
-from imu_board_driver.msg import RawSample
-from imu_board_driver.srv import Gather, SendFrame
+from imu_stack_msgs.msg import RawSample
+from imu_stack_msgs.srv import Gather, SendFrame
 from sensor_msgs.msg import Imu
 
 PKG = 'imu_stack_tests'

@@ -23,7 +23,7 @@ import unittest
 
 import rospy
 import rostest
-from baro_altitude.msg import Altitude
+from imu_stack_msgs.msg import Altitude
 from diagnostic_msgs.msg import DiagnosticArray
 from rosgraph_msgs.msg import Clock, Log
 from sensor_msgs.msg import FluidPressure, Imu, MagneticField, NavSatFix

@@ -1,4 +1,4 @@
-# The ROS-free cores of the four packages and their ROS-free gtests, built from their
+# The ROS-free cores of the packages and their ROS-free gtests, built from their
 # sources with AddressSanitizer + UndefinedBehaviorSanitizer (plain CMake, no catkin);
 # with -DSTACK_SANITIZER=thread, ThreadSanitizer over the gtests that run threads
 # (STACK_TSAN_TESTS: serial ports, the driver's reader/command pattern).

@@ -13,7 +13,7 @@
 # package.xml in /usr/share/X or /opt/ros/*/share/X, or a generated message/config
 # header of one of our packages (<pkg>/Name.h that is not in <pkg>/include).
 
-set(IMU_STACK_PACKAGES imu_board_driver gps_nmea_bridge baro_altitude imu_fusion)
+set(IMU_STACK_PACKAGES imu_board_driver gps_nmea_bridge baro_altitude imu_fusion imu_stack)
 
 # Text of a package's cmake files with comments removed.
 function(stack_package_cmake_text pkg_dir out)
@@ -34,7 +34,8 @@ endfunction()
 # True when an include's first path component names a ROS package.
 function(_stack_is_ros_package name out)
   set(r FALSE)
-  if(name STREQUAL "ros" OR EXISTS /usr/share/${name}/package.xml)
+  # imu_stack_msgs: generated message headers, as a ROS package's.
+  if(name STREQUAL "ros" OR name STREQUAL "imu_stack_msgs" OR EXISTS /usr/share/${name}/package.xml)
     set(r TRUE)
   else()
     file(GLOB _opt /opt/ros/*/share/${name}/package.xml)

@@ -39,7 +39,7 @@ import report_angles  # noqa: E402
 import report_geo  # noqa: E402
 
 try:
-    from baro_altitude.msg import Altitude
+    from imu_stack_msgs.msg import Altitude
 except ImportError:  # the message package is not built: the bag goes without altitude
     Altitude = None
 

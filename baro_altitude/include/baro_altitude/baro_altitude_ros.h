@@ -14,12 +14,14 @@
 #include <sensor_msgs/NavSatFix.h>
 #include <sensor_msgs/Temperature.h>
 
-#include <gps_nmea_bridge/GeoidSeparation.h>
+#include <imu_stack_msgs/Altitude.h>
+#include <imu_stack_msgs/GeoidSeparation.h>
 
-#include "baro_altitude/Altitude.h"
 #include "baro_altitude/altitude_estimator.h"
 
 namespace baro_altitude {
+
+using imu_stack_msgs::Altitude;
 
 struct NodeParams {
   AltitudeEstimatorConfig<double> core;
@@ -44,7 +46,7 @@ class BaroAltitudeRos {
   void onTemperature(const sensor_msgs::Temperature::ConstPtr& msg);
   void onFix(const sensor_msgs::NavSatFix::ConstPtr& msg);
   void onImu(const sensor_msgs::Imu::ConstPtr& msg);
-  void onGeoidSeparation(const gps_nmea_bridge::GeoidSeparation::ConstPtr& msg);
+  void onGeoidSeparation(const imu_stack_msgs::GeoidSeparation::ConstPtr& msg);
   // The separation to subtract from gps/fix altitude; false when none is known.
   bool geoidSeparation(double& separation_m) const;
   const char* geoidSourceName() const;
@@ -67,7 +69,7 @@ class BaroAltitudeRos {
   unsigned rejected_pressure_ = 0, rejected_temperature_ = 0, rejected_gps_ = 0, rejected_imu_ = 0;
   unsigned resets_ = 0, fixes_without_fix_ = 0, fixes_without_geoid_ = 0;
   bool have_geoid_msg_ = false;
-  gps_nmea_bridge::GeoidSeparation geoid_msg_;  // the bridge's last
+  imu_stack_msgs::GeoidSeparation geoid_msg_;  // the bridge's last
   std::string last_error_;
   ros::Time last_output_time_;
 };

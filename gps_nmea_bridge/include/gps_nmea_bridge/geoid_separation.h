@@ -13,7 +13,7 @@
 
 namespace gps_nmea {
 
-// Same numbers as gps_nmea_bridge/GeoidSeparation's SOURCE_* constants.
+// Same numbers as imu_stack_msgs/GeoidSeparation's SOURCE_* constants.
 enum class GeoidSource : uint8_t { kNone = 0, kReceiver = 1, kModel = 2 };
 const char* to_string(GeoidSource s);
 

@@ -10,7 +10,7 @@
 #include <thread>
 
 #include <diagnostic_updater/diagnostic_updater.h>
-#include <imu_board_driver/NmeaSentence.h>
+#include <imu_stack_msgs/NmeaSentence.h>
 #include <ros/ros.h>
 
 #include "gps_nmea_bridge/geoid_separation.h"
@@ -27,7 +27,7 @@ class GpsBridgeRos {
   ~GpsBridgeRos();
 
  private:
-  void on_sentence(const imu_board_driver::NmeaSentence::ConstPtr& msg);
+  void on_sentence(const imu_stack_msgs::NmeaSentence::ConstPtr& msg);
   void serial_loop();
   void on_fix(const Fix& fix);
   void on_quiet_timer(const ros::TimerEvent&);

@@ -18,10 +18,10 @@
 #include <ros/ros.h>
 #include <std_srvs/SetBool.h>
 
-#include "imu_board_driver/Gather.h"
-#include "imu_board_driver/NmeaSentence.h"
-#include "imu_board_driver/RawSample.h"
-#include "imu_board_driver/SendFrame.h"
+#include "imu_stack_msgs/Gather.h"
+#include "imu_stack_msgs/NmeaSentence.h"
+#include "imu_stack_msgs/RawSample.h"
+#include "imu_stack_msgs/SendFrame.h"
 #include "imu_board_driver/calibration.h"
 #include "imu_board_driver/command_parser.h"
 #include "imu_board_driver/frame_decoder.h"
@@ -33,11 +33,11 @@
 
 namespace imu_board {
 
-// The package's generated messages live in the package's namespace.
-using imu_board_driver::Gather;
-using imu_board_driver::NmeaSentence;
-using imu_board_driver::RawSample;
-using imu_board_driver::SendFrame;
+// The stack's messages (package imu_stack_msgs) by their short names.
+using imu_stack_msgs::Gather;
+using imu_stack_msgs::NmeaSentence;
+using imu_stack_msgs::RawSample;
+using imu_stack_msgs::SendFrame;
 
 struct DriverParams {
   std::string port = "/dev/ttyUSB0";

@@ -5,10 +5,10 @@
 #include "imu_fusion/aided_attitude.h"
 #include "imu_fusion/navigation/navigator.h"
 
-#include <baro_altitude/Altitude.h>
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <geometry_msgs/TwistStamped.h>
-#include <gps_nmea_bridge/GeoidSeparation.h>
+#include <imu_stack_msgs/Altitude.h>
+#include <imu_stack_msgs/GeoidSeparation.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
@@ -36,8 +36,8 @@ class NavigationRos {
   void onMag(const sensor_msgs::MagneticField::ConstPtr& msg);
   void onFix(const sensor_msgs::NavSatFix::ConstPtr& msg);
   void onVelocity(const geometry_msgs::TwistStamped::ConstPtr& msg);
-  void onAltitude(const baro_altitude::Altitude::ConstPtr& msg);
-  void onGeoidSeparation(const gps_nmea_bridge::GeoidSeparation::ConstPtr& msg);
+  void onAltitude(const imu_stack_msgs::Altitude::ConstPtr& msg);
+  void onGeoidSeparation(const imu_stack_msgs::GeoidSeparation::ConstPtr& msg);
   /// Take-off altitude MSL + geoid separation into the core's ellipsoidal take-off
   /// height, once both are known and before the filter initialises.
   void applyTakeoffAltitude();

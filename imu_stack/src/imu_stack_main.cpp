@@ -26,13 +26,13 @@
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 
-#include "../bench/latency_probe.h"
-#include "ahrs_ros.h"
+#include "imu_fusion/latency_probe.h"
+#include "imu_fusion/ahrs_ros.h"
 #include "baro_altitude/baro_altitude_ros.h"
 #include "gps_nmea_bridge/gps_bridge_ros.h"
 #include "imu_board_driver/board_driver_ros.h"
 #include "imu_board_driver/static_frames.h"
-#include "navigation_ros.h"
+#include "imu_fusion/navigation_ros.h"
 
 namespace {
 
