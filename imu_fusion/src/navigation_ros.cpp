@@ -361,10 +361,17 @@ void NavigationRos::onVelocity(const geometry_msgs::TwistStamped::ConstPtr& msg)
 }
 
 void NavigationRos::onAltitude(const imu_stack_msgs::Altitude::ConstPtr& msg) {
+  // The filter's barometer offset is a state of its own (seeded from its height): only
+  // the barometer's changes count. altitude_relative_m never steps when baro_altitude
+  // sets its level (a GPS reference: tens of seconds of good fixes), and the message's
+  // variance, which carries that level's uncertainty (1000 m while provisional), is
+  // capped at the barometer's own noise (baro_default_stddev_m): a provisional level
+  // had made the barometer worthless to the filter until the reference was set.
   nav::BaroAltitude b;
   b.t_s = msg->header.stamp.toSec();
-  b.altitude_msl_m = msg->altitude_msl_m;
-  b.variance_m2 = msg->altitude_msl_variance_m2 > 0.0 ? msg->altitude_msl_variance_m2 : -1.0;
+  b.altitude_msl_m = msg->altitude_relative_m;
+  const double noise_m2 = cfg_.baro_default_stddev_m * cfg_.baro_default_stddev_m;
+  b.variance_m2 = msg->altitude_msl_variance_m2 > 0.0 ? std::min(msg->altitude_msl_variance_m2, noise_m2) : -1.0;
   const nav::InputResult r = nav_->addBaro(b);
   if (r == nav::InputResult::kResetBaroReacquired) {
     ROS_WARN("navigation: baro input gated %d times in a row: offset re-seeded from the current height (%llu so far)",

@@ -51,7 +51,7 @@ struct GpsVelocity {
 /// Barometric (or baro+GPS blended) altitude above mean sea level.
 struct BaroAltitude {
   double t_s = 0.0;
-  double altitude_msl_m = 0.0;
+  double altitude_msl_m = 0.0;       ///< any fixed level: the filter's offset state takes it
   double variance_m2 = -1.0;         ///< <= 0: configured default
 };
 
