@@ -6,7 +6,8 @@ add_library(imu_board_codec
   src/data_fields.cpp
   src/frame_decoder.cpp
   src/frame_encoder.cpp
-  src/command_parser.cpp)
+  src/command_parser.cpp
+  src/board_estimate.cpp)
 target_include_directories(imu_board_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 set_target_properties(imu_board_codec PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -54,7 +55,8 @@ if(benchmark_FOUND)
 endif()
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_codec_decoder test_codec_fields test_codec_encoder test_codec_real_nmea)
+  foreach(t test_codec_decoder test_codec_fields test_codec_encoder test_codec_real_nmea
+            test_codec_estimate)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} imu_board_codec gtest_main)
