@@ -5,7 +5,10 @@ baud: 115200                    # 8N1 raw. Default 115200
 mode: stream                    # stream: send S1 and take every frame | poll: send R1 at poll_rate_hz. Default stream
 poll_rate_hz: 100.0             # Hz, poll mode only. Default 100
 frame_id: imu_link              # frame of imu/data_raw, imu/mag, pressure, temperature. Default imu_link
-gps_frame_id: gps               # frame of gps/nmea_sentence. Default gps
+gps_frame_id: gps               # frame of gps/nmea_sentence and board/fix. Default gps
+board_world_frame_id: board_world  # frame of board/position, board/velocity (the board's world in ENU). Default board_world
+board_uere_m: 4.0                  # m, range error sizing board/fix's covariance from the board's HDOP. Default 4
+board_geoid_separation_m: 0.0      # m, added to the board's altG until a relayed GGA gives it. Default 0
 linear_acceleration_stddev: 0.04   # m/s^2, per axis, into the covariance diagonal. Default 0.04 (ADXL345)
 angular_velocity_stddev: 0.007     # rad/s, per axis. Default 0.007 (ITG-3200)
 magnetic_field_stddev: 3.0e-7      # T, per axis. Default 3e-7 (HMC5883L, about 3 mG)

@@ -24,7 +24,7 @@ if(TARGET imu_board_codec AND TARGET imu_board_core)
     find_package(rostest REQUIRED)
     # The end-to-end tests need the virtual board (cmake/virtual_board.cmake).
     if(TARGET virtual_board)
-      foreach(t driver_virtual_board driver_replay driver_board_restart)
+      foreach(t driver_virtual_board driver_replay driver_board_restart driver_board_estimate)
         add_rostest(test/${t}.test DEPENDENCIES board_driver_node virtual_board)
       endforeach()
     endif()

@@ -8,9 +8,14 @@
 #include <cstring>
 
 #include <boost/make_shared.hpp>
+#include <geometry_msgs/PointStamped.h>
+#include <geometry_msgs/QuaternionStamped.h>
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <geometry_msgs/Vector3Stamped.h>
 #include <sensor_msgs/FluidPressure.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/MagneticField.h>
+#include <sensor_msgs/NavSatFix.h>
 #include <sensor_msgs/Temperature.h>
 
 #include "imu_board_driver/NmeaSentence.h"
@@ -65,6 +70,14 @@ BoardDriverRos::BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh,
   nmea_pub_ = nh_.advertise<NmeaSentence>("gps/nmea_sentence", 100);
   board_imu_pub_ = nh_.advertise<sensor_msgs::Imu>("board/imu", 400);
   raw_pub_ = nh_.advertise<RawSample>("board/raw", 4000);
+  board_attitude_pub_ = nh_.advertise<geometry_msgs::QuaternionStamped>("board/attitude", 400);
+  board_euler_pub_ = nh_.advertise<geometry_msgs::Vector3Stamped>("board/euler", 400);
+  board_euler_raw_pub_ = nh_.advertise<geometry_msgs::Vector3Stamped>("board/euler_raw", 400);
+  board_altitude_pub_ = nh_.advertise<geometry_msgs::PointStamped>("board/altitude", 400);
+  board_fix_pub_ = nh_.advertise<sensor_msgs::NavSatFix>("board/fix", 100);
+  board_position_pub_ = nh_.advertise<geometry_msgs::PointStamped>("board/position", 400);
+  board_velocity_pub_ = nh_.advertise<geometry_msgs::TwistWithCovarianceStamped>("board/velocity", 400);
+  board_increment_pub_ = nh_.advertise<geometry_msgs::Vector3Stamped>("board/position_increment", 400);
 
   send_frame_srv_ = pnh_.advertiseService("send_frame", &BoardDriverRos::onSendFrame, this);
   gather_srv_ = pnh_.advertiseService("gather", &BoardDriverRos::onGather, this);
@@ -77,6 +90,7 @@ BoardDriverRos::BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh,
   diagnostics_.setHardwareID("imu_board@" + params_.port);
   diagnostics_.add("connection", this, &BoardDriverRos::diagnoseConnection);
   diagnostics_.add("frames", this, &BoardDriverRos::diagnoseCounters);
+  diagnostics_.add("board estimate", this, &BoardDriverRos::diagnoseEstimate);
   sensors_.assign(kSensors, SensorWatch(params_.sensor_warn_after_s, params_.sensor_error_after_s));
   sensors_[kSensorGps] = SensorWatch(params_.gps_warn_after_s, params_.gps_error_after_s);
   for (int i = 0; i < kSensors; ++i) {
@@ -115,6 +129,19 @@ void BoardDriverRos::loadParameters() {
   pnh_.param("start_streaming", params_.start_streaming, params_.start_streaming);
   pnh_.param("frame_id", params_.frame_id, params_.frame_id);
   pnh_.param("gps_frame_id", params_.gps_frame_id, params_.gps_frame_id);
+  pnh_.param("board_world_frame_id", params_.board_world_frame_id, params_.board_world_frame_id);
+  pnh_.param("board_uere_m", params_.board_uere_m, params_.board_uere_m);
+  pnh_.param("board_geoid_separation_m", params_.board_geoid_separation_m,
+             params_.board_geoid_separation_m);
+  if (!(params_.board_uere_m > 0.0 && params_.board_uere_m <= 100.0)) {
+    ROS_ERROR("~board_uere_m must be in (0, 100] m, not %g; using 4", params_.board_uere_m);
+    params_.board_uere_m = 4.0;
+  }
+  if (!(std::fabs(params_.board_geoid_separation_m) <= 200.0)) {
+    ROS_ERROR("~board_geoid_separation_m must be within +-200 m, not %g; using 0",
+              params_.board_geoid_separation_m);
+    params_.board_geoid_separation_m = 0.0;
+  }
   pnh_.param("linear_acceleration_stddev", params_.linear_acceleration_stddev,
              params_.linear_acceleration_stddev);
   pnh_.param("angular_velocity_stddev", params_.angular_velocity_stddev,
@@ -400,6 +427,9 @@ void BoardDriverRos::handleFrame(const Frame& frame, double host_time_s) {
       msg.header.stamp = recent ? last_data_stamp_ : ros::Time(host_time_s);
       msg.header.frame_id = params_.gps_frame_id;
       msg.sentence.assign(frame.payload, frame.payload_len);
+      double separation_m;
+      if (ggaGeoidSeparation(frame.payload_view(), separation_m) && std::fabs(separation_m) <= 200.0)
+        gga_geoid_separation_m_ = separation_m;
       nmea_pub_.publish(msg_ptr);
       std::lock_guard<std::mutex> lock(stats_mutex_);
       ++gps_count_;
@@ -539,19 +569,7 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
     }
   }
 
-  if (f.has(FieldId::q1) && f.has(FieldId::q2) && f.has(FieldId::q3) && f.has(FieldId::q4)) {
-    const sensor_msgs::Imu::Ptr q_ptr = boost::make_shared<sensor_msgs::Imu>();
-    sensor_msgs::Imu& q = *q_ptr;
-    q.header.stamp = stamp;
-    q.header.frame_id = params_.frame_id;
-    q.orientation.w = f.get(FieldId::q1);
-    q.orientation.x = f.get(FieldId::q2);
-    q.orientation.y = f.get(FieldId::q3);
-    q.orientation.z = f.get(FieldId::q4);
-    markNotProvided(q.angular_velocity_covariance);
-    markNotProvided(q.linear_acceleration_covariance);
-    board_imu_pub_.publish(q_ptr);
-  }
+  publishEstimate(f, stamp);
 
   const bool want_raw = raw_pub_.getNumSubscribers() > 0;
   bool gathering;
@@ -586,6 +604,134 @@ void BoardDriverRos::handleData(const DataFields& f, double host_time_s) {
       }
     }
     if (want_raw) raw_pub_.publish(raw_ptr);
+  }
+}
+
+// The board's own estimate (cooked fields of a streamed frame or of an R2/R3 answer), on
+// the board clock's stamp like board/imu. A group left out is counted, never published.
+void BoardDriverRos::publishEstimate(const DataFields& f, const ros::Time& stamp) {
+  EstimateDrops drops;
+  extractBoardEstimate(f, EstimateLimits{}, estimate_, drops);
+  const BoardEstimate& e = estimate_;
+  uint64_t published[kEstimatePartCount] = {};
+  auto vector3 = [&stamp](const std::string& frame, const double v[3]) {
+    const geometry_msgs::Vector3Stamped::Ptr m = boost::make_shared<geometry_msgs::Vector3Stamped>();
+    m->header.stamp = stamp;
+    m->header.frame_id = frame;
+    m->vector.x = v[0];
+    m->vector.y = v[1];
+    m->vector.z = v[2];
+    return m;
+  };
+
+  // Attitude: the quaternion when the frame has one, else the filtered Euler angles;
+  // each topic from the other when the frame carries only one of them.
+  const bool has_q = e.has(EstimatePart::kQuaternion), has_euler = e.has(EstimatePart::kEuler);
+  if (has_q || has_euler) {
+    double q[4], rpy[3];
+    if (has_q) std::copy(e.q_wxyz, e.q_wxyz + 4, q); else quaternionFromEuler(e.euler_rad, q);
+    if (has_euler) std::copy(e.euler_rad, e.euler_rad + 3, rpy); else eulerFromQuaternion(e.q_wxyz, rpy);
+    const geometry_msgs::QuaternionStamped::Ptr a = boost::make_shared<geometry_msgs::QuaternionStamped>();
+    a->header.stamp = stamp;
+    a->header.frame_id = params_.frame_id;
+    a->quaternion.w = q[0];
+    a->quaternion.x = q[1];
+    a->quaternion.y = q[2];
+    a->quaternion.z = q[3];
+    board_attitude_pub_.publish(a);
+    board_euler_pub_.publish(vector3(params_.frame_id, rpy));
+    if (has_q) ++published[static_cast<int>(EstimatePart::kQuaternion)];
+    if (has_euler) ++published[static_cast<int>(EstimatePart::kEuler)];
+  }
+  // board/imu: the board's quaternion as REP 145 orientation (no rates, no accelerations).
+  if (has_q) {
+    const sensor_msgs::Imu::Ptr q_ptr = boost::make_shared<sensor_msgs::Imu>();
+    sensor_msgs::Imu& imu = *q_ptr;
+    imu.header.stamp = stamp;
+    imu.header.frame_id = params_.frame_id;
+    imu.orientation.w = e.q_wxyz[0];
+    imu.orientation.x = e.q_wxyz[1];
+    imu.orientation.y = e.q_wxyz[2];
+    imu.orientation.z = e.q_wxyz[3];
+    markNotProvided(imu.angular_velocity_covariance);
+    markNotProvided(imu.linear_acceleration_covariance);
+    board_imu_pub_.publish(q_ptr);
+  }
+  if (e.has(EstimatePart::kEulerRaw)) {
+    board_euler_raw_pub_.publish(vector3(params_.frame_id, e.euler_raw_rad));
+    ++published[static_cast<int>(EstimatePart::kEulerRaw)];
+  }
+
+  // Barometric altitude: the height of imu_link above mean sea level in point.z.
+  if (e.has(EstimatePart::kBaroAltitude)) {
+    const geometry_msgs::PointStamped::Ptr a = boost::make_shared<geometry_msgs::PointStamped>();
+    a->header.stamp = stamp;
+    a->header.frame_id = params_.frame_id;
+    a->point.z = e.baro_altitude_m;
+    board_altitude_pub_.publish(a);
+    ++published[static_cast<int>(EstimatePart::kBaroAltitude)];
+  }
+
+  // GPS position: altitude above the ellipsoid (MSL + geoid separation), covariance
+  // from the frame's HDOP, unknown without one.
+  if (e.has(EstimatePart::kFix)) {
+    const sensor_msgs::NavSatFix::Ptr fix = boost::make_shared<sensor_msgs::NavSatFix>();
+    fix->header.stamp = stamp;
+    fix->header.frame_id = params_.gps_frame_id;
+    fix->status.status = sensor_msgs::NavSatStatus::STATUS_FIX;
+    fix->status.service = sensor_msgs::NavSatStatus::SERVICE_GPS;
+    fix->latitude = e.lat_deg;
+    fix->longitude = e.lon_deg;
+    const double separation_m = std::isfinite(gga_geoid_separation_m_) ? gga_geoid_separation_m_
+                                                                       : params_.board_geoid_separation_m;
+    fix->altitude = e.alt_msl_m + separation_m;
+    if (e.has(EstimatePart::kHdop)) {
+      covarianceFromHdop(e.hdop, params_.board_uere_m, fix->position_covariance.data());
+      fix->position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_APPROXIMATED;
+      ++published[static_cast<int>(EstimatePart::kHdop)];
+    } else {
+      fix->position_covariance.fill(0.0);
+      fix->position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_UNKNOWN;
+    }
+    board_fix_pub_.publish(fix);
+    ++published[static_cast<int>(EstimatePart::kFix)];
+  }
+
+  // Inertial position, velocity and increments, ENU in the board's world frame; the
+  // board sends no covariance (all zero: unknown).
+  if (e.has(EstimatePart::kPosition)) {
+    const geometry_msgs::PointStamped::Ptr p = boost::make_shared<geometry_msgs::PointStamped>();
+    p->header.stamp = stamp;
+    p->header.frame_id = params_.board_world_frame_id;
+    p->point.x = e.position_enu_m[0];
+    p->point.y = e.position_enu_m[1];
+    p->point.z = e.position_enu_m[2];
+    board_position_pub_.publish(p);
+    ++published[static_cast<int>(EstimatePart::kPosition)];
+  }
+  if (e.has(EstimatePart::kVelocity)) {
+    const geometry_msgs::TwistWithCovarianceStamped::Ptr v =
+        boost::make_shared<geometry_msgs::TwistWithCovarianceStamped>();
+    v->header.stamp = stamp;
+    v->header.frame_id = params_.board_world_frame_id;
+    v->twist.twist.linear.x = e.velocity_enu_mps[0];
+    v->twist.twist.linear.y = e.velocity_enu_mps[1];
+    v->twist.twist.linear.z = e.velocity_enu_mps[2];
+    board_velocity_pub_.publish(v);
+    ++published[static_cast<int>(EstimatePart::kVelocity)];
+  }
+  if (e.has(EstimatePart::kIncrement)) {
+    board_increment_pub_.publish(vector3(params_.board_world_frame_id, e.increment_enu_m));
+    ++published[static_cast<int>(EstimatePart::kIncrement)];
+  }
+
+  if (drops.total() > 0)
+    ROS_WARN_THROTTLE(5.0, "board sent an incomplete or impossible estimate: %llu group(s) dropped",
+                      static_cast<unsigned long long>(drops.total()));
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  for (int i = 0; i < kEstimatePartCount; ++i) {
+    estimate_published_[i] += published[i];
+    for (int d = 0; d < kEstimateDropCount; ++d) estimate_drops_.count[i][d] += drops.count[i][d];
   }
 }
 
@@ -776,6 +922,36 @@ void BoardDriverRos::diagnoseSensor(diagnostic_updater::DiagnosticStatusWrapper&
   }
   stat.add("silent (s)", health == SensorHealth::kNotSeen ? -1.0 : w.silentS(now));
   stat.add("board status", BoardStatus::describe(code));
+}
+
+// The board's estimate: what was published and what was left out, by group and reason.
+void BoardDriverRos::diagnoseEstimate(diagnostic_updater::DiagnosticStatusWrapper& stat) {
+  std::lock_guard<std::mutex> lock(stats_mutex_);
+  const uint64_t dropped = estimate_drops_.total();
+  uint64_t published = 0;
+  for (uint64_t c : estimate_published_) published += c;
+  if (dropped > estimate_drops_reported_) {
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%llu incomplete or impossible groups dropped",
+                  static_cast<unsigned long long>(dropped - estimate_drops_reported_));
+  } else if (published == 0) {
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "the board sends no estimate");
+  } else {
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "publishing");
+  }
+  estimate_drops_reported_ = dropped;
+  uint64_t by_reason[kEstimateDropCount] = {};
+  for (int i = 0; i < kEstimatePartCount; ++i) {
+    const std::string name = estimatePartName(static_cast<EstimatePart>(i));
+    uint64_t part_dropped = 0;
+    for (int d = 0; d < kEstimateDropCount; ++d) {
+      part_dropped += estimate_drops_.count[i][d];
+      by_reason[d] += estimate_drops_.count[i][d];
+    }
+    stat.add(name + " published", estimate_published_[i]);
+    stat.add(name + " dropped", part_dropped);
+  }
+  stat.add("dropped: incomplete", by_reason[static_cast<int>(EstimateDrop::kIncomplete)]);
+  stat.add("dropped: out of range", by_reason[static_cast<int>(EstimateDrop::kOutOfRange)]);
 }
 
 void BoardDriverRos::diagnoseCounters(diagnostic_updater::DiagnosticStatusWrapper& stat) {

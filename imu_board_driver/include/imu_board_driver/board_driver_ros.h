@@ -22,6 +22,7 @@
 #include "imu_board_driver/NmeaSentence.h"
 #include "imu_board_driver/RawSample.h"
 #include "imu_board_driver/SendFrame.h"
+#include "imu_board_driver/board_estimate.h"
 #include "imu_board_driver/calibration.h"
 #include "imu_board_driver/command_parser.h"
 #include "imu_board_driver/frame_decoder.h"
@@ -47,6 +48,12 @@ struct DriverParams {
   double poll_rate_hz = 100.0;
   std::string frame_id = "imu_link";
   std::string gps_frame_id = "gps";
+  // The board's own estimate (board/*): the frame of its inertial position and velocity,
+  // its world turned into ENU; UERE that sizes board/fix's covariance from its HDOP; the
+  // geoid separation added to its altG until a relayed GGA sentence gives one.
+  std::string board_world_frame_id = "board_world";
+  double board_uere_m = 4.0;
+  double board_geoid_separation_m = 0.0;
   double linear_acceleration_stddev = 0.04;  // m/s^2, ADXL345 noise at 400 Hz
   double angular_velocity_stddev = 0.007;    // rad/s, ITG-3200 noise at 400 Hz
   double magnetic_field_stddev = 3e-7;       // T, HMC5883L noise (about 3 mG)
@@ -84,6 +91,7 @@ class BoardDriverRos {
   void handleFrame(const Frame& frame, double host_time_s);
   void handleData(const DataFields& fields, double host_time_s);
   ros::Time stampFor(const DataFields& fields, double host_time_s);
+  void publishEstimate(const DataFields& fields, const ros::Time& stamp);
   void checkHostClock();
 
   // --- commands ------------------------------------------------------------------
@@ -96,6 +104,7 @@ class BoardDriverRos {
   void diagnoseConnection(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void diagnoseCounters(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void diagnoseSensor(diagnostic_updater::DiagnosticStatusWrapper& stat, int sensor);
+  void diagnoseEstimate(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void updateDiagnostics();
 
   void loadParameters();
@@ -106,6 +115,10 @@ class BoardDriverRos {
 
   ros::Publisher imu_pub_, mag_pub_, pressure_pub_, temperature_pub_, nmea_pub_,
       board_imu_pub_, raw_pub_;
+  // The board's estimate: attitude, Euler (filtered, raw), altitude, fix, position,
+  // velocity, position increments.
+  ros::Publisher board_attitude_pub_, board_euler_pub_, board_euler_raw_pub_, board_altitude_pub_,
+      board_fix_pub_, board_position_pub_, board_velocity_pub_, board_increment_pub_;
   ros::ServiceServer send_frame_srv_, gather_srv_, streaming_srv_;
   diagnostic_updater::Updater diagnostics_;
   ros::SteadyTimer diagnostics_timer_;
@@ -127,6 +140,9 @@ class BoardDriverRos {
   ros::Time last_data_stamp_;
   double last_data_host_s_ = 0;
   bool have_data_stamp_ = false;
+  // Geoid separation of the last relayed GGA sentence (NaN: none yet).
+  double gga_geoid_separation_m_ = NAN;
+  BoardEstimate estimate_;
   std::function<void()> after_read_;  // set before the reader starts, then only read
   std::thread reader_;
   std::atomic<bool> stop_{false};
@@ -148,6 +164,10 @@ class BoardDriverRos {
            gps_count_ = 0, board_errors_ = 0, board_logs_ = 0, reconnects_ = 0,
            board_resets_ = 0, saturated_ = 0, incomplete_imu_ = 0;
   uint64_t last_diag_counts_[5] = {0, 0, 0, 0, 0};
+  // The board's estimate: groups published and left out (board_estimate.h).
+  uint64_t estimate_published_[kEstimatePartCount] = {};
+  EstimateDrops estimate_drops_;
+  uint64_t estimate_drops_reported_ = 0;
   double last_diag_steady_s_ = 0;
   std::string last_board_error_;
   std::string last_port_error_;
