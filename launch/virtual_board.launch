@@ -18,6 +18,9 @@
   <arg name="speed" default="1"/>
   <arg name="publish_clock" default="false"/>
   <arg name="loop" default="false"/>
+  <!-- board_estimate_hz > 0: streamed frames also carry the board's own estimate (its
+       truth as cooked fields), published by the driver on board/* -->
+  <arg name="board_estimate_hz" default="0"/>
   <arg name="truth_csv" default=""/>
   <arg name="record" default="false"/>
   <!-- the virtual board's sensor errors as its calibration would find them -->
@@ -45,6 +48,7 @@
     <param name="speed" value="$(arg speed)"/>
     <param name="publish_clock" value="$(arg publish_clock)"/>
     <param name="loop" value="$(arg loop)"/>
+    <param name="cooked_rate_hz" value="$(arg board_estimate_hz)"/>
     <param name="truth_csv" value="$(arg truth_csv)"/>
     <!-- exit when the flight is over, which ends the launch (required) -->
     <param name="exit_at_end" value="$(arg required)"/>

@@ -392,3 +392,47 @@ TEST(OutputQueue, CountsFramesOnlyWhenWritten) {
   EXPECT_EQ(q.counters().frames_discarded, 1u);
   EXPECT_TRUE(q.empty());
 }
+
+TEST(SimulatedBoard, StreamsItsEstimateWhenAsked) {
+  SimulatedBoardConfig cfg;
+  cfg.line.seed = 2;
+  cfg.cooked_rate_hz = 10.0;
+  SimulatedBoard board(cfg);
+  std::vector<TruthSample> truth;
+  board.setTruthCallback([&](const TruthSample& s) { truth.push_back(s); });
+  Capture c = run(board, 30.0, 0.05);
+  EXPECT_EQ(c.counters.frames_dropped, 0u);
+  // One group per frame in turn, 10 a second: about 100 of each in 30 s.
+  EXPECT_NEAR(countWith(c, FieldId::q1), 100, 2);
+  EXPECT_NEAR(countWith(c, FieldId::latG), 100, 2);
+  EXPECT_NEAR(countWith(c, FieldId::vx), 100, 2);
+  EXPECT_EQ(countWith(c, FieldId::q1), countWith(c, FieldId::altP));
+  EXPECT_EQ(countWith(c, FieldId::latG), countWith(c, FieldId::hdop));
+  size_t k = 0;
+  int checked = 0;
+  for (const DataFields& d : c.data) {
+    if (!d.has(FieldId::q1) && !d.has(FieldId::latG) && !d.has(FieldId::vx)) continue;
+    EXPECT_TRUE(d.has(FieldId::ax));  // a streamed raw frame that carries them
+    EXPECT_EQ(d.has(FieldId::q1) + d.has(FieldId::latG) + d.has(FieldId::vx), 1);
+    while (k < truth.size() && truth[k].ts_us != static_cast<uint32_t>(d.get(FieldId::ts))) ++k;
+    ASSERT_LT(k, truth.size());
+    const TruthSample& t = truth[k];
+    if (d.has(FieldId::q1)) {
+      EXPECT_NEAR(d.get(FieldId::q1), t.state.q_body_to_enu.w(), 1e-6);
+      EXPECT_NEAR(d.get(FieldId::q4), t.state.q_body_to_enu.z(), 1e-6);
+      EXPECT_NEAR(d.get(FieldId::altP), t.alt_msl_m, 0.01);
+    } else if (d.has(FieldId::latG)) {
+      EXPECT_NEAR(d.get(FieldId::latG), t.lat_deg, 1e-7);
+      EXPECT_NEAR(d.get(FieldId::lonG), t.lon_deg, 1e-7);
+      EXPECT_NEAR(d.get(FieldId::hdop), t.hdop * 100.0, 0.5);
+    } else {
+      // The board's world is X north, Y east, Z up.
+      EXPECT_NEAR(d.get(FieldId::vx), t.state.velocity_enu_mps.y(), 1e-3);
+      EXPECT_NEAR(d.get(FieldId::vy), t.state.velocity_enu_mps.x(), 1e-3);
+      EXPECT_NEAR(d.get(FieldId::px), t.state.position_enu_m.y(), 0.01);
+      EXPECT_NEAR(d.get(FieldId::pz), t.state.position_enu_m.z(), 0.01);
+    }
+    ++checked;
+  }
+  EXPECT_GT(checked, 290);
+}

@@ -39,6 +39,7 @@ const std::vector<VirtualBoardOptions::Info>& VirtualBoardOptions::table() {
       {"speed", "x", "board seconds per wall second (10: ten times faster than real time)"},
       {"rate_hz", "Hz", "accelerometer and gyroscope rate: one D frame per sample while streaming"},
       {"gather_rate_hz", "Hz", "rate of the raw frames answering G<count>"},
+      {"cooked_rate_hz", "Hz", "streamed frames carry the board's own estimate (its truth: quaternion + altP, fix + hdop, position + velocity, a group per frame in turn) at this rate; 0: raw frames only"},
       {"mag_rate_hz", "Hz", "magnetometer rate"},
       {"baro_rate_hz", "Hz", "barometer rate"},
       {"start_lat_deg", "deg", "latitude of the start point"},
@@ -125,6 +126,7 @@ bool VirtualBoardOptions::set(const std::string& name, const std::string& v, std
   if (name == "speed") return num(runner.speed, 0.01, 1000.0);
   if (name == "rate_hz") return num(sim.imu_rate_hz, 1.0, 20000.0);
   if (name == "gather_rate_hz") return num(sim.gather_rate_hz, 0.1, 20000.0);
+  if (name == "cooked_rate_hz") return num(sim.cooked_rate_hz, 0.0, 20000.0);
   if (name == "mag_rate_hz") return num(sim.sensors.mag.rate_hz, 0.1, 1000.0);
   if (name == "baro_rate_hz") return num(sim.sensors.baro.rate_hz, 0.1, 1000.0);
   if (name == "start_lat_deg") return num(sim.geo.start_lat_deg, -89.0, 89.0);
@@ -195,6 +197,7 @@ std::string VirtualBoardOptions::get(const std::string& name) const {
   if (name == "speed") return fmt(runner.speed);
   if (name == "rate_hz") return fmt(sim.imu_rate_hz);
   if (name == "gather_rate_hz") return fmt(sim.gather_rate_hz);
+  if (name == "cooked_rate_hz") return fmt(sim.cooked_rate_hz);
   if (name == "mag_rate_hz") return fmt(sim.sensors.mag.rate_hz);
   if (name == "baro_rate_hz") return fmt(sim.sensors.baro.rate_hz);
   if (name == "start_lat_deg") return fmt(sim.geo.start_lat_deg);

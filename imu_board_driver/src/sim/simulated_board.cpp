@@ -201,6 +201,35 @@ void SimulatedBoard::addRaw(DataFrameWriter& w, uint32_t ts, bool all) {
   }
 }
 
+// One group of the board's estimate, the truth in the protocol's units and world axes
+// (X north, Y east, Z up); groups in turn keep the frame under the payload limit.
+void SimulatedBoard::addCooked(DataFrameWriter& w, const TruthSample& tr) {
+  const int group = cooked_group_;
+  cooked_group_ = (cooked_group_ + 1) % 3;
+  const VehicleState& s = tr.state;
+  if (group == 0) {
+    const Eigen::Quaterniond& q = s.q_body_to_enu;
+    w.addFloat("q1", q.w(), 6);
+    w.addFloat("q2", q.x(), 6);
+    w.addFloat("q3", q.y(), 6);
+    w.addFloat("q4", q.z(), 6);
+    w.addFloat("altP", tr.alt_msl_m, 2);
+  } else if (group == 1) {
+    if (tr.gps_outage) return;
+    w.addFloat("latG", tr.lat_deg, 7);
+    w.addFloat("lonG", tr.lon_deg, 7);
+    w.addFloat("altG", tr.alt_msl_m, 2);
+    w.addInt("hdop", std::lround(tr.hdop * 100.0));
+  } else {
+    w.addFloat("px", s.position_enu_m.y(), 2);
+    w.addFloat("py", s.position_enu_m.x(), 2);
+    w.addFloat("pz", s.position_enu_m.z(), 2);
+    w.addFloat("vx", s.velocity_enu_mps.y(), 3);
+    w.addFloat("vy", s.velocity_enu_mps.x(), 3);
+    w.addFloat("vz", s.velocity_enu_mps.z(), 3);
+  }
+}
+
 void SimulatedBoard::queueGps(const GpsFix& fix, double t_s) {
   if (sentence_head_ == sentences_.size()) {
     sentences_.clear();
@@ -339,6 +368,10 @@ void SimulatedBoard::runUntil(double t_end_s, OutputQueue& out) {
       }
     } else if (streaming_) {
       addRaw(w, ts, false);
+      if (config_.cooked_rate_hz > 0.0 && t + 1e-9 >= next_cooked_s_) {
+        addCooked(w, tr);
+        next_cooked_s_ = t + 1.0 / config_.cooked_rate_hz;
+      }
       tr.n = lastN();
       emitData(w, t, out);
     }

@@ -33,6 +33,10 @@ struct SimulatedBoardConfig {
   GpsModelConfig gps;
   double imu_rate_hz = 400.0;
   double gather_rate_hz = 100.0;
+  // Streamed frames carry the board's own estimate (cooked fields, from the truth) at this
+  // rate, one group per frame in turn: q1..q4 + altP, latG/lonG/altG + hdop (not during
+  // a GPS outage), px.. + vx.. (X north, Y east, Z up). 0: raw frames only.
+  double cooked_rate_hz = 0.0;
   bool loop = false;  // fly again when the flight ends (each lap starts where the last landed)
   // Draw what a real board and its field hide (drawHidden below) over the settings above.
   bool hidden = false;
@@ -102,6 +106,7 @@ class SimulatedBoard : public BoardEngine {
   void handleCommands(double t_s, OutputQueue& out);
   VehicleState lapState(double t_flight_s, int& lap);
   void addRaw(DataFrameWriter& w, uint32_t ts, bool all);
+  void addCooked(DataFrameWriter& w, const TruthSample& tr);
   void queueGps(const GpsFix& fix, double t_s);
 
   SimulatedBoardConfig config_;
@@ -115,7 +120,8 @@ class SimulatedBoard : public BoardEngine {
   uint64_t tick_ = 0;
   bool flight_started_ = false;
   double flight_start_s_ = 0.0;
-  double next_mag_s_ = 0.0, next_baro_s_ = 0.0, next_gps_s_ = 0.0;
+  double next_mag_s_ = 0.0, next_baro_s_ = 0.0, next_gps_s_ = 0.0, next_cooked_s_ = 0.0;
+  int cooked_group_ = 0;  // which group of cooked fields the next streamed frame carries
   RawImuCounts imu_{};
   RawMagCounts mag_{};
   RawBaro baro_{};
