@@ -11,3 +11,8 @@ record_min_free_mb: 1024      # MB that must stay free on record_dir's file syst
 # Connections (HTTP and WebSocket) from one remote address at once; more are closed at
 # accept, so that one host's flood leaves room for the others. Default 16
 max_connections_per_address: 16
+
+# The frame console: at most this many frames per second of each code (D, G, E, L) go to
+# the page, so that 400 Hz data frames do not crowd out the rest; the answer to a
+# request sent from the page always goes. 0: none. Default 20
+frame_rate_limit_hz: 20

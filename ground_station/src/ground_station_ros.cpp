@@ -66,6 +66,11 @@ bool GroundStationRos::start() {
   pnh_.param<std::string>("rosout_topic", rosout_topic_, "/rosout");
   pnh_.param("service_timeout_s", service_timeout_s_, 2.0);
   pnh_.param("console_rate_limit_hz", console_rate_limit_hz_, 50.0);
+  pnh_.param("frame_rate_limit_hz", frame_rate_limit_hz_, 20.0);
+  if (!(frame_rate_limit_hz_ >= 0.0 && frame_rate_limit_hz_ <= 1000.0)) {
+    ROS_WARN("~frame_rate_limit_hz must be in 0..1000, not %g; using 20", frame_rate_limit_hz_);
+    frame_rate_limit_hz_ = 20.0;
+  }
   // The raw angles' yaw needs the declination; by default the AHRS's own (config/fusion.yaml,
   // overridden for the virtual board by config/virtual_board_site.yaml).
   double ahrs_declination = 0.0;
@@ -127,6 +132,12 @@ bool GroundStationRos::start() {
   subs_.push_back(nh_.subscribe("altitude", 10, &GroundStationRos::onAltitude, this, hints));
   subs_.push_back(nh_.subscribe("altitude/baro", 10, &GroundStationRos::onBaroAltitude, this, hints));
   subs_.push_back(nh_.subscribe("diagnostics", 10, &GroundStationRos::onDiagnostics, this));
+  subs_.push_back(nh_.subscribe("board/attitude", 20, &GroundStationRos::onBoardAttitude, this, hints));
+  subs_.push_back(nh_.subscribe("board/euler_raw", 10, &GroundStationRos::onBoardEulerRaw, this, hints));
+  subs_.push_back(nh_.subscribe("board/altitude", 20, &GroundStationRos::onBoardAltitude, this, hints));
+  subs_.push_back(nh_.subscribe("board/fix", 10, &GroundStationRos::onBoardFix, this, hints));
+  subs_.push_back(nh_.subscribe("board/velocity", 10, &GroundStationRos::onBoardVelocity, this, hints));
+  subs_.push_back(nh_.subscribe("board/frames", 1000, &GroundStationRos::onBoardFrame, this, hints));
   subs_.push_back(nh_.subscribe(rosout_topic_, 100, &GroundStationRos::onRosout, this));
   recorder_timer_ = nh_.createWallTimer(ros::WallDuration(1.0), &GroundStationRos::onCheckRecorder, this);
   if (!driver_log_name_fixed_)
@@ -304,6 +315,86 @@ void GroundStationRos::onDiagnostics(const diagnostic_msgs::DiagnosticArray::Con
   }
 }
 
+void GroundStationRos::touchBoard(const ros::Time& stamp) {
+  const double s = stamp.toSec();
+  if (!state_.board.stamp_s || s > *state_.board.stamp_s) state_.board.stamp_s = s;
+}
+
+void GroundStationRos::onBoardAttitude(const geometry_msgs::QuaternionStamped::ConstPtr& m) {
+  const auto& q = m->quaternion;
+  if (!std::isfinite(q.w) || !std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z)) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  state_.board.orientation = Quat{q.w, q.x, q.y, q.z};
+  touchBoard(m->header.stamp);
+}
+
+void GroundStationRos::onBoardEulerRaw(const geometry_msgs::Vector3Stamped::ConstPtr& m) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (auto v = finiteVec(m->vector.x, m->vector.y, m->vector.z)) state_.board.raw_rpy_rad = v;
+  touchBoard(m->header.stamp);
+}
+
+void GroundStationRos::onBoardAltitude(const geometry_msgs::PointStamped::ConstPtr& m) {
+  if (!std::isfinite(m->point.z)) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  state_.board.baro_alt_m = m->point.z;
+  touchBoard(m->header.stamp);
+}
+
+void GroundStationRos::onBoardFix(const sensor_msgs::NavSatFix::ConstPtr& m) {
+  if (m->status.status < sensor_msgs::NavSatStatus::STATUS_FIX || !std::isfinite(m->latitude) ||
+      !std::isfinite(m->longitude) || !std::isfinite(m->altitude))
+    return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  state_.board.lat_deg = m->latitude;
+  state_.board.lon_deg = m->longitude;
+  state_.board.alt_m = m->altitude;
+  touchBoard(m->header.stamp);
+}
+
+void GroundStationRos::onBoardVelocity(const geometry_msgs::TwistWithCovarianceStamped::ConstPtr& m) {
+  const auto& v = m->twist.twist.linear;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (auto e = finiteVec(v.x, v.y, v.z)) state_.board.velocity_enu_mps = e;
+  touchBoard(m->header.stamp);
+}
+
+// Every frame of the board to the page's frame console (rate-limited per code), and the
+// D frame answering the page's last R1..R3 as its command_answer (never rate-limited).
+void GroundStationRos::onBoardFrame(const std_msgs::String::ConstPtr& m) {
+  const std::string& text = m->data;
+  if (text.size() < 5 || text.size() > 300 || text[0] != '$') return;  // not a frame of the driver's
+  const char code = text[3];
+  const double stamp_s = ros::WallTime::now().toSec();
+  bool answer = false, pass = false;
+  int request = 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const ros::WallTime now = ros::WallTime::now();
+    if (code == 'D' && pending_request_ != 0) {
+      if (now > pending_until_) {
+        pending_request_ = 0;
+      } else if (answeredRequest(std::string_view(text).substr(4), pending_request_) != 0) {
+        request = pending_request_;
+        pending_request_ = 0;
+        answer = true;
+      }
+    }
+    FrameBucket& b = frame_buckets_[code];
+    b.tokens = b.last.isZero() ? frame_rate_limit_hz_
+                               : std::min(frame_rate_limit_hz_, b.tokens + (now - b.last).toSec() * frame_rate_limit_hz_);
+    b.last = now;
+    if (b.tokens >= 1.0) {
+      b.tokens -= 1.0;
+      pass = true;
+    } else {
+      ++frames_suppressed_;
+    }
+  }
+  if (answer) server_->broadcast(encodeCommandAnswer("R" + std::to_string(request), text, stamp_s));
+  if (pass) server_->broadcast(encodeFrame(code, text, stamp_s));
+}
+
 void GroundStationRos::onRosout(const rosgraph_msgs::Log::ConstPtr& m) {
   static const std::string kBoard = "board: ";
   const bool from_driver = m->name == driver_name_ || m->name == driver_log_name_;
@@ -359,13 +450,28 @@ void GroundStationRos::workerLoop() {
   }
 }
 
+// A request R1..R3 (short or framed form): its kind, else 0.
+static int requestKind(const std::string& frame) {
+  std::string f = frame;
+  if (f.size() >= 5 && f.compare(0, 3, "$CP") == 0 && f.back() == '*') f = f.substr(3, f.size() - 4);
+  if (f.size() == 2 && f[0] == 'R' && f[1] >= '1' && f[1] <= '3') return f[1] - '0';
+  return 0;
+}
+
 void GroundStationRos::command(const std::string& frame, Server::CommandDone done) {
   const std::string service = driver_ns_ + "/send_frame";
   const double timeout_s = service_timeout_s_;
-  auto job = [frame, done, service, timeout_s] {
+  auto job = [this, frame, done, service, timeout_s] {
     if (!ros::service::waitForService(service, ros::Duration(timeout_s))) {
       done(false, "the driver's service " + service + " is not available");
       return;
+    }
+    // The board may answer before the service call returns: wait for it from now on.
+    const int kind = requestKind(frame);
+    if (kind != 0) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      pending_request_ = kind;
+      pending_until_ = ros::WallTime::now() + ros::WallDuration(2.0);
     }
     imu_board_driver::SendFrame srv;
     srv.request.frame = frame;

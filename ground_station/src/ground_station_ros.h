@@ -17,13 +17,20 @@
 
 #include <baro_altitude/Altitude.h>
 #include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PointStamped.h>
+#include <geometry_msgs/QuaternionStamped.h>
 #include <geometry_msgs/TwistStamped.h>
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
+#include <geometry_msgs/Vector3Stamped.h>
 #include <imu_board_driver/NmeaSentence.h>
 #include <nav_msgs/Odometry.h>
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/MagneticField.h>
 #include <sensor_msgs/NavSatFix.h>
+#include <std_msgs/String.h>
+
+#include <map>
 
 #include "gps_nmea_bridge/sentence_parser.h"
 #include "ground_station/recorder.h"
@@ -50,6 +57,14 @@ class GroundStationRos {
   void onAltitude(const baro_altitude::Altitude::ConstPtr& m);
   void onBaroAltitude(const baro_altitude::Altitude::ConstPtr& m);
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& m);
+  // The board's own estimate (the driver's board/*) and its frames.
+  void onBoardAttitude(const geometry_msgs::QuaternionStamped::ConstPtr& m);
+  void onBoardEulerRaw(const geometry_msgs::Vector3Stamped::ConstPtr& m);
+  void onBoardAltitude(const geometry_msgs::PointStamped::ConstPtr& m);
+  void onBoardFix(const sensor_msgs::NavSatFix::ConstPtr& m);
+  void onBoardVelocity(const geometry_msgs::TwistWithCovarianceStamped::ConstPtr& m);
+  void onBoardFrame(const std_msgs::String::ConstPtr& m);
+  void touchBoard(const ros::Time& stamp);  // under mutex_
   void onRosout(const rosgraph_msgs::Log::ConstPtr& m);
   void onCheckRecorder(const ros::WallTimerEvent&);
   void stopRecordingFor(const std::string& why);  // a limit was reached: stop, tell the clients
@@ -72,6 +87,7 @@ class GroundStationRos {
   RecordLimits record_limits_;
   std::atomic<bool> limit_stop_posted_{false};
   double declination_rad_ = 0.0, service_timeout_s_ = 2.0, console_rate_limit_hz_ = 50.0;
+  double frame_rate_limit_hz_ = 20.0;
   std::vector<std::string> record_topics_;
 
   std::mutex mutex_;  // guards state_, nmea_, gps origin, console bucket
@@ -82,6 +98,16 @@ class GroundStationRos {
   double console_tokens_ = 0.0;
   ros::WallTime console_last_;
   uint64_t console_suppressed_ = 0;
+  // The frame console: a token bucket per frame code, so that 400 Hz D frames do not
+  // crowd out G, E and L; and the request (R1..R3) whose answer is awaited, until when.
+  struct FrameBucket {
+    double tokens = 0.0;
+    ros::WallTime last;
+  };
+  std::map<char, FrameBucket> frame_buckets_;
+  uint64_t frames_suppressed_ = 0;
+  int pending_request_ = 0;
+  ros::WallTime pending_until_;
 
   std::vector<ros::Subscriber> subs_;
   ros::WallTimer recorder_timer_, driver_name_timer_;

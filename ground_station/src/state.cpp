@@ -142,6 +142,33 @@ std::string encodeState(const State& s, double declination_rad) {
   opt(w, "fused_m", s.fused_alt_m, 2);
   w.endObject();
 
+  const BoardEstimateState& b = s.board;
+  w.key("board").beginObject();
+  if (b.orientation) {
+    const Quat& q = *b.orientation;
+    w.key("q").beginArray();
+    for (double x : q) w.fixed(x, 6);
+    w.endArray();
+    const Vec3 rpy = quatToRpy(q);
+    vec(w, "rpy_deg", Vec3{rpy[0] * kRadToDeg, rpy[1] * kRadToDeg, rpy[2] * kRadToDeg}, 2);
+  } else {
+    w.key("q").null();
+    w.key("rpy_deg").null();
+  }
+  if (b.raw_rpy_rad) {
+    const Vec3& r = *b.raw_rpy_rad;
+    vec(w, "raw_rpy_deg", Vec3{r[0] * kRadToDeg, r[1] * kRadToDeg, r[2] * kRadToDeg}, 2);
+  } else {
+    w.key("raw_rpy_deg").null();
+  }
+  opt(w, "baro_alt_m", b.baro_alt_m, 2);
+  opt(w, "lat_deg", b.lat_deg, 7);
+  opt(w, "lon_deg", b.lon_deg, 7);
+  opt(w, "alt_m", b.alt_m, 2);
+  vec(w, "velocity_enu_mps", b.velocity_enu_mps, 2);
+  opt(w, "stamp", b.stamp_s, 3);
+  w.endObject();
+
   w.key("driver").beginObject();
   w.key("counters").beginObject();
   for (const auto& kv : s.driver_counters) {
@@ -195,6 +222,46 @@ std::string encodeCommandResult(std::string_view frame, bool ok, std::string_vie
   w.key("message").string(truncateUtf8(message, kMaxTextLength));
   w.endObject();
   return w.take();
+}
+
+std::string encodeFrame(char code, std::string_view text, double stamp_s) {
+  JsonWriter w;
+  w.beginObject();
+  w.key("type").string("frame");
+  w.key("code").string(std::string(1, code));
+  w.key("text").string(truncateUtf8(text, kMaxTextLength));
+  w.key("stamp").fixed(stamp_s, 3);
+  w.endObject();
+  return w.take();
+}
+
+std::string encodeCommandAnswer(std::string_view request, std::string_view text, double stamp_s) {
+  JsonWriter w;
+  w.beginObject();
+  w.key("type").string("command_answer");
+  w.key("frame").string(truncateUtf8(request, 64));
+  w.key("text").string(truncateUtf8(text, kMaxTextLength));
+  w.key("stamp").fixed(stamp_s, 3);
+  w.endObject();
+  return w.take();
+}
+
+int answeredRequest(std::string_view payload, int pending_kind) {
+  // A D frame's fields are "name:value," pairs: a name at the start or after a comma.
+  auto has = [payload](std::string_view name) {
+    for (std::size_t at = payload.find(name); at != std::string_view::npos; at = payload.find(name, at + 1))
+      if ((at == 0 || payload[at - 1] == ',') && at + name.size() < payload.size() &&
+          payload[at + name.size()] == ':')
+        return true;
+    return false;
+  };
+  const bool raw = has("ax") || has("gx") || has("mx");
+  switch (pending_kind) {
+    case 1: return raw ? 1 : 0;
+    case 2: return !raw && has("q1") ? 2 : 0;
+    case 3: return !raw && (has("x_c") || has("x")) ? 3 : 0;
+    default: return 0;
+  }
 }
 
 std::string encodeRecordResult(bool on, bool ok, std::string_view message, std::string_view file) {

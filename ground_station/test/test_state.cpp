@@ -33,6 +33,14 @@ State fullState() {
   s.baro_alt_m = 260.1;
   s.gps_alt_m = 259.0;
   s.fused_alt_m = 260.0;
+  s.board.orientation = Quat{0.70710678, 0.0, 0.0, 0.70710678};  // yaw 90 deg
+  s.board.raw_rpy_rad = Vec3{0.01, -0.02, 1.5};
+  s.board.baro_alt_m = 258.25;
+  s.board.lat_deg = 50.0614;
+  s.board.lon_deg = 19.9366;
+  s.board.alt_m = 300.5;
+  s.board.velocity_enu_mps = Vec3{1.5, -2.25, 0.5};
+  s.board.stamp_s = 1765000000.1;
   s.have_driver = true;
   s.driver_level = 1;
   s.driver_message = std::string(kMaxTextLength, 'm');
@@ -64,6 +72,10 @@ TEST(State, EmptyStateHasEveryFieldNull) {
       << j;
   EXPECT_NE(j.find("\"track\":{\"gps_enu_m\":null,\"fused_enu_m\":null}"), std::string::npos);
   EXPECT_NE(j.find("\"altitude\":{\"baro_m\":null,\"gps_m\":null,\"fused_m\":null}"), std::string::npos);
+  EXPECT_NE(j.find("\"board\":{\"q\":null,\"rpy_deg\":null,\"raw_rpy_deg\":null,\"baro_alt_m\":null,"
+                   "\"lat_deg\":null,\"lon_deg\":null,\"alt_m\":null,\"velocity_enu_mps\":null,\"stamp\":null}"),
+            std::string::npos)
+      << j;
   EXPECT_NE(j.find("\"driver\":{\"counters\":{},\"level\":null,\"message\":\"\"}"), std::string::npos);
   EXPECT_NE(j.find("\"recording\":{\"on\":false,\"file\":\"\"}}"), std::string::npos);
 }
@@ -81,6 +93,14 @@ TEST(State, FullStateValues) {
                    "\"course_deg\":271.3,\"status\":\"fix\""),
             std::string::npos);
   EXPECT_EQ(field(j, "\"gps_enu_m\":"), "[-1234.5,678.9,40.1]");
+  // the board's own estimate beside the stack's, in degrees like it
+  EXPECT_EQ(field(j, "\"board\":{\"q\":"), "[0.707107,0,0,0.707107]");
+  EXPECT_EQ(field(j, "\"board\":{\"q\":[0.707107,0,0,0.707107],\"rpy_deg\":"), "[0,0,90]");
+  EXPECT_EQ(field(j, "\"raw_rpy_deg\":"), "[0.57,-1.15,85.94]");
+  EXPECT_NE(j.find("\"baro_alt_m\":258.25,\"lat_deg\":50.0614,\"lon_deg\":19.9366,\"alt_m\":300.5,"
+                   "\"velocity_enu_mps\":[1.5,-2.25,0.5],\"stamp\":1765000000.1}"),
+            std::string::npos)
+      << j;
   EXPECT_NE(j.find("\"counters\":{\"frames decoded\":1234,\"port\":\"/tmp/x\",\"rate\":399.5,\"nan\":\"nan\"}"),
             std::string::npos)
       << j;
@@ -139,6 +159,33 @@ TEST(State, ServerMessages) {
   EXPECT_EQ(encodeConsole("rosout", "warn", std::string(5000, 'x'), 0).size(),
             std::string(R"({"type":"console","source":"rosout","level":"warn","text":"","stamp":0})").size() +
                 kMaxTextLength);
+}
+
+TEST(State, FrameConsoleAndCommandAnswer) {
+  EXPECT_EQ(encodeFrame('D', "$PCDts:1,n:2,*", 3.25),
+            R"({"type":"frame","code":"D","text":"$PCDts:1,n:2,*","stamp":3.25})");
+  EXPECT_EQ(encodeCommandAnswer("R3", "$PCDts:1,x_c:524,*", 4.5),
+            R"({"type":"command_answer","frame":"R3","text":"$PCDts:1,x_c:524,*","stamp":4.5})");
+  EXPECT_EQ(encodeFrame('G', std::string(5000, 'g'), 0).size(),
+            std::string(R"({"type":"frame","code":"G","text":"","stamp":0})").size() + kMaxTextLength);
+}
+
+TEST(State, WhichRequestAFrameAnswers) {
+  const char* r3 = "ts:10,n:5,x:1,y:2,z:3,x_c:524,y_c:-100,z_c:1571,altP:212.5,";
+  const char* r2 = "ts:10,n:5,q1:1,q2:0,q3:0,q4:0,altP:3,";
+  const char* stream = "ts:10,n:5,ax:0,ay:0,az:256,gx:0,gy:0,gz:0,q1:1,q2:0,q3:0,q4:0,";
+  EXPECT_EQ(answeredRequest(r3, 3), 3);
+  EXPECT_EQ(answeredRequest(r2, 2), 2);
+  EXPECT_EQ(answeredRequest(stream, 1), 1);
+  // a streamed frame with the board's estimate is not the answer to R2/R3
+  EXPECT_EQ(answeredRequest(stream, 2), 0);
+  EXPECT_EQ(answeredRequest(stream, 3), 0);
+  EXPECT_EQ(answeredRequest(r2, 3), 0);
+  EXPECT_EQ(answeredRequest(r3, 1), 0);
+  EXPECT_EQ(answeredRequest(r3, 0), 0);
+  // names match whole: "max" is not "ax", "qx_c" not "x_c"
+  EXPECT_EQ(answeredRequest("ts:1,max:3,qx_c:4,", 1), 0);
+  EXPECT_EQ(answeredRequest("ts:1,max:3,qx_c:4,", 3), 0);
 }
 
 TEST(ClientMessages, RateIsClamped) {

@@ -9,6 +9,7 @@ const PLOT_WINDOW_S = 60;      // the plots show the last minute
 const PLOT_PERIOD_MS = 100;    // plots redraw at most 10 times a second (software canvas)
 const TRACK_PERIOD_MS = 250;   // the track at most 4 times a second
 const MAX_CONSOLE_LINES = 500;
+const MAX_FRAME_LINES = 500;
 const MAX_TRACK_POINTS = 20000;
 const MAX_COMMAND_LENGTH = 200; // the node refuses client messages over 4 kB anyway
 const RETRY_MIN_MS = 500;
@@ -20,7 +21,7 @@ const PROTOCOL_VERSION = 1;
 const stats = {
   connects: 0, messages: 0, states: 0, renders: 0, badMessages: 0,
   hello: null, lastState: null, consoleLines: 0, commandResults: [], recordResults: [],
-  measuredRateHz: 0,
+  measuredRateHz: 0, frames: { D: 0, G: 0, E: 0, L: 0 }, framesShown: 0, commandAnswers: [],
 };
 window.groundStation = stats;
 
@@ -102,6 +103,8 @@ function onMessage(data) {
     case 'state': ingestState(m); break;
     case 'console': appendConsole(m.source, m.level, m.text, m.stamp); break;
     case 'command_result': showCommandResult(m); break;
+    case 'command_answer': showCommandAnswer(m); break;
+    case 'frame': appendFrame(m); break;
     case 'record_result': showRecordResult(m); break;
     case 'error': appendConsole('node', 'error', m.message || m.text || JSON.stringify(m)); break;
     default: break;  // newer node, older page: ignore what we do not know
@@ -145,7 +148,7 @@ setInterval(() => {
 
 // ---------------------------------------------------------------- state -> series
 const rpyData = [[], [], [], [], [], [], []];   // t, roll, pitch, yaw, raw roll, raw pitch, raw yaw
-const altData = [[], [], [], []];               // t, baro, gps, fused
+const altData = [[], [], [], [], []];           // t, baro, gps, fused, the board's
 const gpsTrack = [];                            // [e, n]
 const fusedTrack = [];
 let lastState = null;
@@ -196,7 +199,8 @@ function ingestState(m) {
   const r = (m.raw_angles && m.raw_angles.rpy_deg) || [];
   pushSeries(rpyData, t, [f[0], f[1], f[2], r[0], r[1], r[2]], RPY_WRAPPING);
   const a = m.altitude || {};
-  pushSeries(altData, t, [a.baro_m, a.gps_m, a.fused_m]);
+  const b = m.board || {};
+  pushSeries(altData, t, [a.baro_m, a.gps_m, a.fused_m, b.baro_alt_m]);
   if (m.track) {
     pushTrack(gpsTrack, m.track.gps_enu_m);
     pushTrack(fusedTrack, m.track.fused_enu_m);
@@ -371,6 +375,7 @@ const altPlot = makePlot($('alt-plot'), [
   { label: 'barometer', stroke: '#d29922', width: 1.5, value: (u, v) => fmt(v, 1) },
   { label: 'GPS', stroke: '#f0883e', width: 1, dash: [3, 3], value: (u, v) => fmt(v, 1) },
   { label: 'blend', stroke: '#58a6ff', width: 2, value: (u, v) => fmt(v, 1) },
+  { label: 'board', stroke: '#bc8cff', width: 1.5, dash: [6, 3], value: (u, v) => fmt(v, 1) },
 ], altData);
 
 new ResizeObserver(() => {
@@ -495,6 +500,23 @@ function renderState(m) {
   const r = (m.raw_angles && m.raw_angles.rpy_deg) || [];
   drawHorizon($('horizon-filtered'), f);
   drawHorizon($('horizon-raw'), r);
+  const b = m.board || {};
+  const br = b.rpy_deg || [];
+  const bw = b.raw_rpy_deg || [];
+  drawHorizon($('horizon-board'), b.rpy_deg || null);
+  setText($('board-roll'), fmt(br[0], 1));
+  setText($('board-pitch'), fmt(br[1], 1));
+  setText($('board-yaw'), fmt(br[2], 1));
+  setText($('board-raw-roll'), fmt(bw[0], 1));
+  setText($('board-raw-pitch'), fmt(bw[1], 1));
+  setText($('board-raw-yaw'), fmt(bw[2], 1));
+  setText($('board-lat'), fmt(b.lat_deg, 7));
+  setText($('board-lon'), fmt(b.lon_deg, 7));
+  setText($('board-fix-alt'), fmt(b.alt_m, 1));
+  const v = b.velocity_enu_mps || [];
+  setText($('board-vel'), v.length ? `${fmt(v[0], 1)} ${fmt(v[1], 1)} ${fmt(v[2], 1)}` : '—');
+  setText($('alt-fused'), fmt((m.altitude || {}).fused_m, 1));
+  setText($('alt-board'), fmt(b.baro_alt_m, 1));
   setText($('att-roll'), fmt(f[0], 1));
   setText($('att-pitch'), fmt(f[1], 1));
   setText($('att-yaw'), fmt(f[2], 1));
@@ -575,6 +597,71 @@ function showCommandResult(m) {
   while (list.childElementCount > 50) list.lastElementChild.remove();
 }
 
+// ---------------------------------------------------------------- the board's frames
+// "$PCD<name:value,...>*" -> {name: number}; the board's D payload (board-protocol.md).
+function dataFields(textOfFrame) {
+  const t = String(textOfFrame || '');
+  const body = t.startsWith('$') && t.endsWith('*') ? t.slice(4, -1) : t;
+  const out = {};
+  for (const pair of body.split(',')) {
+    const i = pair.indexOf(':');
+    if (i <= 0) continue;
+    const v = Number(pair.slice(i + 1));
+    if (Number.isFinite(v)) out[pair.slice(0, i)] = v;
+  }
+  return out;
+}
+
+const MRAD_TO_DEG = 0.18 / Math.PI;
+function anglesDeg(f, names) {
+  return names.every((n) => num(f[n])) ? names.map((n) => f[n] * MRAD_TO_DEG) : null;
+}
+
+// The board's answer to the page's last request, decoded: what the thesis's program showed.
+function showCommandAnswer(m) {
+  stats.commandAnswers.push(m);
+  if (stats.commandAnswers.length > 100) stats.commandAnswers.shift();
+  const f = dataFields(m.text);
+  const rpy = anglesDeg(f, ['x_c', 'y_c', 'z_c']);
+  const raw = anglesDeg(f, ['x', 'y', 'z']);
+  const q = ['q1', 'q2', 'q3', 'q4'].every((n) => num(f[n])) ? ['q1', 'q2', 'q3', 'q4'].map((n) => f[n]) : null;
+  setText($('answer-frame'), `${text(m.frame)} at ${clockOf(m.stamp)}: ${text(m.text)}`);
+  setText($('answer-rpy'), rpy ? rpy.map((x) => x.toFixed(1)).join(' / ') : '—');
+  setText($('answer-raw'), raw ? raw.map((x) => x.toFixed(1)).join(' / ') : '—');
+  setText($('answer-q'), q ? q.map((x) => x.toFixed(4)).join(' ') : '—');
+  setText($('answer-alt'), fmt(f.altP, 2));
+  $('command-answer').dataset.frame = String(m.frame || '');
+}
+
+const FRAME_CODES = ['D', 'G', 'E', 'L'];
+const shownCodes = new Set();
+function readFrameFilter() {
+  shownCodes.clear();
+  for (const c of document.querySelectorAll('input[name="frame-code"]')) if (c.checked) shownCodes.add(c.value);
+  // lines already there of a code no longer ticked are hidden, and shown again with it
+  for (const code of FRAME_CODES) $('frames').classList.toggle(`hide-${code}`, !shownCodes.has(code));
+}
+for (const c of document.querySelectorAll('input[name="frame-code"]')) c.addEventListener('change', readFrameFilter);
+readFrameFilter();
+
+function appendFrame(m) {
+  const code = FRAME_CODES.includes(m.code) ? m.code : '?';
+  if (code in stats.frames) stats.frames[code]++;
+  if (!shownCodes.has(code)) return;  // a code not ticked is not kept
+  const box = $('frames');
+  const atBottom = box.scrollTop + box.clientHeight >= box.scrollHeight - 4;
+  const line = document.createElement('div');
+  line.className = `code-${code}`;
+  line.textContent = `${clockOf(m.stamp)} ${text(m.text)}`;
+  box.append(line);
+  while (box.childElementCount > MAX_FRAME_LINES) box.firstElementChild.remove();
+  if (atBottom) box.scrollTop = box.scrollHeight;
+  stats.framesShown++;
+  setText($('frames-count'), `${stats.framesShown} shown`);
+}
+
+$('frames-clear').addEventListener('click', () => $('frames').replaceChildren());
+
 function showRecordResult(m) {
   stats.recordResults.push(m);
   if (stats.recordResults.length > 100) stats.recordResults.shift();
@@ -607,6 +694,7 @@ function frame(nowMs) {
 
 drawHorizon($('horizon-filtered'), null);
 drawHorizon($('horizon-raw'), null);
+drawHorizon($('horizon-board'), null);
 drawTrack();
 updateControls();
 connect();

@@ -17,6 +17,7 @@
 #include <sensor_msgs/MagneticField.h>
 #include <sensor_msgs/NavSatFix.h>
 #include <sensor_msgs/Temperature.h>
+#include <std_msgs/String.h>
 
 #include "imu_board_driver/NmeaSentence.h"
 
@@ -78,6 +79,7 @@ BoardDriverRos::BoardDriverRos(ros::NodeHandle nh, ros::NodeHandle pnh,
   board_position_pub_ = nh_.advertise<geometry_msgs::PointStamped>("board/position", 400);
   board_velocity_pub_ = nh_.advertise<geometry_msgs::TwistWithCovarianceStamped>("board/velocity", 400);
   board_increment_pub_ = nh_.advertise<geometry_msgs::Vector3Stamped>("board/position_increment", 400);
+  frames_pub_ = nh_.advertise<std_msgs::String>("board/frames", 1000);
 
   send_frame_srv_ = pnh_.advertiseService("send_frame", &BoardDriverRos::onSendFrame, this);
   gather_srv_ = pnh_.advertiseService("gather", &BoardDriverRos::onGather, this);
@@ -401,6 +403,18 @@ ros::Time BoardDriverRos::stampFor(const DataFields& fields, double host_time_s)
 }
 
 void BoardDriverRos::handleFrame(const Frame& frame, double host_time_s) {
+  // The frame as the board sent it (without checksum and CR LF), for a console.
+  if (frames_pub_.getNumSubscribers() > 0) {
+    const std_msgs::String::Ptr text = boost::make_shared<std_msgs::String>();
+    text->data.reserve(frame.payload_len + 5);
+    text->data += '$';
+    text->data += frame.dst;
+    text->data += frame.src;
+    text->data += frame.code;
+    text->data.append(frame.payload, frame.payload_len);
+    text->data += '*';
+    frames_pub_.publish(text);
+  }
   switch (frame.code) {
     case 'D':
       if (decoder_.parseData(frame, fields_)) {

@@ -28,6 +28,16 @@ struct GpsState {
   std::string status;  // "no_fix", "fix", "sbas_fix", "gbas_fix" from gps/fix; empty = unknown
 };
 
+// The board's own estimate (the driver's board/* topics), beside the stack's.
+struct BoardEstimateState {
+  std::optional<Quat> orientation;        // board/attitude, body -> ENU
+  std::optional<Vec3> raw_rpy_rad;        // board/euler_raw
+  std::optional<double> baro_alt_m;       // board/altitude, MSL
+  std::optional<double> lat_deg, lon_deg, alt_m;  // board/fix, altitude above the ellipsoid
+  std::optional<Vec3> velocity_enu_mps;   // board/velocity
+  std::optional<double> stamp_s;          // newest of them
+};
+
 struct State {
   double stamp_s = 0.0;  // ROS time of the newest message that went into the state
   std::optional<Quat> orientation;  // imu/data, body -> ENU
@@ -35,6 +45,7 @@ struct State {
   GpsState gps;
   std::optional<Vec3> gps_enu_m, fused_enu_m;
   std::optional<double> baro_alt_m, gps_alt_m, fused_alt_m;
+  BoardEstimateState board;
   bool have_driver = false;
   std::vector<std::pair<std::string, std::string>> driver_counters;  // bounded, see above
   int driver_level = 0;
@@ -55,6 +66,14 @@ std::string encodeHello(bool allow_commands, int rate_hz);
 // level: "debug|info|warn|error|fatal"; source: "board" | "rosout"
 std::string encodeConsole(std::string_view source, std::string_view level, std::string_view text, double stamp_s);
 std::string encodeCommandResult(std::string_view frame, bool ok, std::string_view message);
+// One frame of the board (the driver's board/frames) for the frame console: its code
+// (D, G, E, L) and its text, cut at kMaxTextLength.
+std::string encodeFrame(char code, std::string_view text, double stamp_s);
+// The board's answer to a request the page sent (R1..R3): the D frame that followed it.
+std::string encodeCommandAnswer(std::string_view request, std::string_view text, double stamp_s);
+// Which request a D frame answers: R2/R3 answers carry no raw sensor fields, R1's do;
+// 0 when it answers none of them.
+int answeredRequest(std::string_view payload, int pending_kind);
 std::string encodeRecordResult(bool on, bool ok, std::string_view message, std::string_view file);
 // Not one of the protocol's normal messages: sent once just before the server closes a
 // connection for a protocol error (oversize or malformed message), so the page can say why.

@@ -78,6 +78,11 @@ async function main() {
         stamp: parseFloat(document.getElementById('attitude-table').dataset.stamp),
         rpy: [t('att-roll'), t('att-pitch'), t('att-yaw')].map(parseFloat),
         raw: [t('raw-roll'), t('raw-pitch'), t('raw-yaw')].map(parseFloat),
+        board: {
+          rpy: [t('board-roll'), t('board-pitch'), t('board-yaw')].map(parseFloat),
+          alt: parseFloat(t('alt-board')), fix_alt: parseFloat(t('board-fix-alt')),
+          lat: parseFloat(t('board-lat')), lon: parseFloat(t('board-lon')),
+        },
         gps: {
           time: t('gps-time'), lat: parseFloat(t('gps-lat')), lon: parseFloat(t('gps-lon')),
           alt: parseFloat(t('gps-alt')), sats: t('gps-sats'), dop: t('gps-dop'), quality: t('gps-quality'),
@@ -152,6 +157,36 @@ async function main() {
     out.commands.S1 = await click('S1');
     out.commands.S1.console_streaming = await consoleGrows('streaming 400Hz', before, 8000);
     out.commands.results_shown = await page.evaluate(() => document.getElementById('command-results').childElementCount);
+
+    // R3 while streaming: the board's answer, decoded on the page.
+    const answers = await page.evaluate(() => window.groundStation.commandAnswers.length);
+    out.commands.R3 = await click('R3');
+    out.commands.R3.answered = await page.waitForFunction(
+      (k) => window.groundStation.commandAnswers.length > k, answers, { timeout: 8000 }).then(() => true, () => false);
+    out.commands.R3.answer = await page.evaluate(() => window.groundStation.commandAnswers.at(-1) || null);
+    out.commands.R3.shown = await page.evaluate(() => ({
+      frame: document.getElementById('command-answer').dataset.frame || '',
+      rpy: document.getElementById('answer-rpy').textContent,
+      raw: document.getElementById('answer-raw').textContent,
+    }));
+
+    // The frame console: G, E, L ticked at first; ticking D shows data frames, unticking
+    // hides them again while the GPS sentences stay.
+    const visible = (code) => page.evaluate((c) => [...document.querySelectorAll(`#frames .code-${c}`)]
+      .filter((d) => d.offsetParent !== null).length, code);
+    out.frames = { d_before: await visible('D') };
+    await page.check('input[name="frame-code"][value="D"]');
+    out.frames.d_shown = await page.waitForFunction(() => document.querySelectorAll('#frames .code-D').length > 10,
+      null, { timeout: 8000 }).then(() => true, () => false);
+    out.frames.d_visible = await visible('D');
+    out.frames.g_shown = await page.waitForFunction(() => document.querySelectorAll('#frames .code-G').length > 0,
+      null, { timeout: 8000 }).then(() => true, () => false);
+    out.frames.sample_d = await page.evaluate(() => (document.querySelector('#frames .code-D') || {}).textContent || '');
+    await page.uncheck('input[name="frame-code"][value="D"]');
+    await sleep(1000);
+    out.frames.d_visible_after = await visible('D');
+    out.frames.g_visible_after = await visible('G');
+    out.frames.received = await page.evaluate(() => window.groundStation.frames);
 
     // Record start and stop.
     const recordClick = async () => {

@@ -10,6 +10,10 @@ what the page showed:
 - S0 / R1 / S1 clicked on the page reach the board: "streaming stopped" comes back on the
   page's console, and R1 on the quiet line makes the board send exactly one D frame
   (virtual_board/data_frames_sent);
+- the board's own estimate (the virtual board streams its truth as cooked fields) beside
+  the stack's: attitude, altitude, fix as the driver published them on board/*, and the
+  truth; R3 clicked gets its answer decoded on the page; the frame console shows D frames
+  when ticked and hides them when not;
 - the refresh-rate selector changes the rate of state messages (1 Hz and 50 Hz);
 - the record button starts and stops a bag;
 - a screenshot is saved (ROS_HOME/ground_station_page_test/) and is not blank.
@@ -29,6 +33,7 @@ import roslib.packages
 import rospkg
 import rospy
 import rostest
+from geometry_msgs.msg import PointStamped, QuaternionStamped, Vector3Stamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, NavSatFix
 from std_msgs.msg import UInt64
@@ -72,10 +77,29 @@ class Recorder:
         self.data_sent = []   # (receive wall s, count)
         self.imu = 0
         self.imu_rpy = []     # (stamp s, rpy deg) of imu/data, what the node sends on
+        self.board_rpy = []   # (stamp s, rpy deg) of board/attitude
+        self.board_euler = []  # (stamp s, rpy deg) of board/euler
+        self.board_alt = []   # (stamp s, m) of board/altitude
         rospy.Subscriber("virtual_board/truth", Odometry, self.on_truth, queue_size=1000)
         rospy.Subscriber("virtual_board/truth_fix", NavSatFix, self.on_fix, queue_size=100)
         rospy.Subscriber("virtual_board/data_frames_sent", UInt64, self.on_sent, queue_size=10)
         rospy.Subscriber("imu/data", Imu, self.on_imu, queue_size=10)
+        rospy.Subscriber("board/attitude", QuaternionStamped, self.on_board_attitude, queue_size=100)
+        rospy.Subscriber("board/euler", Vector3Stamped, self.on_board_euler, queue_size=100)
+        rospy.Subscriber("board/altitude", PointStamped, self.on_board_altitude, queue_size=100)
+
+    def on_board_attitude(self, m):
+        with self.lock:
+            self.board_rpy.append((m.header.stamp.to_sec(), rpy_deg(m.quaternion)))
+
+    def on_board_euler(self, m):
+        with self.lock:
+            self.board_euler.append((m.header.stamp.to_sec(),
+                                     [math.degrees(v) for v in (m.vector.x, m.vector.y, m.vector.z)]))
+
+    def on_board_altitude(self, m):
+        with self.lock:
+            self.board_alt.append((m.header.stamp.to_sec(), m.point.z))
 
     def on_truth(self, m):
         with self.lock:
@@ -358,6 +382,72 @@ class PageTest(unittest.TestCase):
         self.assertGreater(img.shape[1], 1000)
         self.assertGreater(float(img[..., :3].std()), 0.05, "screenshot is blank")
         self.assertGreater(self.out["horizon_colours"], 20, "the horizon is not drawn")
+
+
+    def test_9_board_estimate_beside_the_stack(self):
+        samples = self.out["samples"]
+        with self.rec.lock:
+            board_rpy = list(self.rec.board_rpy)
+            board_euler = list(self.rec.board_euler)
+            board_alt = list(self.rec.board_alt)
+        self.assertGreater(len(board_rpy), 100, "the driver published no board/attitude")
+        err = lambda a, b: max(abs(angle_diff_deg(a[i], b[i])) for i in range(3))
+        with open(os.path.join(self.out_dir, "board_vs_truth.txt"), "w") as f:
+            f.write("# stamp, shown board rpy, board/attitude rpy, truth rpy (deg); shown board altitude\n")
+            for s in samples:
+                b = s["board"]
+                for v in b["rpy"] + [b["alt"], b["lat"], b["lon"], b["fix_alt"]]:
+                    self.assertTrue(math.isfinite(v), "the board's estimate is not shown: %s" % b)
+                # What the page shows is a board/attitude of the last second (0.1 deg display) ...
+                recent = [m for m in board_rpy if s["stamp"] - 1.0 <= m[0] <= s["stamp"] + 0.05]
+                self.assertTrue(recent, "no board/attitude near %.3f" % s["stamp"])
+                shown = min(recent, key=lambda m: err(b["rpy"], m[1]))
+                self.assertLess(err(b["rpy"], shown[1]), 0.3, "shown %s vs board/attitude %s" % (b["rpy"], shown))
+                # ... and that is the virtual board's truth (it streams its truth), same convention.
+                truth = self.rec.truth_at(shown[0])
+                self.assertIsNotNone(truth)
+                f.write("%.3f %s %s %s %.2f\n" % (s["stamp"], b["rpy"], [round(v, 2) for v in shown[1]],
+                                                 [round(v, 2) for v in truth[1]], b["alt"]))
+                self.assertLess(err(shown[1], truth[1]), 0.5, "board/attitude %s vs truth %s" % (shown, truth))
+                alts = [a for t, a in board_alt if s["stamp"] - 1.0 <= t <= s["stamp"] + 0.05]
+                self.assertTrue(alts)
+                self.assertLess(min(abs(b["alt"] - a) for a in alts), 0.06)
+                with self.rec.lock:
+                    near = [x for x in self.rec.fixes if s["wall"] - 3.0 <= x[0] <= s["wall"] + 0.2]
+                self.assertTrue(near)
+                # board/fix: the truth's position, its altitude above the ellipsoid like the truth's
+                self.assertLess(min(metres_between(b["lat"], b["lon"], x[1], x[2]) for x in near), 60.0)
+                self.assertLess(min(abs(b["fix_alt"] - x[3]) for x in near), 15.0)
+
+        # R3 from the page: the board's answer decoded there, the frame the driver published.
+        r3 = self.out["commands"]["R3"]
+        self.assertTrue(r3["result"]["ok"], r3)
+        self.assertTrue(r3["answered"], "no answer to R3 on the page: %s" % r3)
+        self.assertEqual(r3["answer"]["frame"], "R3")
+        self.assertIn("x_c:", r3["answer"]["text"])
+        self.assertEqual(r3["shown"]["frame"], "R3")
+        rpy = [float(v) for v in r3["shown"]["rpy"].split(" / ")]
+        raw = [float(v) for v in r3["shown"]["raw"].split(" / ")]
+        self.assertEqual(len(rpy), 3)
+        self.assertEqual(len(raw), 3)
+        match = min(board_euler, key=lambda m: err(rpy, m[1]))
+        self.assertLess(err(rpy, match[1]), 0.1, "R3 answer %s is on no board/euler" % rpy)
+        truth = self.rec.truth_at(match[0])
+        self.assertIsNotNone(truth)
+        self.assertLess(err(match[1], truth[1]), 0.2, "R3 answer %s vs truth %s" % (match, truth))
+        # the raw angles (accelerometer and magnetometer of a flying board) are only roughly it
+        self.assertLess(abs(angle_diff_deg(raw[2], truth[1][2])), 45.0)
+
+        # The frame console, filtered by code.
+        fr = self.out["frames"]
+        self.assertEqual(fr["d_before"], 0, "D frames shown before D was ticked")
+        self.assertTrue(fr["d_shown"], fr)
+        self.assertGreater(fr["d_visible"], 10)
+        self.assertTrue(fr["sample_d"].split(" ", 1)[1].startswith("$PCD"), fr["sample_d"])
+        self.assertTrue(fr["g_shown"], fr)
+        self.assertEqual(fr["d_visible_after"], 0, "D frames still shown with D unticked")
+        self.assertGreater(fr["g_visible_after"], 0)
+        self.assertGreater(fr["received"]["D"], fr["d_visible"])
 
 
 if __name__ == "__main__":

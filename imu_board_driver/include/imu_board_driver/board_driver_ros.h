@@ -119,6 +119,7 @@ class BoardDriverRos {
   // velocity, position increments.
   ros::Publisher board_attitude_pub_, board_euler_pub_, board_euler_raw_pub_, board_altitude_pub_,
       board_fix_pub_, board_position_pub_, board_velocity_pub_, board_increment_pub_;
+  ros::Publisher frames_pub_;  // every decoded frame as text, while someone subscribes
   ros::ServiceServer send_frame_srv_, gather_srv_, streaming_srv_;
   diagnostic_updater::Updater diagnostics_;
   ros::SteadyTimer diagnostics_timer_;
