@@ -20,6 +20,7 @@
 #include <string_view>
 #include <vector>
 
+#include "imu_board_driver/board_estimate.h"
 #include "imu_board_driver/command_parser.h"
 #include "imu_board_driver/data_fields.h"
 #include "imu_board_driver/frame.h"
@@ -125,6 +126,31 @@ void checkCommand(const uint8_t* data, size_t size) {
   require(back.code == command.code && back.arg == command.arg);
 }
 
+// The board's estimate from any fields: what is valid is finite and in its bounds, the
+// quaternion unit; every group is either valid, absent or counted.
+void checkEstimate(const imu_board::DataFields& fields, std::string_view text) {
+  using imu_board::EstimatePart;
+  imu_board::BoardEstimate e;
+  imu_board::EstimateDrops drops;
+  imu_board::extractBoardEstimate(fields, imu_board::EstimateLimits{}, e, drops);
+  const double* values[] = {e.q_wxyz, e.euler_rad, e.euler_raw_rad, e.position_enu_m, e.velocity_enu_mps,
+                            e.increment_enu_m};
+  for (const double* v : values)
+    for (int i = 0; i < 3; ++i) require(std::isfinite(v[i]));
+  require(std::isfinite(e.lat_deg) && std::isfinite(e.lon_deg) && std::isfinite(e.alt_msl_m) &&
+          std::isfinite(e.hdop) && std::isfinite(e.baro_altitude_m));
+  if (e.has(EstimatePart::kQuaternion)) {
+    const double* q = e.q_wxyz;
+    require(std::fabs(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3] - 1.0) < 1e-9);
+  }
+  if (e.has(EstimatePart::kEuler)) require(std::fabs(e.euler_rad[1]) <= M_PI / 2 + 0.01);
+  if (e.has(EstimatePart::kFix)) require(std::fabs(e.lat_deg) <= 90.0 && std::fabs(e.lon_deg) <= 180.0);
+  if (e.has(EstimatePart::kHdop)) require(e.hdop > 0.0);
+  require(drops.total() <= static_cast<uint64_t>(imu_board::kEstimatePartCount));
+  double separation = 0;
+  if (imu_board::ggaGeoidSeparation(text, separation)) require(std::isfinite(separation));
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -142,5 +168,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   const int stored = imu_board::parseDataFields(text, fields, nullptr);
   require(stored >= 0 && stored <= imu_board::kFieldCount);
+  checkEstimate(fields, text);
   return 0;
 }
