@@ -627,6 +627,7 @@ void BoardDriverRos::publishEstimate(const DataFields& f, const ros::Time& stamp
   EstimateDrops drops;
   extractBoardEstimate(f, EstimateLimits{}, estimate_, drops);
   const BoardEstimate& e = estimate_;
+  if (e.valid == 0 && drops.total() == 0) return;  // a raw frame: nothing of the board's own
   uint64_t published[kEstimatePartCount] = {};
   auto vector3 = [&stamp](const std::string& frame, const double v[3]) {
     const geometry_msgs::Vector3Stamped::Ptr m = boost::make_shared<geometry_msgs::Vector3Stamped>();

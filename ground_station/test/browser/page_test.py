@@ -385,7 +385,7 @@ class PageTest(unittest.TestCase):
 
 
     def test_9_board_estimate_beside_the_stack(self):
-        samples = self.out["samples"]
+        samples = self.out["samples"] + self.out["samples_after"]
         with self.rec.lock:
             board_rpy = list(self.rec.board_rpy)
             board_euler = list(self.rec.board_euler)
