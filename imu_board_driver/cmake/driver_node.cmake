@@ -24,7 +24,8 @@ if(TARGET imu_board_codec AND TARGET imu_board_core)
     find_package(rostest REQUIRED)
     # The end-to-end tests need the virtual board (cmake/virtual_board.cmake).
     if(TARGET virtual_board)
-      foreach(t driver_virtual_board driver_replay driver_board_restart driver_board_estimate)
+      foreach(t driver_virtual_board driver_replay driver_board_restart driver_board_estimate
+                driver_board_truth)
         add_rostest(test/${t}.test DEPENDENCIES board_driver_node virtual_board)
       endforeach()
     endif()
