@@ -313,10 +313,37 @@ class GroundStationNode(unittest.TestCase):
     def test_6_command_reaches_the_board(self):
         ws, hello = self.connect(port=self.cmd_port)
         self.assertTrue(hello["allow_commands"])
-        ws.send(json.dumps({"type": "command", "frame": "R1"}))
-        r = self.read_until(ws, "command_result", pred=lambda m: m["frame"] == "R1")
-        self.assertTrue(r["ok"], r)
-        self.assertIn("$CPR1*", r["message"])
+        # R1, R2: the driver's result and the board's answer, in either order; the frame
+        # console's messages meanwhile.
+        frames = []
+        for request in ("R1", "R2"):
+            ws.send(json.dumps({"type": "command", "frame": request}))
+            result, answer = None, None
+            deadline = time.time() + 10
+            while time.time() < deadline and (result is None or answer is None):
+                m = json.loads(ws.recv())
+                if m["type"] == "command_result" and m["frame"] == request:
+                    result = m
+                elif m["type"] == "command_answer" and m["frame"] == request:
+                    answer = m
+                    with self.truth.lock:
+                        truth_q = self.truth.odom
+                elif m["type"] == "frame":
+                    frames.append(m)
+            self.assertIsNotNone(result, "no command_result for " + request)
+            self.assertTrue(result["ok"], result)
+            self.assertIn("$CP%s*" % request, result["message"])
+            self.assertIsNotNone(answer, "no command_answer for " + request)
+            self.assertTrue(answer["text"].startswith("$PCD"), answer)
+            fields = dict(p.split(":", 1) for p in answer["text"][4:-1].split(",") if ":" in p)
+            if request == "R1":
+                self.assertIn("ax", fields)
+            else:  # the virtual board answers R2 with its true orientation
+                self.assertNotIn("ax", fields)
+                q = [float(fields[k]) for k in ("q1", "q2", "q3", "q4")]
+                rospy.loginfo("R2 answer %s vs truth %s: %.2f deg", q, truth_q, quat_angle_deg(q, truth_q))
+                self.assertLess(quat_angle_deg(q, truth_q), 5.0)
+        self.assertTrue(any(f["code"] == "D" and f["text"].startswith("$PCD") for f in frames), frames[:3])
         ws.send(json.dumps({"type": "command", "frame": "R9"}))  # the driver validates
         r = self.read_until(ws, "command_result", pred=lambda m: m["frame"] == "R9")
         self.assertFalse(r["ok"])
