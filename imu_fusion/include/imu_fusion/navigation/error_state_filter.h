@@ -12,6 +12,8 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 
+#include "imu_fusion/gravity.h"
+
 namespace imu_fusion {
 namespace navigation {
 
@@ -105,6 +107,8 @@ class ErrorStateFilter {
   const Vec3& lastAngularRate() const { return last_rate_body_rps_; }
   /// World-frame acceleration (gravity removed) of the last prediction.
   const Vec3& lastAccelerationWorld() const { return last_accel_world_mps2_; }
+  /// Bias-corrected specific force of the last prediction, body frame.
+  const Vec3& lastSpecificForce() const { return last_force_body_mps2_; }
 
  private:
   /// Product Phi = F_k ... F_1 of the first-order transitions F = I + A dt of the pending
@@ -130,9 +134,10 @@ class ErrorStateFilter {
   mutable PendingTransition pending_;
   double cov_interval_s_ = 0.0;
   ProcessNoise noise_;
-  double gravity_mps2_ = 9.80665;
+  double gravity_mps2_ = kStandardGravityMps2;
   Vec3 last_rate_body_rps_ = Vec3::Zero();
   Vec3 last_accel_world_mps2_ = Vec3::Zero();
+  Vec3 last_force_body_mps2_ = Vec3::Zero();
 };
 
 /// Skew-symmetric (cross-product) matrix: skew(a) * b = a x b.

@@ -4,6 +4,7 @@
 // continuous odom frame, and the naive double-integration baseline.
 #pragma once
 
+#include "imu_fusion/gravity.h"
 #include "imu_fusion/navigation/error_state_filter.h"
 #include "imu_fusion/navigation/local_datum.h"
 #include "imu_fusion/navigation/naive_integrator.h"
@@ -20,7 +21,7 @@ struct NavigatorConfig {
   ProcessNoise process_noise;
 
   // Gravity: this magnitude, or WGS 84 normal gravity at the datum.
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = kStandardGravityMps2;
   bool gravity_from_latitude = false;
 
   // Mounting. body_from_imu rotates imu_link vectors into base_link.
@@ -120,7 +121,7 @@ struct NavigatorConfig {
   /// propagations, same accuracy (README, navigation section).
   double covariance_rate_hz = 100.0;
   double max_imu_dt_s = 0.1;                ///< larger gaps are bridged, not integrated
-  double time_jump_back_tolerance_s = 0.1;  ///< older IMU stamps: skipped; beyond: reset
+  double time_jump_back_s = 1.0;  ///< an IMU stamp this far back resets; less: skipped (the AHRS's policy)
   double max_measurement_age_s = 0.5;       ///< |t_meas - t_filter| allowed for aids
 };
 
@@ -137,10 +138,22 @@ struct NavOutput {
   Vec3 naive_position_m = Vec3::Zero();
   Vec3 naive_velocity_mps = Vec3::Zero();
   Quat naive_orientation = Quat::Identity();
+  /// Bias- and lever-arm-corrected specific force of the last IMU sample (body frame),
+  /// the gravity removed from it and that sample's interval, for the acceleration.
+  Vec3 specific_force_body_mps2 = Vec3::Zero();
+  double gravity_mps2 = 9.80665;
+  double imu_dt_s = 0.0;
   /// Position covariance (3x3, map) and attitude covariance about the map axes (3x3).
   Mat3 positionCovariance() const { return covariance.block<3, 3>(0, 0); }
   Mat3 velocityCovariance() const { return covariance.block<3, 3>(3, 3); }
   Mat3 attitudeCovarianceWorld() const;
+  /// Gravity-free acceleration of the body origin in the body frame (m/s^2):
+  /// a = (f - b_a) + R' g, the corrected specific force plus gravity seen in the body.
+  Vec3 linearAccelerationBody() const;
+  /// Its covariance (m^2/s^4) to first order in the error state: an attitude error
+  /// dtheta tilts the gravity removed by [R' g]x dtheta, an accelerometer bias error
+  /// adds -db_a, and the sample's own white noise adds `noise_variance_mps2_2` per axis.
+  Mat3 linearAccelerationCovariance(double noise_variance_mps2_2) const;
 };
 
 class Navigator {
@@ -227,6 +240,7 @@ class Navigator {
   // Time.
   bool have_imu_t_ = false;
   double last_imu_t_s_ = 0.0;
+  double last_imu_dt_s_ = 0.0;  ///< interval of the last integrated sample
   // Lever arm: previous bias-corrected rate and filtered angular acceleration.
   bool have_prev_rate_ = false;
   Vec3 prev_rate_body_rps_ = Vec3::Zero();
