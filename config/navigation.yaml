@@ -30,7 +30,7 @@ gyro_bias_random_walk_rps2_rthz: 0.00002
 baro_bias_random_walk_m_rthz: 0.05
 gps_bias_stddev_h_m: 0.7           # slowly varying part of the GPS error (Gauss-Markov state)
 gps_bias_stddev_v_m: 3.0           # m; a consumer receiver's vertical error: several metres, mostly slow
-gps_bias_time_constant_s: 300.0
+gps_bias_time_constant_s: 60.0
 
 # Initialisation
 init_window_s: 1.0
@@ -61,7 +61,7 @@ use_gps_heading: true
 gps_heading_min_speed_mps: 5.0
 crab_angle_tolerance_rad: 0.1
 
-# Barometer (baro_altitude/Altitude)
+# Barometer (imu_stack_msgs/Altitude)
 use_baro: true
 baro_topic: altitude/baro          # the barometer alone (altitude = baro_altitude's blend would count the GPS twice)
 baro_default_stddev_m: 0.5

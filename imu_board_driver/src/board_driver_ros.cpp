@@ -19,7 +19,7 @@
 #include <sensor_msgs/Temperature.h>
 #include <std_msgs/String.h>
 
-#include "imu_board_driver/NmeaSentence.h"
+#include "imu_stack_msgs/NmeaSentence.h"
 
 namespace imu_board {
 namespace {

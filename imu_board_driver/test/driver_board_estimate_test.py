@@ -19,7 +19,7 @@ import rospy
 import rostest
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, QuaternionStamped, TwistWithCovarianceStamped, Vector3Stamped
-from imu_board_driver.srv import SendFrame
+from imu_stack_msgs.srv import SendFrame
 from sensor_msgs.msg import Imu, NavSatFix
 
 PERIOD_S = 0.02

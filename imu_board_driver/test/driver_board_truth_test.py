@@ -17,7 +17,7 @@ import unittest
 import rospy
 import rostest
 from geometry_msgs.msg import PointStamped, QuaternionStamped, TwistWithCovarianceStamped, Vector3Stamped
-from imu_board_driver.srv import SendFrame
+from imu_stack_msgs.srv import SendFrame
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, NavSatFix
 
