@@ -156,7 +156,13 @@ class BoardEstimate(unittest.TestCase):
                 rospy.Subscriber("board/imu", Imu, keep("imu"), queue_size=1000),
                 rospy.Subscriber("imu/data_raw", Imu, keep("raw"), queue_size=1000),
                 rospy.Subscriber("diagnostics", DiagnosticArray, on_diag, queue_size=20)]
-        time.sleep(1.0)  # subscriptions connect before the board starts
+        # Every subscription connected before the board streams (on a loaded machine
+        # the first messages would otherwise reach some topics' subscribers and not others).
+        end = time.time() + 30
+        while time.time() < end and not all(s.get_num_connections() > 0 for s in subs):
+            time.sleep(0.05)
+        self.assertTrue(all(s.get_num_connections() > 0 for s in subs),
+                        [s.name for s in subs if s.get_num_connections() == 0])
         board.start()
 
         end = time.time() + 20
