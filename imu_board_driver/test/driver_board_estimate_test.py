@@ -56,6 +56,7 @@ class FakeBoard(threading.Thread):
         if os.path.lexists(port):
             os.unlink(port)
         os.symlink(self.slave_name, port)
+        self.port = port
         self.lock = threading.Lock()
         self.streaming = False
         self.send_bad = True
@@ -65,6 +66,11 @@ class FakeBoard(threading.Thread):
         self.bad_sent = {}   # diagnostics key -> count
         self.r3_ts = []
         self.stop = False
+
+    def unlink(self):
+        # A stale link would send the next run's driver to whatever pty reuses the number.
+        if os.path.islink(self.port) and os.readlink(self.port) == self.slave_name:
+            os.unlink(self.port)
 
     def write_frame(self, code, payload):
         os.write(self.master, ("$PC%s%s*\r\n" % (code, payload)).encode())
@@ -127,6 +133,7 @@ class BoardEstimate(unittest.TestCase):
     def test_board_estimate(self):
         rospy.init_node("driver_board_estimate_test")
         board = FakeBoard(rospy.get_param("port"))
+        self.addCleanup(board.unlink)
         got = {name: [] for name in ("attitude", "euler", "euler_raw", "altitude", "fix", "position",
                                      "velocity", "increment", "imu", "raw")}
         diag = {}
@@ -188,6 +195,7 @@ class BoardEstimate(unittest.TestCase):
         board.stop = True
         for s in subs:
             s.unregister()
+        board.unlink()
 
         # --- R3: Euler angles in rad, the quaternion of R = Rz(yaw) Ry(pitch) Rx(roll).
         r3 = [m for m in got["euler"] if abs(m.vector.x - 0.524) < 1e-9]
