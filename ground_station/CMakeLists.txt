@@ -6,7 +6,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS
-  roscpp roslib rosgraph_msgs sensor_msgs geometry_msgs nav_msgs diagnostic_msgs
+  roscpp roslib rosgraph_msgs sensor_msgs geometry_msgs nav_msgs diagnostic_msgs std_msgs
   imu_stack_msgs gps_nmea_bridge)
 # Boost.Beast and Boost.Asio are header-only in 1.74; system for error_code.
 find_package(Boost REQUIRED COMPONENTS system)

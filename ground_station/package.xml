@@ -11,6 +11,7 @@
   <depend>rosgraph_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>geometry_msgs</depend>
+  <depend>std_msgs</depend>     <!-- board/frames (std_msgs/String) -->
   <depend>nav_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>imu_stack_msgs</depend>

@@ -21,7 +21,8 @@ install(TARGETS static_frames RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATI
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  foreach(t driver_virtual_board driver_replay driver_board_restart driver_sim_time_start)
+  foreach(t driver_virtual_board driver_replay driver_board_restart driver_sim_time_start
+            driver_board_estimate driver_board_truth)
     add_rostest(test/${t}.test DEPENDENCIES board_driver_node virtual_board)
   endforeach()
 endif()
