@@ -84,7 +84,7 @@ mag_update_period_s: 0.1
 # GPS-aided attitude offered to imu/data (imu_fusion/README.md, "GPS-aided attitude"): the
 # attitude of the IMU frame on imu/data_nav at publish_rate_hz, while GPS-aided
 publish_aided_attitude: true       # default true; false: never offered (imu/data = the AHRS alone)
-aided_attitude_max_gps_age_s: 2.5  # s, default 2.5: offered while the last accepted GPS fix is at most this old
+aided_attitude_max_gps_age_s: 15.0  # s, default 15: offered while the last accepted GPS fix is at most this old (a short outage keeps the inertial attitude)
 aided_attitude_max_stddev_rad: 0.1   # rad, default 0.1 (5.7 deg): ...and every axis' attitude sigma at most this
 
 # AHRS orientation (imu_topic's orientation, when it has one)

@@ -554,7 +554,7 @@ void NavigationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
 
 void NavigationRos::loadAttitudeOfferParameters() {
   pnh_.param("publish_aided_attitude", offer_attitude_, true);
-  pnh_.param("aided_attitude_max_gps_age_s", offer_gate_.max_gps_age_s, 2.5);
+  pnh_.param("aided_attitude_max_gps_age_s", offer_gate_.max_gps_age_s, offer_gate_.max_gps_age_s);
   pnh_.param("aided_attitude_max_stddev_rad", offer_gate_.max_stddev_rad, 0.1);
   if (!offer_attitude_) return;
   // No feedback loop: the AHRS puts this attitude on imu/data, so a filter that fuses

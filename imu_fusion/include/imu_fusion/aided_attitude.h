@@ -96,8 +96,11 @@ class AidedAttitude {
 /// When the navigation filter offers its attitude (imu/data_nav): while it is GPS-aided
 /// and sure of it.
 struct AttitudeOfferGate {
-  /// The last accepted GPS fix at most this old (s): "with GPS".
-  double max_gps_age_s = 2.5;
+  /// The last accepted GPS fix at most this old (s): "with GPS". Through a short outage
+  /// the filter's attitude is inertial, still far better than the AHRS's, which in a
+  /// turn has lost the speed its centripetal removal needs (10 s outages of make eval:
+  /// 1.1-1.8 deg against 3-4 deg); the sigma gate below still applies.
+  double max_gps_age_s = 15.0;
   /// Every axis' attitude sigma at most this (rad): no unknown yaw offered.
   double max_stddev_rad = 0.1;
 };
