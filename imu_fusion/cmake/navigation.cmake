@@ -11,7 +11,8 @@ add_library(imu_fusion_navigation
   src/navigation/error_state_filter.cpp
   src/navigation/local_datum.cpp
   src/navigation/odom_frame.cpp
-  src/navigation/navigator.cpp)
+  src/navigation/navigator.cpp
+  src/navigation/navigator_control.cpp)
 target_include_directories(imu_fusion_navigation PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include ${EIGEN3_INCLUDE_DIRS} ${GeographicLib_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
 target_link_libraries(imu_fusion_navigation PUBLIC ${GeographicLib_LIBRARIES})
@@ -34,6 +35,10 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_navigation_sim test/test_navigation_sim.cpp)
   if(TARGET test_navigation_sim)
     target_link_libraries(test_navigation_sim imu_fusion_navigation)
+  endif()
+  catkin_add_gtest(test_navigation_control test/test_navigation_control.cpp)
+  if(TARGET test_navigation_control)
+    target_link_libraries(test_navigation_control imu_fusion_navigation gtest_main)
   endif()
   catkin_add_gtest(test_navigation_vertical test/test_navigation_vertical.cpp)
   if(TARGET test_navigation_vertical)

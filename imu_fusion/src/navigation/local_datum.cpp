@@ -4,6 +4,7 @@
 #include <GeographicLib/NormalGravity.hpp>
 
 #include <cmath>
+#include <vector>
 
 namespace imu_fusion {
 namespace navigation {
@@ -47,6 +48,16 @@ Vec3 LocalDatum::toEnu(double lat, double lon, double alt) const {
 
 void LocalDatum::toGeodetic(const Vec3& enu, double* lat, double* lon, double* alt) const {
   lc_->Reverse(enu.x(), enu.y(), enu.z(), *lat, *lon, *alt);
+}
+
+Mat3 LocalDatum::rotationFrom(const LocalDatum& other) const {
+  // GeographicLib's M turns ENU components at a point into this frame's components.
+  std::vector<double> m(9);
+  double x = 0.0, y = 0.0, z = 0.0;
+  lc_->Forward(other.lat_deg_, other.lon_deg_, other.alt_m_, x, y, z, m);
+  Mat3 r;
+  r << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
+  return r;
 }
 
 double LocalDatum::normalGravityMps2() const {

@@ -28,6 +28,9 @@ class LocalDatum {
   Vec3 toEnu(double latitude_deg, double longitude_deg, double altitude_m) const;
   void toGeodetic(const Vec3& enu_m, double* latitude_deg, double* longitude_deg, double* altitude_m) const;
 
+  /// Rotation taking vectors in `other`'s ENU axes into this datum's ENU axes.
+  Mat3 rotationFrom(const LocalDatum& other) const;
+
   double latitudeDeg() const { return lat_deg_; }
   double longitudeDeg() const { return lon_deg_; }
   double altitudeM() const { return alt_m_; }

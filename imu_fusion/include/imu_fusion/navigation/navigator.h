@@ -4,6 +4,7 @@
 // continuous odom frame, and the naive double-integration baseline.
 #pragma once
 
+#include "imu_fusion/navigation/control.h"
 #include "imu_fusion/navigation/error_state_filter.h"
 #include "imu_fusion/navigation/local_datum.h"
 #include "imu_fusion/navigation/naive_integrator.h"
@@ -152,6 +153,17 @@ class Navigator {
   void setConfig(const NavigatorConfig& config);
   /// Back to "waiting for attitude"; the datum is kept only when fixed by configuration.
   void reset();
+
+  // Control from outside (navigator_control.cpp). A refused request leaves the filter
+  // untouched and says why.
+  /// Position and attitude (and their covariance) in the map frame; the velocity becomes
+  /// zero unless kept; the biases stay. Only while running (before, the first fix sets
+  /// the pose). odom restarts at the new pose, as at initialisation.
+  ControlResult setPose(const PoseRequest& r);
+  /// Moves the map frame's origin; a running state is re-expressed around it (position,
+  /// and velocity, attitude and the GPS error turned by the angle between the two ENU
+  /// frames). Kept across reset(), like a configured datum.
+  ControlResult setDatum(double latitude_deg, double longitude_deg, double altitude_m);
 
   InputResult addImu(const ImuSample& s);
   InputResult addGpsFix(const GpsFix& f);
