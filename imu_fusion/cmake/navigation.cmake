@@ -22,7 +22,7 @@ target_link_libraries(imu_fusion_navigation PUBLIC ${GeographicLib_LIBRARIES})
 # node, the nodelet plugin and the single-process imu_stack.
 add_library(imu_fusion_navigation_ros src/navigation_ros.cpp)
 target_link_libraries(imu_fusion_navigation_ros PUBLIC imu_fusion_navigation ${catkin_LIBRARIES})
-add_dependencies(imu_fusion_navigation_ros ${catkin_EXPORTED_TARGETS})
+add_dependencies(imu_fusion_navigation_ros ${PROJECT_NAME}_gencfg ${catkin_EXPORTED_TARGETS})
 add_executable(navigation_node src/navigation_node.cpp)
 target_link_libraries(navigation_node imu_fusion_navigation_ros)
 install(TARGETS imu_fusion_navigation imu_fusion_navigation_ros navigation_node
@@ -39,6 +39,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_navigation_control test/test_navigation_control.cpp)
   if(TARGET test_navigation_control)
     target_link_libraries(test_navigation_control imu_fusion_navigation gtest_main)
+    target_compile_definitions(test_navigation_control PRIVATE
+      NAVIGATION_CFG="${CMAKE_CURRENT_SOURCE_DIR}/cfg/Navigation.cfg")
   endif()
   catkin_add_gtest(test_navigation_vertical test/test_navigation_vertical.cpp)
   if(TARGET test_navigation_vertical)
@@ -64,6 +66,13 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_navigation_node)
     target_link_libraries(test_navigation_node imu_fusion_navigation ${catkin_LIBRARIES})
     add_dependencies(test_navigation_node navigation_node)
+  endif()
+
+  # The node's control services against a stationary aircraft.
+  add_rostest_gtest(test_navigation_control_node test/navigation_control.test test/test_navigation_control_node.cpp)
+  if(TARGET test_navigation_control_node)
+    target_link_libraries(test_navigation_control_node imu_fusion_navigation ${catkin_LIBRARIES})
+    add_dependencies(test_navigation_control_node navigation_node)
   endif()
 
   # The Husky bag played through the node (the checker skips when the data is absent).

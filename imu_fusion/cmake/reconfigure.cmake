@@ -2,4 +2,5 @@
 # catkin_package(), as generate_dynamic_reconfigure_options requires. Nodes that use a
 # config add_dependencies(<target> ${PROJECT_NAME}_gencfg).
 generate_dynamic_reconfigure_options(
-  cfg/Orientation.cfg)
+  cfg/Orientation.cfg
+  cfg/Navigation.cfg)

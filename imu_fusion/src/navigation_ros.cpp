@@ -3,6 +3,9 @@
 #include <boost/make_shared.hpp>
 #include <geometry_msgs/TransformStamped.h>
 
+#include <boost/any.hpp>
+#include <dynamic_reconfigure/config_tools.h>
+
 #include <cmath>
 #include <vector>
 
@@ -86,6 +89,7 @@ NavigationRos::NavigationRos(ros::NodeHandle nh, ros::NodeHandle pnh)
   // published as a shared pointer (the broadcaster publishes by value).
   tf_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 100);
   reset_srv_ = pnh_.advertiseService("reset", &NavigationRos::onReset, this);
+  advertiseControl();
   diagnostics_.setHardwareID("navigation");
   diagnostics_.add("navigation filter", this, &NavigationRos::diagnose);
   ROS_INFO("navigation: mode %s, IMU from %s, frames %s/%s/%s%s", naive_mode_ ? "naive" : "eskf",
@@ -505,8 +509,133 @@ void NavigationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
   stat.add("imu out of order", c.get(nav::Sensor::kImu, nav::InputResult::kRejectedOutOfOrder));
   stat.add("imu gaps bridged", c.get(nav::Sensor::kImu, nav::InputResult::kGapBridged));
   stat.add("time jumps back", c.get(nav::Sensor::kImu, nav::InputResult::kResetTimeJumpBack));
+  stat.add("gps gate (chi-square, 3 dof)", nav_->gateThreshold(3));
+  stat.add("control requests accepted", control_accepted_);
+  stat.add("control requests refused", control_refused_);
+  stat.add("control last answer", control_last_);
   stat.add("attitude offered on imu/data_nav", offering_);
   stat.add("attitude offers", attitude_offers_);
+}
+
+// ---------------------------------------------------------------------------------------
+// Control from outside: set pose, set datum, dynamic_reconfigure (README "Services").
+
+void NavigationRos::advertiseControl() {
+  set_pose_srv_ = pnh_.advertiseService("set_pose", &NavigationRos::onSetPose, this);
+  set_datum_srv_ = pnh_.advertiseService("set_datum", &NavigationRos::onSetDatum, this);
+  // robot_localization's topic of the same name and type.
+  set_pose_sub_ = nh_.subscribe("set_pose", 5, &NavigationRos::onSetPoseTopic, this);
+  // The server reads every tunable ~<param> at start; the node's values (code defaults,
+  // YAML, checks) are pushed into it first, so its first callback changes nothing.
+  reconfigure_server_ = std::make_unique<dynamic_reconfigure::Server<NavigationConfig>>(reconfigure_mutex_, pnh_);
+  dynamic_reconfigure::Config values;
+  nav::visitTunables(cfg_, [&](const char* name, auto& ref) {
+    dynamic_reconfigure::ConfigTools::appendParameter(values, name, ref);
+  });
+  NavigationConfig current = NavigationConfig::__getDefault__();
+  current.__fromMessage__(values);
+  reconfigure_server_->updateConfig(current);
+  reconfigure_server_->setCallback([this](NavigationConfig& c, uint32_t level) { onReconfigure(c, level); });
+}
+
+void NavigationRos::onReconfigure(NavigationConfig& config, uint32_t) {
+  for (const auto& d : NavigationConfig::__getParamDescriptions__()) {
+    boost::any value;
+    d->getValue(config, value);
+    nav::visitTunables(cfg_, [&](const char* name, auto& ref) {
+      if (d->name == name) ref = boost::any_cast<std::decay_t<decltype(ref)>>(value);
+    });
+  }
+  nav_->setConfig(cfg_);
+  ROS_INFO("navigation: reconfigured (gate probability %.6f, GPS floors %.2f/%.2f m, baro floor %.2f m)",
+           cfg_.gate_probability, cfg_.gps_horizontal_stddev_floor_m, cfg_.gps_vertical_stddev_floor_m,
+           cfg_.baro_stddev_floor_m);
+}
+
+nav::ControlResult NavigationRos::setPose(const geometry_msgs::PoseWithCovarianceStamped& msg, bool keep_velocity) {
+  nav::ControlResult refused;
+  const std::string world = publish_map_odom_ ? map_frame_ : odom_frame_;
+  const std::string& frame = msg.header.frame_id;
+  if (frame.empty()) {
+    refused.message = "frame_id empty: give " + world + " or a frame tf can transform into it";
+    return refused;
+  }
+  // world <- frame: identity in the world frame itself, else from tf (latest).
+  nav::Quat q_wf = nav::Quat::Identity();
+  nav::Vec3 t_wf = nav::Vec3::Zero();
+  if (frame != world) {
+    try {
+      const geometry_msgs::TransformStamped t = tf_buffer_.lookupTransform(world, frame, ros::Time(0));
+      const auto& r = t.transform.rotation;
+      q_wf = nav::Quat(r.w, r.x, r.y, r.z).normalized();
+      t_wf = nav::Vec3(t.transform.translation.x, t.transform.translation.y, t.transform.translation.z);
+    } catch (const tf2::TransformException& e) {
+      refused.message = "frame " + frame + " is not " + world + " and tf cannot transform it: " + e.what();
+      return refused;
+    }
+  }
+  const auto& p = msg.pose.pose.position;
+  const auto& q = msg.pose.pose.orientation;
+  nav::PoseRequest r;
+  r.position_m = q_wf * nav::Vec3(p.x, p.y, p.z) + t_wf;
+  r.orientation = q_wf * nav::Quat(q.w, q.x, q.y, q.z);
+  // Position and rotation covariance turn with the frame.
+  nav::Mat6 C, T = nav::Mat6::Zero();
+  for (int i = 0; i < 36; ++i) C(i / 6, i % 6) = msg.pose.covariance[i];
+  T.block<3, 3>(0, 0) = T.block<3, 3>(3, 3) = q_wf.toRotationMatrix();
+  r.covariance = T * C * T.transpose();
+  r.keep_velocity = keep_velocity;
+  const std::string bad = nav::checkCovariance(C);  // before the turn: the sender's matrix
+  if (!bad.empty()) {
+    refused.message = bad;
+    return refused;
+  }
+  nav::ControlResult res = nav_->setPose(r);
+  if (res.ok) {
+    tf_buffer_.clear();  // the old map -> odom no longer holds
+    naive_start_t_s_ = nav_->lastImuTime();
+    last_publish_stamp_ = ros::Time();
+    res.message += " in " + world + (frame != world ? " (from " + frame + ")" : "");
+  }
+  return res;
+}
+
+bool NavigationRos::onSetPose(imu_stack_msgs::SetPose::Request& req, imu_stack_msgs::SetPose::Response& res) {
+  const nav::ControlResult r = setPose(req.pose, req.keep_velocity);
+  res.success = r.ok;
+  res.message = r.message;
+  ++(r.ok ? control_accepted_ : control_refused_);
+  control_last_ = "set_pose: " + r.message;
+  if (r.ok) {
+    ROS_INFO("navigation: set_pose: %s", r.message.c_str());
+  } else {
+    ROS_WARN("navigation: set_pose refused: %s", r.message.c_str());
+  }
+  return true;
+}
+
+void NavigationRos::onSetPoseTopic(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg) {
+  imu_stack_msgs::SetPose::Request req;
+  imu_stack_msgs::SetPose::Response res;
+  req.pose = *msg;
+  onSetPose(req, res);
+}
+
+bool NavigationRos::onSetDatum(imu_stack_msgs::SetDatum::Request& req, imu_stack_msgs::SetDatum::Response& res) {
+  const nav::ControlResult r = nav_->setDatum(req.latitude_deg, req.longitude_deg, req.altitude_m);
+  res.success = r.ok;
+  res.message = r.message;
+  ++(r.ok ? control_accepted_ : control_refused_);
+  control_last_ = "set_datum: " + r.message;
+  if (r.ok) {
+    cfg_ = nav_->config();  // the datum is the configured one from now on
+    tf_buffer_.clear();
+    last_publish_stamp_ = ros::Time();
+    ROS_INFO("navigation: set_datum: %s", r.message.c_str());
+  } else {
+    ROS_WARN("navigation: set_datum refused: %s", r.message.c_str());
+  }
+  return true;
 }
 
 // ---------------------------------------------------------------------------------------

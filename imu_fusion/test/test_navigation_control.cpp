@@ -10,7 +10,12 @@
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
 
 namespace nav = imu_fusion::navigation;
 using nav::Mat3;
@@ -248,4 +253,49 @@ TEST(NavigationControl, SetDatumBeforeInitialisationIsTheOrigin) {
   // The truth is in the simulator's ENU: the same frame only if the datum held.
   EXPECT_LT(err, 8.0);
   EXPECT_DOUBLE_EQ(n.datum().latitudeDeg(), sim.config().datum_lat_deg);
+}
+
+namespace {
+
+struct CfgEntry {
+  std::string type;
+  double value;
+};
+
+/// The entries of cfg/Navigation.cfg: name -> (double_t | int_t | bool_t, default).
+std::map<std::string, CfgEntry> readNavigationCfg() {
+  std::ifstream in(NAVIGATION_CFG);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::map<std::string, CfgEntry> cfg;
+  const std::regex re(R"re(\.add\("([a-z0-9_]+)", (double_t|int_t|bool_t), 0, "[^"]*", ([-0-9.e+]+|True|False))re");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), re); it != std::sregex_iterator(); ++it) {
+    const std::string v = (*it)[3];
+    cfg[(*it)[1]] = {(*it)[2], v == "True" ? 1.0 : v == "False" ? 0.0 : std::stod(v)};
+  }
+  return cfg;
+}
+
+const char* typeOf(const double&) { return "double_t"; }
+const char* typeOf(const int&) { return "int_t"; }
+const char* typeOf(const bool&) { return "bool_t"; }
+
+}  // namespace
+
+// cfg/Navigation.cfg lists exactly the core's tunables, with its types and defaults.
+TEST(NavigationControl, CfgMatchesCore) {
+  const std::map<std::string, CfgEntry> cfg = readNavigationCfg();
+  ASSERT_GT(cfg.size(), 20u) << NAVIGATION_CFG;
+  nav::NavigatorConfig defaults;
+  std::size_t n = 0;
+  nav::visitTunables(defaults, [&](const char* name, auto& ref) {
+    ++n;
+    const auto it = cfg.find(name);
+    ASSERT_NE(it, cfg.end()) << name << " missing in Navigation.cfg";
+    EXPECT_EQ(it->second.type, typeOf(ref)) << name;
+    const double v = static_cast<double>(ref);
+    EXPECT_NEAR(it->second.value, v, 1e-12 + 1e-9 * std::fabs(v)) << name;
+  });
+  EXPECT_EQ(n, cfg.size()) << "Navigation.cfg has entries the core does not tune";
 }

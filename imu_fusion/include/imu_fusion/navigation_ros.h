@@ -5,10 +5,17 @@
 #include "imu_fusion/aided_attitude.h"
 #include "imu_fusion/navigation/navigator.h"
 
+#include "imu_fusion/NavigationConfig.h"
+
+#include <boost/thread/recursive_mutex.hpp>
 #include <diagnostic_updater/diagnostic_updater.h>
+#include <dynamic_reconfigure/server.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <imu_stack_msgs/Altitude.h>
 #include <imu_stack_msgs/GeoidSeparation.h>
+#include <imu_stack_msgs/SetDatum.h>
+#include <imu_stack_msgs/SetPose.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
@@ -45,6 +52,14 @@ class NavigationRos {
   void publish(const ros::Time& stamp);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);
   void warnRejected(navigation::Sensor sensor, navigation::InputResult r);
+  // Control from outside: ~set_pose (and the set_pose topic), ~set_datum, and the
+  // dynamic_reconfigure of the tunables (README "Services", "Parameters").
+  void advertiseControl();
+  navigation::ControlResult setPose(const geometry_msgs::PoseWithCovarianceStamped& pose, bool keep_velocity);
+  bool onSetPose(imu_stack_msgs::SetPose::Request& req, imu_stack_msgs::SetPose::Response& res);
+  void onSetPoseTopic(const geometry_msgs::PoseWithCovarianceStamped::ConstPtr& msg);
+  bool onSetDatum(imu_stack_msgs::SetDatum::Request& req, imu_stack_msgs::SetDatum::Response& res);
+  void onReconfigure(NavigationConfig& config, uint32_t level);
   // imu/data_nav: the filter's attitude of the IMU frame, while GPS-aided (README
   // "GPS-aided attitude"); the AHRS node carries it onto imu/data.
   void loadAttitudeOfferParameters();
@@ -76,6 +91,13 @@ class NavigationRos {
   ros::Subscriber imu_sub_, mag_sub_, fix_sub_, vel_sub_, alt_sub_, geoid_sub_;
   ros::Publisher odom_pub_, naive_pub_, fix_pub_, tf_pub_;
   ros::ServiceServer reset_srv_;
+
+  ros::ServiceServer set_pose_srv_, set_datum_srv_;
+  ros::Subscriber set_pose_sub_;
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<NavigationConfig>> reconfigure_server_;
+  std::uint64_t control_accepted_ = 0, control_refused_ = 0;
+  std::string control_last_;  // the last request's answer
 
   ros::Publisher attitude_pub_;  // imu/data_nav
   bool offer_attitude_ = true;   // ~publish_aided_attitude, unless it would feed back

@@ -125,6 +125,39 @@ struct NavigatorConfig {
   double max_measurement_age_s = 0.5;       ///< |t_meas - t_filter| allowed for aids
 };
 
+/// The parameters a user tunes in flight (the node's dynamic_reconfigure,
+/// cfg/Navigation.cfg): noise densities, measurement defaults and floors, the gate, the
+/// re-acquisition counts and the aids' switches. None needs a re-initialisation.
+/// f(name, ref) with ref a double&, int& or bool&.
+template <class Config, class F>
+void visitTunables(Config& c, F&& f) {
+  auto& n = c.process_noise;
+  f("accel_noise_density_mps2_rthz", n.accel_noise_density_mps2_rthz);
+  f("gyro_noise_density_rps_rthz", n.gyro_noise_density_rps_rthz);
+  f("accel_bias_random_walk_mps3_rthz", n.accel_bias_random_walk_mps3_rthz);
+  f("gyro_bias_random_walk_rps2_rthz", n.gyro_bias_random_walk_rps2_rthz);
+  f("baro_bias_random_walk_m_rthz", n.baro_bias_random_walk_m_rthz);
+  f("gps_bias_stddev_h_m", n.gps_bias_stddev_h_m);
+  f("gps_bias_stddev_v_m", n.gps_bias_stddev_v_m);
+  f("gps_default_stddev_m", c.gps_default_stddev_m);
+  f("gps_horizontal_stddev_floor_m", c.gps_horizontal_stddev_floor_m);
+  f("gps_vertical_stddev_floor_m", c.gps_vertical_stddev_floor_m);
+  f("gps_velocity_stddev_mps", c.gps_velocity_stddev_mps);
+  f("gps_velocity_stddev_floor_mps", c.gps_velocity_stddev_floor_mps);
+  f("crab_angle_tolerance_rad", c.crab_angle_tolerance_rad);
+  f("baro_default_stddev_m", c.baro_default_stddev_m);
+  f("baro_stddev_floor_m", c.baro_stddev_floor_m);
+  f("mag_heading_stddev_floor_rad", c.mag_heading_stddev_floor_rad);
+  f("orientation_stddev_floor_rad", c.orientation_stddev_floor_rad);
+  f("gate_probability", c.gate_probability);
+  f("gps_reacquire_after_rejections", c.gps_reacquire_after_rejections);
+  f("baro_reacquire_after_rejections", c.baro_reacquire_after_rejections);
+  f("use_gps_velocity", c.use_gps_velocity);
+  f("use_gps_heading", c.use_gps_heading);
+  f("use_baro", c.use_baro);
+  f("use_mag", c.use_mag);
+}
+
 /// Everything a node publishes, in one place.
 struct NavOutput {
   double t_s = 0.0;
