@@ -69,7 +69,7 @@ if(benchmark_FOUND)
 endif()
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(t test_altitude_core test_altitude_simulation test_altitude_vertical)
+  foreach(t test_altitude_core test_altitude_simulation test_altitude_vertical test_reference_request)
     catkin_add_gtest(${t} test/${t}.cpp)
     if(TARGET ${t})
       target_link_libraries(${t} baro_altitude_core gtest_main)
@@ -84,5 +84,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/baro_altitude_node.test
     DEPENDENCIES baro_altitude_node imu_stack_msgs_generate_messages_py)
   add_rostest(test/baro_altitude_geoid.test
+    DEPENDENCIES baro_altitude_node imu_stack_msgs_generate_messages_py)
+  add_rostest(test/baro_altitude_reference.test
     DEPENDENCIES baro_altitude_node imu_stack_msgs_generate_messages_py)
 endif()

@@ -1,6 +1,7 @@
 // ROS wiring of the altitude core (see baro_altitude_ros.h and README.md).
 #include "baro_altitude/baro_altitude_ros.h"
 
+#include "baro_altitude/reference_request.h"
 #include "baro_altitude/vertical_acceleration.h"
 
 #include <boost/make_shared.hpp>
@@ -128,6 +129,7 @@ BaroAltitudeRos::BaroAltitudeRos(ros::NodeHandle nh, ros::NodeHandle pnh, const 
     geoid_sub_ = nh.subscribe("gps/geoid_separation", 10, &BaroAltitudeRos::onGeoidSeparation, this);
   if (params_.core.use_imu)
     imu_sub_ = nh.subscribe("imu/data", 200, &BaroAltitudeRos::onImu, this, ros::TransportHints().tcpNoDelay());
+  set_reference_srv_ = pnh.advertiseService("set_reference", &BaroAltitudeRos::onSetReference, this);
   updater_.setHardwareID("baro_altitude");
   updater_.add("altitude", this, &BaroAltitudeRos::diagnose);
   diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), [this](const ros::TimerEvent&) { updater_.update(); });
@@ -151,10 +153,8 @@ bool BaroAltitudeRos::handle(InputError e, const char* what) {
   if (e == InputError::kNone) return true;
   if (e == InputError::kTimeJumpedBack) {
     ROS_WARN("baro_altitude: %s stamp jumped back in time (bag loop or clock restart): resetting", what);
-    estimator_.reset();
+    restartEstimator();
     ++resets_;
-    published_seq_ = published_baro_seq_ = 0;
-    announced_source_ = false;
     return false;
   }
   last_error_ = std::string(what) + ": " + describe(e);
@@ -207,12 +207,16 @@ void BaroAltitudeRos::onFix(const sensor_msgs::NavSatFix::ConstPtr& msg) {
     if (!(variance > 0.0)) variance = -1.0;  // a zero vertical variance is not believable
   }
   const int64_t t = toMicroseconds(msg->header.stamp);
-  const InputError e = estimator_.addGps(t, altitude_msl, variance, hdop);
+  InputError e = estimator_.addGps(t, altitude_msl, variance, hdop);
   if (e == InputError::kTimeJumpedBack) {
     handle(e, "GPS fix");
-    estimator_.addGps(t, altitude_msl, variance, hdop);
+    e = estimator_.addGps(t, altitude_msl, variance, hdop);
   } else if (!handle(e, "GPS fix")) {
     ++rejected_gps_;
+  }
+  if (e == InputError::kNone) {  // usable for a GPS re-reference
+    last_gps_used_time_ = ros::Time::now();
+    last_gps_variance_m2_ = variance;
   }
   publishIfNew(msg->header);
 }
@@ -233,6 +237,55 @@ void BaroAltitudeRos::onGeoidSeparation(const imu_stack_msgs::GeoidSeparation::C
   }
   geoid_msg_ = *msg;
   have_geoid_msg_ = true;
+}
+
+void BaroAltitudeRos::restartEstimator() {
+  estimator_.reset();
+  published_seq_ = published_baro_seq_ = 0;
+  announced_source_ = false;
+}
+
+bool BaroAltitudeRos::onSetReference(imu_stack_msgs::SetReference::Request& req,
+                                     imu_stack_msgs::SetReference::Response& res) {
+  ReferenceMode mode = ReferenceMode::kKnownAltitude;
+  const char* why = nullptr;
+  if (!parseReferenceMode(req.mode.c_str(), mode)) {
+    why = "mode must be known_altitude, qnh or gps";
+  } else {
+    // The GPS mode needs a fix that reached the core lately, and a good enough one.
+    const bool gps_usable = !last_gps_used_time_.isZero() &&
+                            (ros::Time::now() - last_gps_used_time_).toSec() <= params_.core.gps_timeout_s;
+    const double max_sd = params_.core.reference.gps_reference_max_stddev_m;
+    const double var = last_gps_variance_m2_ < 0.0 ? params_.core.gps_default_stddev_m * params_.core.gps_default_stddev_m
+                                                   : last_gps_variance_m2_;
+    why = checkReferenceRequest(mode, req.value, gps_usable, var <= max_sd * max_sd);
+  }
+  res.success = why == nullptr;
+  if (!res.success) {
+    res.message = std::string("refused: ") + why;
+    ++references_refused_;
+    last_reference_answer_ = res.message;
+    ROS_WARN("baro_altitude: set_reference %s %g %s", req.mode.c_str(), req.value, res.message.c_str());
+    return true;
+  }
+  // A new reference for the next averaging: the estimator starts again, as at power-on.
+  params_.core.reference = withReference(params_.core.reference, mode, req.value);
+  estimator_.setConfig(params_.core);
+  restartEstimator();
+  char msg[200];
+  const double avg_s = params_.core.reference.averaging_time_s;
+  if (mode == ReferenceMode::kKnownAltitude)
+    std::snprintf(msg, sizeof msg, "averaging the pressure for %.1f s; it is %.2f m MSL", avg_s, req.value);
+  else if (mode == ReferenceMode::kQnh)
+    std::snprintf(msg, sizeof msg, "averaging the pressure for %.1f s; altitude against QNH %.0f Pa", avg_s, req.value);
+  else
+    std::snprintf(msg, sizeof msg, "averaging the pressure for %.1f s, then the GPS for %.1f s", avg_s,
+                  params_.core.reference.gps_reference_time_s);
+  res.message = msg;
+  ++references_set_;
+  last_reference_answer_ = res.message;
+  ROS_INFO("baro_altitude: set_reference %s: %s", req.mode.c_str(), msg);
+  return true;
 }
 
 bool BaroAltitudeRos::geoidSeparation(double& separation_m) const {
@@ -365,6 +418,9 @@ void BaroAltitudeRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat
   stat.add("geoid_separation_m", geoid_known ? std::to_string(separation_m) : std::string("unknown"));
   stat.add("gps_fixes_without_geoid_separation", fixes_without_geoid_);
   stat.add("resets_on_time_jump", resets_);
+  stat.add("references_set", references_set_);
+  stat.add("references_refused", references_refused_);
+  stat.add("last_set_reference", last_reference_answer_.empty() ? std::string("none") : last_reference_answer_);
   stat.add("last_error", last_error_.empty() ? std::string("none") : last_error_);
 }
 

@@ -16,6 +16,7 @@
 
 #include <imu_stack_msgs/Altitude.h>
 #include <imu_stack_msgs/GeoidSeparation.h>
+#include <imu_stack_msgs/SetReference.h>
 
 #include "baro_altitude/altitude_estimator.h"
 
@@ -47,6 +48,10 @@ class BaroAltitudeRos {
   void onFix(const sensor_msgs::NavSatFix::ConstPtr& msg);
   void onImu(const sensor_msgs::Imu::ConstPtr& msg);
   void onGeoidSeparation(const imu_stack_msgs::GeoidSeparation::ConstPtr& msg);
+  // ~set_reference: re-reference before take-off (known altitude, QNH or the GPS).
+  bool onSetReference(imu_stack_msgs::SetReference::Request& req, imu_stack_msgs::SetReference::Response& res);
+  // Restart the estimator (time jump, re-reference) and what was published from it.
+  void restartEstimator();
   // The separation to subtract from gps/fix altitude; false when none is known.
   bool geoidSeparation(double& separation_m) const;
   const char* geoidSourceName() const;
@@ -61,6 +66,11 @@ class BaroAltitudeRos {
   AltitudeEstimator<double> estimator_;
   ros::Subscriber pressure_sub_, temperature_sub_, fix_sub_, imu_sub_, geoid_sub_;
   ros::Publisher altitude_pub_, baro_pub_;
+  ros::ServiceServer set_reference_srv_;
+  ros::Time last_gps_used_time_;        // last fix that reached the core (MSL known)
+  double last_gps_variance_m2_ = -1.0;  // its vertical variance (< 0: unknown)
+  unsigned references_set_ = 0, references_refused_ = 0;
+  std::string last_reference_answer_;
   diagnostic_updater::Updater updater_;
   ros::Timer diagnostics_timer_;
   unsigned published_seq_ = 0, published_baro_seq_ = 0;
