@@ -247,9 +247,9 @@ void BaroAltitudeRos::restartEstimator() {
 
 bool BaroAltitudeRos::onSetReference(imu_stack_msgs::SetReference::Request& req,
                                      imu_stack_msgs::SetReference::Response& res) {
-  ReferenceMode mode = ReferenceMode::kKnownAltitude;
+  ReferenceMode requested = ReferenceMode::kKnownAltitude;
   const char* why = nullptr;
-  if (!parseReferenceMode(req.mode.c_str(), mode)) {
+  if (!parseReferenceMode(req.mode.c_str(), requested)) {
     why = "mode must be known_altitude, qnh or gps";
   } else {
     // The GPS mode needs a fix that reached the core lately, and a good enough one.
@@ -258,7 +258,7 @@ bool BaroAltitudeRos::onSetReference(imu_stack_msgs::SetReference::Request& req,
     const double max_sd = params_.core.reference.gps_reference_max_stddev_m;
     const double var = last_gps_variance_m2_ < 0.0 ? params_.core.gps_default_stddev_m * params_.core.gps_default_stddev_m
                                                    : last_gps_variance_m2_;
-    why = checkReferenceRequest(mode, req.value, gps_usable, var <= max_sd * max_sd);
+    why = checkReferenceRequest(requested, req.value, gps_usable, var <= max_sd * max_sd);
   }
   res.success = why == nullptr;
   if (!res.success) {
@@ -269,14 +269,14 @@ bool BaroAltitudeRos::onSetReference(imu_stack_msgs::SetReference::Request& req,
     return true;
   }
   // A new reference for the next averaging: the estimator starts again, as at power-on.
-  params_.core.reference = withReference(params_.core.reference, mode, req.value);
+  params_.core.reference = withReference(params_.core.reference, requested, req.value);
   estimator_.setConfig(params_.core);
   restartEstimator();
   char msg[200];
   const double avg_s = params_.core.reference.averaging_time_s;
-  if (mode == ReferenceMode::kKnownAltitude)
+  if (requested == ReferenceMode::kKnownAltitude)
     std::snprintf(msg, sizeof msg, "averaging the pressure for %.1f s; it is %.2f m MSL", avg_s, req.value);
-  else if (mode == ReferenceMode::kQnh)
+  else if (requested == ReferenceMode::kQnh)
     std::snprintf(msg, sizeof msg, "averaging the pressure for %.1f s; altitude against QNH %.0f Pa", avg_s, req.value);
   else
     std::snprintf(msg, sizeof msg, "averaging the pressure for %.1f s, then the GPS for %.1f s", avg_s,
