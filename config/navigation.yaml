@@ -1,7 +1,9 @@
 # navigation_node: INS/GPS/baro/magnetometer error-state Kalman filter. Loaded into the
 # node's private namespace (<rosparam command="load" file=".../config/navigation.yaml"/>).
 # Every key is optional; the value here is the default unless marked. Units in the names.
-# Full description: imu_fusion/README.md, "Navigation".
+# Full description: imu_fusion/README.md, "Navigation". The noise densities, measurement
+# defaults and floors, gate and re-acquisition counts and the use_* aid switches are also
+# set at run time by dynamic_reconfigure (imu_fusion/cfg/Navigation.cfg, same defaults).
 
 mode: eskf                         # eskf | naive (the thesis's double integration as the main output)
 imu_topic: imu/data_raw            # or imu/data_ahrs (the AHRS alone: its orientation aids the attitude);
@@ -15,7 +17,8 @@ publish_map_odom: true             # false: only odom -> base_link (odometry the
 publish_rate_hz: 50.0              # odometry/tf/gps/filtered rate; 0 = every IMU sample
 imu_tf_timeout_s: 2.0              # wait for tf base_link -> imu_link, then identity + warning
 
-# datum: [lat_deg, lon_deg, alt_m]  # map origin (altitude above the ellipsoid); unset: first good fix
+# datum: [lat_deg, lon_deg, alt_m]  # map origin (altitude above the ellipsoid); unset: first good fix;
+                                   # moved at run time by the ~set_datum service
 gravity_mps2: 9.80665
 gravity_from_latitude: false       # true: WGS 84 normal gravity at the datum instead
 accel_lever_arm_m: [0.005, 0.003, 0.0]   # accelerometer relative to the gyro, imu_link (thesis table 2)
