@@ -33,7 +33,7 @@ gyro_bias_random_walk_rps2_rthz: 0.00002
 baro_bias_random_walk_m_rthz: 0.05
 gps_bias_stddev_h_m: 0.7           # slowly varying part of the GPS error (Gauss-Markov state)
 gps_bias_stddev_v_m: 3.0           # m; a consumer receiver's vertical error: several metres, mostly slow
-gps_bias_time_constant_s: 300.0
+gps_bias_time_constant_s: 60.0
 
 # Initialisation
 init_window_s: 1.0
