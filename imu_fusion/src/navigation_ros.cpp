@@ -245,6 +245,7 @@ bool NavigationRos::resolveImuMounting(const std::string& imu_frame, const ros::
     seen_imu_ = true;
     first_imu_wall_ = ros::WallTime::now();
   }
+  imu_frame_id_ = imu_frame;
   if (imu_frame.empty() || imu_frame == base_frame_) {
     cfg_.body_from_imu = nav::Quat::Identity();
     mounting_known_ = true;
@@ -335,10 +336,35 @@ void NavigationRos::onImu(const sensor_msgs::Imu::ConstPtr& msg) {
   offerAttitude(*msg);
 }
 
+// The filter takes the field in the IMU's frame: a magnetometer mounted in another frame
+// (its frame_id) is rotated by tf first, the rotation looked up once per frame; without
+// the transform the reading is dropped and counted, never fused unrotated.
+bool NavigationRos::magToImuFrame(const std::string& mag_frame, nav::Vec3& field) {
+  if (mag_frame.empty() || !mounting_known_ || mag_frame == imu_frame_id_ || imu_frame_id_.empty()) return true;
+  if (mag_frame != mag_frame_cached_) {
+    try {
+      const geometry_msgs::TransformStamped t = tf_buffer_.lookupTransform(imu_frame_id_, mag_frame, ros::Time(0));
+      imu_from_mag_ = nav::Quat(t.transform.rotation.w, t.transform.rotation.x, t.transform.rotation.y,
+                                t.transform.rotation.z).normalized();
+      mag_frame_cached_ = mag_frame;
+      ROS_INFO("navigation: imu/mag in %s: rotated into %s by tf", mag_frame.c_str(), imu_frame_id_.c_str());
+    } catch (const tf2::TransformException& e) {
+      ++mag_no_transform_;
+      ROS_WARN_THROTTLE(5.0, "navigation: no tf %s -> %s: magnetometer reading dropped (%llu so far): %s",
+                        imu_frame_id_.c_str(), mag_frame.c_str(), static_cast<unsigned long long>(mag_no_transform_),
+                        e.what());
+      return false;
+    }
+  }
+  field = imu_from_mag_ * field;
+  return true;
+}
+
 void NavigationRos::onMag(const sensor_msgs::MagneticField::ConstPtr& msg) {
   nav::MagSample m;
   m.t_s = msg->header.stamp.toSec();
   m.field_t = nav::Vec3(msg->magnetic_field.x, msg->magnetic_field.y, msg->magnetic_field.z);
+  if (!magToImuFrame(msg->header.frame_id, m.field_t)) return;
   m.variance_t2 = msg->magnetic_field_covariance[0] > 0.0 ? msg->magnetic_field_covariance[0] : -1.0;
   warnRejected(nav::Sensor::kMag, nav_->addMag(m));
 }
@@ -525,6 +551,7 @@ void NavigationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
   }
   stat.add("phase", nav::toString(nav_->phase()));
   stat.add("mode", naive_mode_ ? "naive" : "eskf");
+  stat.add("magnetometer readings without a transform", mag_no_transform_);
   stat.add("gps age s", gps_age);
   stat.add("position sigma m", std::sqrt(std::max(0.0, nav_->filter().covariance().block<3, 3>(0, 0).trace())));
   stat.add("covariance trace", nav_->filter().covariance().trace());

@@ -86,7 +86,16 @@ TEST(NavigationNode, PublishesOdometryTfAndFilteredFix) {
   mount.child_frame_id = "imu_link";
   mount.transform.rotation.w = q_body_imu.w();
   mount.transform.rotation.z = q_body_imu.z();
-  static_tf.sendTransform(mount);
+  // The magnetometer is mounted in its own frame, turned 90 deg about z from imu_link:
+  // the node must rotate its readings by tf (unrotated, the heading would be 90 deg off).
+  const Quat q_imu_mag(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitZ()));
+  geometry_msgs::TransformStamped mag_mount;
+  mag_mount.header.stamp = mount.header.stamp;
+  mag_mount.header.frame_id = "imu_link";
+  mag_mount.child_frame_id = "mag_link";
+  mag_mount.transform.rotation.w = q_imu_mag.w();
+  mag_mount.transform.rotation.z = q_imu_mag.z();
+  static_tf.sendTransform(std::vector<geometry_msgs::TransformStamped>{mount, mag_mount});
 
   tf2_ros::Buffer tf_buffer;
   tf2_ros::TransformListener tf_listener(tf_buffer);
@@ -130,8 +139,8 @@ TEST(NavigationNode, PublishesOdometryTfAndFilteredFix) {
       case nav_sim::EventType::kMag: {
         sensor_msgs::MagneticField m;
         m.header.stamp = stamp;
-        m.header.frame_id = "imu_link";
-        const Vec3 b = q_imu_body * e.mag.field_t;
+        m.header.frame_id = "mag_link";
+        const Vec3 b = q_imu_mag.conjugate() * (q_imu_body * e.mag.field_t);
         m.magnetic_field.x = b.x();
         m.magnetic_field.y = b.y();
         m.magnetic_field.z = b.z();
@@ -177,6 +186,10 @@ TEST(NavigationNode, PublishesOdometryTfAndFilteredFix) {
   const nav_sim::Truth& tr = sim.truth().back();
   const auto& p = rx.last_odom.pose.pose.position;
   EXPECT_LT((Vec3(p.x, p.y, p.z) - tr.p_m).norm(), 6.0);
+  // Heading near the truth's: the magnetometer's frame was honoured.
+  const auto& o = rx.last_odom.pose.pose.orientation;
+  const Quat q_err = Quat(o.w, o.x, o.y, o.z) * tr.q.conjugate();
+  EXPECT_LT(2.0 * std::acos(std::min(1.0, std::fabs(q_err.w()))) * 180.0 / M_PI, 5.0);
   // Twist in base_link: forward speed positive and near the truth's.
   EXPECT_NEAR(rx.last_odom.twist.twist.linear.x, tr.v_mps.norm(), 1.0);
 

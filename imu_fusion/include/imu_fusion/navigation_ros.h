@@ -42,6 +42,7 @@ class NavigationRos {
   bool resolveImuMounting(const std::string& imu_frame, const ros::Time& stamp);
   void onImu(const sensor_msgs::Imu::ConstPtr& msg);
   void onMag(const sensor_msgs::MagneticField::ConstPtr& msg);
+  bool magToImuFrame(const std::string& mag_frame, navigation::Vec3& field);
   void onFix(const sensor_msgs::NavSatFix::ConstPtr& msg);
   void onVelocity(const geometry_msgs::TwistStamped::ConstPtr& msg);
   void onAltitude(const imu_stack_msgs::Altitude::ConstPtr& msg);
@@ -85,6 +86,10 @@ class NavigationRos {
   bool takeoff_applied_ = false;
 
   bool mounting_known_ = false;
+  std::string imu_frame_id_;        // imu/data_raw's frame (the filter's IMU frame)
+  std::string mag_frame_cached_;    // the frame imu_from_mag_ was looked up for
+  navigation::Quat imu_from_mag_ = navigation::Quat::Identity();
+  uint64_t mag_no_transform_ = 0;   // readings dropped: no tf from their frame
   ros::WallTime first_imu_wall_;
   bool seen_imu_ = false;
   ros::Time last_publish_stamp_;
