@@ -162,7 +162,9 @@ TEST(AidedAttitude, InvalidOrOutOfOrderOffersAreRefusedAndChangeNothing) {
 }
 
 TEST(AidedAttitude, OfferGateWantsRecentGpsAndAKnownAttitude) {
-  AttitudeOfferGate g;  // 2.5 s, 0.1 rad
+  EXPECT_EQ(AttitudeOfferGate().max_gps_age_s, 15.0);  // the default: through a short outage
+  AttitudeOfferGate g;
+  g.max_gps_age_s = 2.5;  // the figures below; 0.1 rad
   const Mat3 good = diag(1e-4, 1e-4, 4e-4);
   EXPECT_TRUE(imu_fusion::attitudeOffered(g, 10.0, 9.0, good));
   EXPECT_TRUE(imu_fusion::attitudeOffered(g, 10.0, 7.5, good));
@@ -440,11 +442,13 @@ TEST(AidedAttitudeFlight, WithGpsImuDataCarriesTheAidedAttitudeWithinTargets) {
 TEST(AidedAttitudeFlight, InAnOutageImuDataFallsBackToTheAhrsAndItsCovarianceAndReturns) {
   const nav_sim::FlightSim sim(flightConfig(1), nav_sim::defaultCircuit(3));
   FlightOptions opt;
+  // Longer than the offer's GPS age (15 s): a shorter outage keeps the aided attitude.
   opt.outage_start_s = 100.0;
-  opt.outage_end_s = 110.0;
+  opt.outage_end_s = 125.0;
   const FlightResult r = fly(sim, opt);
-  // GPS age over 2.5 s after the last fix (t 99 + latency), the AHRS's timeout 0.5 s:
-  // the AHRS from ~102.7 s; blended out 2 s later; back at the first fix after 110 s.
+  const double max_age_s = AttitudeOfferGate().max_gps_age_s;
+  // GPS age over 15 s after the last fix (t 99 + latency), the AHRS's timeout 0.5 s:
+  // the AHRS from ~114.7 s; blended out 2 s later; back at the first fix after 125 s.
   double t_ahrs = -1, t_back = -1;
   int ahrs_settled = 0;
   for (const FlightResult::Sample& s : r.samples) {
@@ -467,13 +471,13 @@ TEST(AidedAttitudeFlight, InAnOutageImuDataFallsBackToTheAhrsAndItsCovarianceAnd
       EXPECT_TRUE(s.covariance_is_nav) << "t " << s.t_s;
     }
   }
-  std::printf("outage 100-110 s: imu/data from the AHRS alone at %.2f s, aided again at %.2f s; "
+  std::printf("outage 100-125 s: imu/data from the AHRS alone at %.2f s, aided again at %.2f s; "
               "%d samples AHRS alone; whole flight %.2f deg RMS (AHRS alone %.2f); largest step beyond "
               "the truth's %.3f deg\n", t_ahrs, t_back, ahrs_settled, r.rms_out_deg, r.rms_ahrs_deg,
               r.max_switch_step_deg);
-  EXPECT_NEAR(t_ahrs, 99.15 + 2.5 + 0.5, 0.1);
-  EXPECT_GT(t_back, 110.0);
-  EXPECT_LT(t_back, 111.5);
+  EXPECT_NEAR(t_ahrs, 99.15 + max_age_s + 0.5, 0.1);
+  EXPECT_GT(t_back, 125.0);
+  EXPECT_LT(t_back, 126.5);
   EXPECT_GT(ahrs_settled, 400 * 5);
   EXPECT_EQ(r.to_aided, 2u);
   EXPECT_EQ(r.to_ahrs, 1u);
