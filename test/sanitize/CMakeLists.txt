@@ -99,7 +99,8 @@ set(STACK_TEST_DEFINITIONS
   CALIBRATE_SCRIPT="${IMU_STACK_ROOT}/imu_fusion/scripts/calibrate"
   BROAD_TO_FLAT="${IMU_STACK_ROOT}/imu_fusion/scripts/broad_to_flat"
   BROAD_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/broad_flat"
-  ORIENTATION_CFG="${IMU_STACK_ROOT}/imu_fusion/cfg/Orientation.cfg")
+  ORIENTATION_CFG="${IMU_STACK_ROOT}/imu_fusion/cfg/Orientation.cfg"
+  NAVIGATION_CFG="${IMU_STACK_ROOT}/imu_fusion/cfg/Navigation.cfg")
 set(_tool_defs frame_dump FRAME_DUMP_BIN calibrate_tool CALIBRATE_TOOL)
 set(_tool_deps "")
 while(_tool_defs)
