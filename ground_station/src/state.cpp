@@ -44,6 +44,21 @@ void vecGeneral(JsonWriter& w, const char* k, const std::optional<Vec3>& v, int 
   w.endArray();
 }
 
+// An attitude as "q" (w, x, y, z) and "rpy_deg", both null when unknown: the stack's and
+// the board's the same way.
+void attitude(JsonWriter& w, const std::optional<Quat>& q) {
+  if (!q) {
+    w.key("q").null();
+    w.key("rpy_deg").null();
+    return;
+  }
+  w.key("q").beginArray();
+  for (double x : *q) w.fixed(x, 6);
+  w.endArray();
+  const Vec3 rpy = quatToRpy(*q);
+  vec(w, "rpy_deg", Vec3{rpy[0] * kRadToDeg, rpy[1] * kRadToDeg, rpy[2] * kRadToDeg}, 2);
+}
+
 void opt(JsonWriter& w, const char* k, const std::optional<double>& v, int decimals) {
   w.key(k);
   if (v) w.fixed(*v, decimals); else w.null();
@@ -77,17 +92,7 @@ std::string encodeState(const State& s, double declination_rad) {
   w.key("stamp").fixed(s.stamp_s, 3);
 
   w.key("orientation").beginObject();
-  if (s.orientation) {
-    const Quat& q = *s.orientation;
-    w.key("q").beginArray();
-    for (double x : q) w.fixed(x, 6);
-    w.endArray();
-    const Vec3 rpy = quatToRpy(q);
-    vec(w, "rpy_deg", Vec3{rpy[0] * kRadToDeg, rpy[1] * kRadToDeg, rpy[2] * kRadToDeg}, 2);
-  } else {
-    w.key("q").null();
-    w.key("rpy_deg").null();
-  }
+  attitude(w, s.orientation);
   w.endObject();
 
   w.key("raw_angles").beginObject();
@@ -144,17 +149,7 @@ std::string encodeState(const State& s, double declination_rad) {
 
   const BoardEstimateState& b = s.board;
   w.key("board").beginObject();
-  if (b.orientation) {
-    const Quat& q = *b.orientation;
-    w.key("q").beginArray();
-    for (double x : q) w.fixed(x, 6);
-    w.endArray();
-    const Vec3 rpy = quatToRpy(q);
-    vec(w, "rpy_deg", Vec3{rpy[0] * kRadToDeg, rpy[1] * kRadToDeg, rpy[2] * kRadToDeg}, 2);
-  } else {
-    w.key("q").null();
-    w.key("rpy_deg").null();
-  }
+  attitude(w, b.orientation);
   if (b.raw_rpy_rad) {
     const Vec3& r = *b.raw_rpy_rad;
     vec(w, "raw_rpy_deg", Vec3{r[0] * kRadToDeg, r[1] * kRadToDeg, r[2] * kRadToDeg}, 2);
