@@ -18,7 +18,9 @@ volatile uint32_t g_cycle_wraps = 0;
 constexpr size_t kRx2Size = 256;
 volatile uint8_t g_rx2[kRx2Size];
 volatile uint32_t g_rx2_head = 0, g_rx2_tail = 0;
-constexpr uint32_t kSysTickReload = 0x00FFFFFF;
+constexpr uint32_t kSysTickMaxReload = 0x00FFFFFF;
+volatile uint32_t g_systick_reload = kSysTickMaxReload;
+uint32_t g_last_cycles = 0;  // cycles() runs in the main loop only
 
 bool waitFor(uint32_t address, uint32_t mask, uint32_t value) {
   for (uint32_t i = 0; i < 1000000; ++i)
@@ -67,8 +69,11 @@ void initTim2() {
 
 uint32_t micros() { return reg(kTim2 + kTimCnt); }
 
-void initCycles() {
-  reg(kSysTickRvr) = kSysTickReload;
+void initCycles(uint32_t wake_period_us) {
+  // One wrap per wake_period_us of core cycles (at most the 24-bit counter's range).
+  const uint64_t reload = static_cast<uint64_t>(kCoreHz) * wake_period_us / 1000000u - 1;
+  g_systick_reload = reload < kSysTickMaxReload ? static_cast<uint32_t>(reload) : kSysTickMaxReload;
+  reg(kSysTickRvr) = g_systick_reload;
   reg(kSysTickCvr) = 0;
   reg(kSysTickCsr) = 0x7;  // core clock, interrupt on wrap, enabled
 }
@@ -79,7 +84,12 @@ uint32_t cycles() {
     wraps = g_cycle_wraps;
     value = reg(kSysTickCvr);
   } while (wraps != g_cycle_wraps);
-  return wraps * (kSysTickReload + 1) + (kSysTickReload - value);
+  uint32_t c = wraps * (g_systick_reload + 1) + (g_systick_reload - value);
+  // The count never goes back: a reload read before its interrupt has counted it
+  // (QEMU raises the interrupt some time after the counter reloads) is one wrap more.
+  if (static_cast<int32_t>(c - g_last_cycles) < 0) c += g_systick_reload + 1;
+  g_last_cycles = c;
+  return c;
 }
 
 void initUsart1(uint32_t baud) {
@@ -126,19 +136,13 @@ int usart1Read() {
 uint32_t usart1Dropped() { return g_dropped; }
 uint32_t usart1Overruns() { return g_overruns; }
 
-void initPeriodTimer(uint32_t period_us) {
-  // TIM3 overflowing every period_us with its update interrupt (IRQ 29): the loop
-  // sleeps (WFI) until the next sample instead of spinning.
-  reg(kRccApb1Enr) |= 1u << 1;
-  reg(kTim3 + kTimPsc) = FIRMWARE_TIMER_CLOCK_HZ / 1000000 - 1;
-  reg(kTim3 + kTimArr) = period_us - 1;
-  reg(kTim3 + kTimDier) = 1;  // UIE
-  reg(kTim3 + kTimEgr) = 1;
-  reg(kTim3 + kTimCr1) = 1;
-  reg(kNvicIser0 + 4 * (kIrqTim3 / 32)) = 1u << (kIrqTim3 % 32);
+void sleepUntil(uint32_t deadline_us) {
+  // Interrupts masked from the check to the WFI: one that comes in between stays
+  // pending and ends the WFI at once (it is taken after cpsie) instead of being lost.
+  __asm volatile("cpsid i" ::: "memory");
+  if (static_cast<int32_t>(deadline_us - micros()) > 0) __asm volatile("wfi" ::: "memory");
+  __asm volatile("cpsie i" ::: "memory");
 }
-
-void sleepUntilInterrupt() { __asm volatile("wfi" ::: "memory"); }
 
 void initUsart2(uint32_t baud) {
   reg(kRccAhb1Enr) |= 1u << 0;
@@ -159,12 +163,13 @@ void Usart2Link::send(const uint8_t* data, size_t n) {
 
 int Usart2Link::receive() {
   // From the RX ring the interrupt fills; when empty, sleep until the next interrupt
-  // (a byte, or the period timer that bounds the wait). Under QEMU a sleeping core
-  // also leaves the emulator's event loop free to deliver the next byte at once.
-  if (g_rx2_head == g_rx2_tail) {
-    sleepUntilInterrupt();
-    if (g_rx2_head == g_rx2_tail) return -1;
-  }
+  // (a byte, or SysTick's wrap that bounds the wait), checked with interrupts masked
+  // so that a byte arriving after the check ends the WFI instead of being slept over.
+  // Under QEMU a sleeping core leaves the emulator's event loop free for the next byte.
+  __asm volatile("cpsid i" ::: "memory");
+  if (g_rx2_head == g_rx2_tail) __asm volatile("wfi" ::: "memory");
+  __asm volatile("cpsie i" ::: "memory");
+  if (g_rx2_head == g_rx2_tail) return -1;
   const uint8_t b = g_rx2[g_rx2_tail & (kRx2Size - 1)];
   g_rx2_tail = g_rx2_tail + 1;
   return b;
@@ -173,10 +178,6 @@ int Usart2Link::receive() {
 }  // namespace stm32
 
 extern "C" void SysTick_Handler() { stm32::g_cycle_wraps = stm32::g_cycle_wraps + 1; }
-
-extern "C" void TIM3_IRQHandler() {
-  stm32::reg(stm32::kTim3 + stm32::kTimSr) = 0;  // clear the update flag
-}
 
 extern "C" void USART2_IRQHandler() {
   using namespace stm32;

@@ -17,8 +17,11 @@ bool initClocks();
 // TIM2 as a free-running 32-bit microsecond counter.
 void initTim2();
 uint32_t micros();
-// SysTick as a free-running core-cycle counter (wraps counted in SysTick_Handler).
-void initCycles();
+// SysTick as a free-running core-cycle counter (wraps counted in SysTick_Handler)
+// whose wrap every wake_period_us is also the loop's wake-up. Not TIM3: QEMU 7.2's
+// STM32 timer model re-arms an expired alarm at its old expiry, so its update
+// interrupt came a few times a second instead of every period.
+void initCycles(uint32_t wake_period_us);
 uint32_t cycles();
 
 // USART1 on PA9 (TX) / PA10 (RX), 8N1 at baud, RX and TX through interrupt ring buffers.
@@ -34,10 +37,12 @@ int usart1Read();
 uint32_t usart1Dropped();  // frames not queued
 uint32_t usart1Overruns();  // RX bytes lost
 
-// TIM3's update interrupt every period_us: the wake-up of the loop's sleep.
-void initPeriodTimer(uint32_t period_us);
-// WFI: the core sleeps until the next interrupt (period timer, a received byte).
-void sleepUntilInterrupt();
+// WFI until deadline_us (TIM2) has passed or an interrupt came (SysTick's wrap, a
+// command byte), without the race of a check followed by WFI.
+void sleepUntil(uint32_t deadline_us);
+// WFI until deadline_us (TIM2) or an earlier interrupt, without the race of a check
+// followed by WFI; the period timer is restarted to end at the deadline.
+void sleepUntil(uint32_t deadline_us);
 // USART2 on PA2 / PA3, RX by interrupt: the emulation link's byte transport.
 void initUsart2(uint32_t baud);
 

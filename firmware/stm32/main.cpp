@@ -99,8 +99,9 @@ void reportCost(const Cost& c, uint32_t spin_cycles) {
 
 int main() {
   stm32::initClocks();
+  const uint32_t period_us = 1000000u / FIRMWARE_IMU_RATE_HZ;
   stm32::initTim2();
-  stm32::initCycles();
+  stm32::initCycles(period_us);  // its wrap once per period wakes the loop
   stm32::initUsart1(FIRMWARE_BAUD);
 #if FIRMWARE_EMULATED
   stm32::initUsart2(FIRMWARE_BAUD);
@@ -114,8 +115,6 @@ int main() {
   const uint32_t spin_cycles = stm32::cycles() - s0;
 
   g_loop.start(stm32::micros());
-  const uint32_t period_us = 1000000u / FIRMWARE_IMU_RATE_HZ;
-  stm32::initPeriodTimer(period_us);
   uint32_t next_us = stm32::micros() + period_us;
   uint32_t report_at_step = FIRMWARE_IMU_RATE_HZ;  // first report after a second
   Cost cost;
@@ -124,9 +123,9 @@ int main() {
     for (int b = stm32::usart1Read(); b >= 0; b = stm32::usart1Read()) g_loop.receive(static_cast<char>(b), stm32::micros());
     const uint32_t now = stm32::micros();
     if (firmware::elapsedUs(now, next_us) < 0) {
-      // Send what is queued, then sleep until the period timer (or a command byte).
+      // Send what is queued, then sleep until the sample is due (or a command byte).
       stm32::usart1Pump();
-      if (firmware::elapsedUs(stm32::micros(), next_us) < 0) stm32::sleepUntilInterrupt();
+      stm32::sleepUntil(next_us);
       continue;
     }
 

@@ -26,7 +26,6 @@ constexpr uint32_t kModer = 0x00, kOtyper = 0x04, kOspeedr = 0x08, kPupdr = 0x0C
 
 // TIM2 (section 18.4)
 constexpr uint32_t kTim2 = 0x40000000;
-constexpr uint32_t kTim3 = 0x40000400;
 constexpr uint32_t kTimCr1 = 0x00, kTimDier = 0x0C, kTimSr = 0x10, kTimEgr = 0x14, kTimCnt = 0x24, kTimPsc = 0x28, kTimArr = 0x2C;
 
 // USART (section 30.6)
@@ -44,7 +43,7 @@ constexpr uint32_t kI2cCr1 = 0x00, kI2cCr2 = 0x04, kI2cDr = 0x10, kI2cSr1 = 0x14
 // Cortex-M4 core
 constexpr uint32_t kNvicIser0 = 0xE000E100;
 constexpr uint32_t kSysTickCsr = 0xE000E010, kSysTickRvr = 0xE000E014, kSysTickCvr = 0xE000E018;
-constexpr uint32_t kIrqUsart1 = 37, kIrqUsart2 = 38, kIrqTim3 = 29;
+constexpr uint32_t kIrqUsart1 = 37, kIrqUsart2 = 38;
 
 // Clocks after initClocks(): 168 MHz core, APB1 42 MHz (timers 84 MHz), APB2 84 MHz.
 constexpr uint32_t kCoreHz = 168000000, kApb1Hz = 42000000, kApb2Hz = 84000000;

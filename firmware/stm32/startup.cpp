@@ -16,7 +16,6 @@ void resetAfterFpu();
 void SysTick_Handler();
 void USART1_IRQHandler();
 void USART2_IRQHandler();
-void TIM3_IRQHandler();
 }
 
 namespace {
@@ -70,7 +69,7 @@ extern "C" __attribute__((noreturn)) void resetAfterFpu() {
 }
 
 // Cortex-M4 core vectors, then the STM32F405's 82 peripheral interrupts (RM0090
-// table 61); SysTick, TIM3 (29), USART1 (37) and USART2 (38) are used.
+// table 61); SysTick, USART1 (37) and USART2 (38) are used.
 __attribute__((section(".isr_vector"), used)) void (*const kVectorTable[16 + 82])() = {
     reinterpret_cast<void (*)()>(&_estack),
     Reset_Handler,
@@ -88,8 +87,7 @@ __attribute__((section(".isr_vector"), used)) void (*const kVectorTable[16 + 82]
 #define FW_NONE4 nullptr, nullptr, nullptr, nullptr
     FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4,  // IRQ 0..27
     nullptr,            // IRQ 28 (TIM2)
-    TIM3_IRQHandler,    // IRQ 29
-    FW_NONE4, nullptr, nullptr, nullptr,  // IRQ 30..36
+    FW_NONE4, FW_NONE4,  // IRQ 29..36
     USART1_IRQHandler,  // IRQ 37
     USART2_IRQHandler,  // IRQ 38
     FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4, FW_NONE4,
