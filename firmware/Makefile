@@ -6,12 +6,17 @@
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))/..)
 OUT ?= $(ROOT)/build/firmware
 FIRMWARE_DEFS ?=
-# The emulated image's sample rate: QEMU 7.2 delivers the sensor server's bytes to the
-# USART model slowly (about 150 register transactions per second here), which bounds
-# the loop of the emulated board (six transactions per loop at this rate: accelerometer,
-# gyroscope, magnetometer status and data, a barometer result and the next conversion);
-# the real board's image keeps the 400 Hz default.
-EMULATED_RATE_HZ ?= 15
+# The emulated image's sample rate: QEMU 7.2's USART model takes one byte of the sensor
+# server's response per round trip between its I/O thread and the sleeping core, and a
+# step receives about 40 bytes (the accelerometer and gyroscope every step, the
+# magnetometer's data-ready and data, the barometer in turn) and sends its requests and
+# its D frame a byte per write, so a step costs 3..5 ms of wall time on a quiet machine
+# and several times that when other jobs load the host's two cores: 25 Hz holds there
+# with margin; the real board's image keeps the 400 Hz default. test/firmware/emulated_board.test
+# reads the rate the image reports in its first L frame. A host that deschedules QEMU
+# for a while leaves the loop behind: it catches up on up to 1 s (EMULATED_MAX_LAG_US).
+EMULATED_RATE_HZ ?= 25
+EMULATED_MAX_LAG_US ?= 1000000
 
 INCLUDES := -I$(ROOT)/firmware/include -I$(ROOT)/firmware/stm32 -I$(ROOT)/imu_fusion/include \
             -I$(ROOT)/baro_altitude/include -I$(ROOT)/imu_board_driver/include
@@ -49,7 +54,8 @@ $(OUT)/board/%.o: %.cpp $(HEADERS)
 $(OUT)/emulated/%.o: %.cpp $(HEADERS)
 	@mkdir -p $(OUT)/emulated
 	$(ARM_CXX) $(ARM_FLAGS) -DFIRMWARE_EMULATED=1 -DFIRMWARE_TIMER_CLOCK_HZ=1000000000 \
-	  -DFIRMWARE_IMU_RATE_HZ=$(EMULATED_RATE_HZ) -DFIRMWARE_LINK_TIMEOUT_US=50000 $(INCLUDES) -c $< -o $@
+	  -DFIRMWARE_IMU_RATE_HZ=$(EMULATED_RATE_HZ) -DFIRMWARE_LINK_TIMEOUT_US=50000 \
+	  -DFIRMWARE_MAX_LAG_US=$(EMULATED_MAX_LAG_US) $(INCLUDES) -c $< -o $@
 
 $(OUT)/%.elf: $(addprefix $(OUT)/%/,$(NAMES:.cpp=.o)) $(ROOT)/mcu/linker.ld
 	$(ARM_CXX) $(ARM_FLAGS) $(filter %.o,$^) $(ARM_LDFLAGS) -Wl,-Map=$(OUT)/$*.map -o $@

@@ -20,6 +20,9 @@
 #ifndef FIRMWARE_LINK_TIMEOUT_US
 #define FIRMWARE_LINK_TIMEOUT_US 3000  // us a transaction may wait for the sensor server
 #endif
+#ifndef FIRMWARE_MAX_LAG_US
+#define FIRMWARE_MAX_LAG_US 0  // us behind schedule the loop still catches up; 0: 10 periods
+#endif
 #ifndef FIRMWARE_BAUD
 #define FIRMWARE_BAUD 921600
 #endif
@@ -115,6 +118,7 @@ int main() {
   const uint32_t spin_cycles = stm32::cycles() - s0;
 
   g_loop.start(stm32::micros());
+  const uint32_t max_lag_us = FIRMWARE_MAX_LAG_US ? FIRMWARE_MAX_LAG_US : 10 * period_us;
   uint32_t next_us = stm32::micros() + period_us;
   uint32_t report_at_step = FIRMWARE_IMU_RATE_HZ;  // first report after a second
   Cost cost;
@@ -139,9 +143,10 @@ int main() {
     cost.bus_bits += busBits() - b0;
     if (spent > cost.max_cycles) cost.max_cycles = spent;
 
-    // The next period; far behind (a stalled link), start again from now.
+    // The next period; behind by more than the lag the loop catches up (a stalled link),
+    // start again from now.
     next_us += period_us;
-    if (firmware::elapsedUs(stm32::micros(), next_us) > static_cast<int32_t>(10 * period_us)) {
+    if (firmware::elapsedUs(stm32::micros(), next_us) > static_cast<int32_t>(max_lag_us)) {
       next_us = stm32::micros() + period_us;
       ++cost.late;
     }
