@@ -5,8 +5,10 @@ command refused with an E frame while streaming goes on, the driver resuming aft
 is killed and started again, board/imu against the host's run of the same filter on
 the same frames (filter_replay), and a sensor the server stops answering showing in the
 driver's diagnostics within 1 s."""
+import glob
 import math
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -51,7 +53,7 @@ class EmulatedBoard(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node('emulated_board_check')
-        cls.rate = float(rospy.get_param('~rate_hz'))
+        cls.rate = None
         cls.raw = []       # (stamp, n, counts...)
         cls.imu_stamps = []
         cls.board = []     # (stamp, q)
@@ -63,10 +65,35 @@ class EmulatedBoard(unittest.TestCase):
         rospy.Subscriber('/diagnostics', DiagnosticArray, lambda m: cls.diag.append((time.time(), m.status)),
                          queue_size=100)
 
+    @classmethod
+    def tearDownClass(cls):
+        # The run's capture, pid file, control FIFO and socket (the processes keep theirs open).
+        run = rospy.get_param('~run', '')
+        for p in glob.glob(run + '_*') if run else []:
+            if not os.path.islink(p):
+                os.unlink(p)
+
     def setUp(self):
         if SKIP:
             print('SKIPPED %s: %s' % (self._testMethodName, SKIP))  # marker for scripts/test_summary.py
             self.skipTest(SKIP)
+        if self.rate is None:
+            type(self).rate = self.configured_rate()
+
+    def configured_rate(self):
+        """The image's rate: the rate_hz param, else firmware_rate_hz of its first L frame."""
+        if rospy.has_param('~rate_hz'):
+            return float(rospy.get_param('~rate_hz'))
+        found = []
+
+        def reported():
+            m = re.search(r'\$PCLfirmware_rate_hz:(\d+),', self.capture()) if os.path.exists(
+                rospy.get_param('~capture')) else None
+            found[:] = [float(m.group(1))] if m else []
+            return bool(found)
+        self.wait_for(reported, 90, 'the firmware_rate_hz L frame of the emulated board')
+        print('emulated_board: the image reports firmware_rate_hz %g' % found[0])
+        return found[0]
 
     def wait_for(self, cond, timeout, what):
         end = time.time() + timeout
@@ -97,12 +124,17 @@ class EmulatedBoard(unittest.TestCase):
 
     def test_1_rate_and_no_lost_frame(self):
         self.wait_for(lambda: len(self.imu_stamps) > 20, 90, 'imu/data_raw from the emulated board')
-        # The rate over a 30 s window of wall time (QEMU's clock is the host's without -icount).
-        window = 30.0
+        # The rate over a 60 s window of wall time (QEMU's clock is the host's without -icount).
+        window = 60.0
         t0 = time.time()
         n0 = len(self.imu_stamps)
+        c0 = len(self.capture())
         time.sleep(window)
         n1 = len(self.imu_stamps)
+        # The firmware's own cost reports of the window (late: steps it could not catch up).
+        for line in self.capture()[c0:].split('\n'):
+            if line.startswith('$PCLsteps:'):
+                print('emulated_board: firmware %s' % line.strip())
         rate = (n1 - n0) / (time.time() - t0)
         first, last = self.imu_stamps[n0], self.imu_stamps[n1 - 1]
         stamp_rate = (n1 - n0 - 1) / (last[1] - first[1])
