@@ -11,6 +11,8 @@
 #   SANITIZE_TIMEOUT_S=600                   per test program (default 600)
 #   SANITIZER=thread scripts/test_sanitize.sh build/tsan
 #                                            ThreadSanitizer over the threaded gtests
+#                                            and the ROS nodes (scripts/tsan_nodes.sh,
+#                                            counted as the program tsan_nodes)
 #                                            (`make test-tsan`)
 set -uo pipefail
 export PATH=/usr/bin:/bin:$PATH
@@ -60,10 +62,16 @@ while read -r t; do
   echo "$rc" > "$results/$t.rc"
   printf 'sanitize: %-60s rc %3d  %4d s\n' "$t" "$rc" "$(( $(date +%s) - t0 ))"
 done < "$build/gtests.txt"
+cp "$build/gtests.txt" "$results/programs.txt"
+# ThreadSanitizer: the ROS nodes too, on a scripted board whose cable is pulled.
+if [ "$sanitizer" = thread ]; then
+  JOBS=$jobs "$here/tsan_nodes.sh" "$build/nodes" "$results"
+  echo tsan_nodes >> "$results/programs.txt"
+fi
 echo "sanitize: tests ran in $(( $(date +%s) - run_start )) s"
 
 echo "sanitize: wall time $(( $(date +%s) - start )) s"
-/usr/bin/python3 - "$build/gtests.txt" "$results" <<'EOF'
+/usr/bin/python3 - "$results/programs.txt" "$results" <<'EOF'
 import os, re, sys
 import xml.etree.ElementTree as ET
 names = [l.strip() for l in open(sys.argv[1]) if l.strip()]
