@@ -66,7 +66,8 @@ test-sanitize: setup
 	@JOBS=$(JOBS) ./scripts/test_sanitize.sh build/sanitize
 
 # ThreadSanitizer over the gtests that run threads (serial ports: a reader that reopens
-# the port while commands are written); "N passed, M failed, K skipped".
+# the port while commands are written) and over the driver, GPS bridge and ground station
+# nodes (scripts/tsan_nodes.sh); "N passed, M failed, K skipped".
 .PHONY: test-tsan
 test-tsan: setup
 	@SANITIZER=thread JOBS=$(JOBS) ./scripts/test_sanitize.sh build/tsan

@@ -8,7 +8,6 @@
 # any report fails the run (the test checks, and they are appended to the log).
 #
 #   scripts/tsan_nodes.sh [WS_DIR] [RESULTS_DIR]   (default build/tsan/nodes, WS_DIR/results)
-#   CXX=g++ scripts/tsan_nodes.sh                  (default clang++ when installed)
 #
 # Writes RESULTS/tsan_nodes.log, .rc and .xml (the test's cases), as scripts/test_sanitize.sh
 # counts them; no .rc when the nodes did not build.
