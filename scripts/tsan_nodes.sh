@@ -63,9 +63,12 @@ export IMU_TSAN_LOG_DIR=$reports
 # Reports go to files (one per process) whatever roslaunch does with the nodes' output;
 # the nodes go on after a report, so that one run shows them all.
 export TSAN_OPTIONS="log_path=$reports/report suppressions=$repo/test/sanitize/tsan_ros.supp second_deadlock_stack=1 halt_on_error=0"
+# Device paths and a port of this run's own, so that two trees can run it at once.
+gs_port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 t0=$(date +%s)
 timeout "${TSAN_NODES_TIMEOUT_S:-600}" rostest --results-base-dir="$results/tsan_nodes_rostest" \
-  "$repo/test/sanitize/tsan_nodes.test" > "$log" 2>&1
+  "$repo/test/sanitize/tsan_nodes.test" board_port:="$ws/board_pty" gps_port:="$ws/gps_pty" \
+  ground_station_port:="$gs_port" > "$log" 2>&1
 rc=$?
 # Reports written while the nodes shut down come after the test's own check. A file
 # without "ThreadSanitizer" holds only the runtime's notes (a symbolizer cut off by
