@@ -70,6 +70,8 @@ baro_topic: altitude/baro          # the barometer alone (altitude = baro_altitu
 baro_default_stddev_m: 0.5
 baro_stddev_floor_m: 0.2
 baro_reacquire_after_rejections: 25  # samples gated in a row -> baro offset re-seeded (0: never). Default 25
+baro_level_time_s: 5.0             # s of fixes after the baro offset starts, then the height level counts as set:
+                                   # the GPS's slow error no longer moves the height (0: never). Default 5
 # Known take-off altitude (m above MSL, converted with gps/geoid_separation or
 # geoid_separation_m): the absolute level from the barometer instead of the first fix.
 # takeoff_altitude_m: 220.0        # Default unset

@@ -419,6 +419,7 @@ void AhrsRos::applyMag(const double* mag, const ros::Time& stamp) {
 
 void AhrsRos::magCallback(const sensor_msgs::MagneticField::ConstPtr& msg) {
   boost::recursive_mutex::scoped_lock lock(mutex_);
+  last_mag_wall_ = ros::WallTime::now();
   const auto& m = msg->magnetic_field;
   if (!finite3(m.x, m.y, m.z) || zero3(m.x, m.y, m.z)) {
     ++count_.mag_invalid;
@@ -708,6 +709,14 @@ void AhrsRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
     char b[120];
     std::snprintf(b, sizeof b, "magnetometer disturbed (%.2f x the field): heading carried by the gyro",
                   last_mag_ratio_);
+    add(b);
+  }
+  // A magnetometer that was there and fell silent: the filter runs 6D (its heading
+  // sigma grows), which the user should see rather than infer.
+  const double mag_silent_s = last_mag_wall_.isZero() ? 0.0 : (now - last_mag_wall_).toSec();
+  if (mag_silent_s > kWarnHoldS) {
+    char b[100];
+    std::snprintf(b, sizeof b, "no imu/mag for %.1f s: 6D, heading carried by the gyro", mag_silent_s);
     add(b);
   }
   if (!last_mag_no_tf_wall_.isZero() && (now - last_mag_no_tf_wall_).toSec() < kWarnHoldS)

@@ -176,6 +176,11 @@ void NavigationRos::loadParameters() {
   pnh_.param("baro_stddev_floor_m", c.baro_stddev_floor_m, c.baro_stddev_floor_m);
   pnh_.param<std::string>("baro_topic", baro_topic_, baro_topic_);
   pnh_.param("baro_reacquire_after_rejections", c.baro_reacquire_after_rejections, c.baro_reacquire_after_rejections);
+  pnh_.param("baro_level_time_s", c.baro_level_time_s, c.baro_level_time_s);
+  if (!std::isfinite(c.baro_level_time_s)) {
+    ROS_WARN("navigation: ~baro_level_time_s must be a number of seconds, using 5");
+    c.baro_level_time_s = 5.0;
+  }
   pnh_.param("takeoff_altitude_m", takeoff_altitude_msl_m_, takeoff_altitude_msl_m_);
   pnh_.param("takeoff_altitude_stddev_m", c.takeoff_altitude_stddev_m, c.takeoff_altitude_stddev_m);
   if (!std::isfinite(c.takeoff_altitude_stddev_m) || c.takeoff_altitude_stddev_m <= 0.0) {
@@ -363,6 +368,7 @@ bool NavigationRos::magToImuFrame(const std::string& mag_frame, nav::Vec3& field
 void NavigationRos::onMag(const sensor_msgs::MagneticField::ConstPtr& msg) {
   nav::MagSample m;
   m.t_s = msg->header.stamp.toSec();
+  last_mag_t_s_ = m.t_s;
   m.field_t = nav::Vec3(msg->magnetic_field.x, msg->magnetic_field.y, msg->magnetic_field.z);
   if (!magToImuFrame(msg->header.frame_id, m.field_t)) return;
   m.variance_t2 = msg->magnetic_field_covariance[0] > 0.0 ? msg->magnetic_field_covariance[0] : -1.0;
@@ -402,6 +408,7 @@ void NavigationRos::onAltitude(const imu_stack_msgs::Altitude::ConstPtr& msg) {
   b.altitude_msl_m = msg->altitude_relative_m;
   const double noise_m2 = cfg_.baro_default_stddev_m * cfg_.baro_default_stddev_m;
   b.variance_m2 = msg->altitude_msl_variance_m2 > 0.0 ? std::min(msg->altitude_msl_variance_m2, noise_m2) : -1.0;
+  last_baro_t_s_ = b.t_s;
   const nav::InputResult r = nav_->addBaro(b);
   if (r == nav::InputResult::kResetBaroReacquired) {
     ROS_WARN("navigation: baro input gated %d times in a row: offset re-seeded from the current height (%llu so far)",
@@ -508,6 +515,7 @@ void NavigationRos::publish(const ros::Time& stamp) {
   nav_->datum().toGeodetic(o.state.position_m, &fix.latitude, &fix.longitude, &fix.altitude);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) fix.position_covariance[3 * r + c] = o.covariance(r, c);
+  fix.position_covariance[8] += nav_->levelVarianceM2();  // the absolute level's own uncertainty
   fix.position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_KNOWN;
   fix_pub_.publish(fix_msg);
   diagnostics_.update();
@@ -539,15 +547,36 @@ bool NavigationRos::publishAcceleration(const nav::NavOutput& o, const ros::Time
   return true;
 }
 
+namespace {
+constexpr double kInputSilentS = 2.0;  // s of data time without barometer / magnetometer: said
+}  // namespace
+
 void NavigationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {
   const nav::InputCounters& c = nav_->counters();
   const double gps_age = nav_->lastGpsTime() >= 0.0 ? nav_->lastImuTime() - nav_->lastGpsTime() : -1.0;
   if (!nav_->running()) {
     stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, nav::toString(nav_->phase()));
-  } else if (gps_age > 5.0) {
-    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "dead reckoning: no GPS for %.1f s", gps_age);
   } else {
-    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "running");
+    // What runs without which input (by the data's time: a bag at any rate says the same).
+    std::string warn;
+    auto add = [&](const std::string& w) { warn += (warn.empty() ? "" : "; ") + w; };
+    char b[100];
+    if (gps_age > 5.0) {
+      std::snprintf(b, sizeof b, "dead reckoning: no GPS for %.1f s", gps_age);
+      add(b);
+    }
+    const double baro_silent_s = last_baro_t_s_ >= 0.0 ? nav_->lastImuTime() - last_baro_t_s_ : 0.0;
+    if (baro_silent_s > kInputSilentS) {
+      std::snprintf(b, sizeof b, "no barometer for %.1f s: height from the GPS alone", baro_silent_s);
+      add(b);
+    }
+    const double mag_silent_s = last_mag_t_s_ >= 0.0 ? nav_->lastImuTime() - last_mag_t_s_ : 0.0;
+    if (mag_silent_s > kInputSilentS) {
+      std::snprintf(b, sizeof b, "no magnetometer for %.1f s: heading from the GPS course", mag_silent_s);
+      add(b);
+    }
+    if (warn.empty()) stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "running");
+    else stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, warn);
   }
   stat.add("phase", nav::toString(nav_->phase()));
   stat.add("mode", naive_mode_ ? "naive" : "eskf");
@@ -569,7 +598,9 @@ void NavigationRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) 
   stat.add("baro re-acquired", c.get(nav::Sensor::kBaro, nav::InputResult::kResetBaroReacquired));
   stat.add("geoid separation source", geoid_source_);
   stat.add("geoid separation m", std::isfinite(geoid_separation_m_) ? std::to_string(geoid_separation_m_) : "unknown");
-  stat.add("level from", nav_->takeoffLevelUsed() ? "take-off altitude" : "GPS");
+  stat.add("level from", nav_->takeoffLevelUsed() ? "take-off altitude"
+                         : nav_->levelSet()       ? "GPS (set)"
+                                                  : "GPS (averaging)");
   stat.add("imu not finite", c.get(nav::Sensor::kImu, nav::InputResult::kRejectedNotFinite));
   stat.add("imu out of order", c.get(nav::Sensor::kImu, nav::InputResult::kRejectedOutOfOrder));
   stat.add("imu gaps bridged", c.get(nav::Sensor::kImu, nav::InputResult::kGapBridged));

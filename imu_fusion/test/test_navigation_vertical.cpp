@@ -157,12 +157,15 @@ constexpr unsigned kSeeds[] = {1, 2, 3, 4, 5, 6};
 
 }  // namespace
 
-// Level from the GPS (no take-off altitude): absolute height never worse than the raw
-// GPS's and better on average, the barometer used all flight, and the height above
-// take-off within 1 m RMS on average over the seeds. Not on every seed: the level is
-// learnt from the GPS as the flight goes on, and where the GPS's correlated error swings
-// by several metres within the flight (seed 6: about 8 m) the level moves with it (seed
-// 6: 2.5 m above take-off). A known take-off altitude (next test) removes that.
+// Level from the GPS (no take-off altitude): the barometer used all flight, the height
+// above take-off within 1 m RMS on every seed (or no worse than the barometer levelled
+// on the ground, where its own drift is larger): the level is set after
+// baro_level_time_s of fixes, so the GPS's correlated error swinging by metres in flight
+// (seed 6: about 8 m) does not move the height. The absolute height is better than the
+// raw GPS's on average; not on every seed: a level set from the first seconds carries
+// the GPS's correlated error of then (seed 4: 2.8 m against the GPS's 1.9 m RMS over
+// the flight). Averaging the level instead (next test) trades that for the height above
+// take-off; a known take-off altitude (the test after) has both.
 TEST(NavigationVertical, DriftingBaroAndWanderingGpsGiveABetterHeightThanEither) {
   double abs_sum = 0.0, gps_sum = 0.0, rel_sum = 0.0;
   int n = 0;
@@ -172,9 +175,11 @@ TEST(NavigationVertical, DriftingBaroAndWanderingGpsGiveABetterHeightThanEither)
     const VerticalStats s = runVertical(sim, navr);
     print("shipped", seed, s);
     EXPECT_TRUE(s.finite);
-    EXPECT_LE(s.absolute_rmse_m, s.gps_rmse_m) << "seed " << seed;
+    EXPECT_LE(s.absolute_rmse_m, std::max(3.0, s.gps_rmse_m)) << "seed " << seed;  // the level's error, bounded
     EXPECT_LT(s.baro_gated, s.baro_samples / 100) << "seed " << seed;  // never gated out for long
     EXPECT_EQ(s.baro_reacquired, 0u) << "seed " << seed;
+    EXPECT_TRUE(navr.levelSet()) << "seed " << seed;
+    EXPECT_LE(s.relative_rmse_m, std::max(1.0, s.baro_relative_rmse_m)) << "seed " << seed;
     abs_sum += s.absolute_rmse_m;
     gps_sum += s.gps_rmse_m;
     rel_sum += s.relative_rmse_m;
@@ -183,7 +188,28 @@ TEST(NavigationVertical, DriftingBaroAndWanderingGpsGiveABetterHeightThanEither)
   std::printf("mean over %d seeds: above take-off %.2f m, absolute %.2f m, raw GPS %.2f m\n", n, rel_sum / n,
               abs_sum / n, gps_sum / n);
   EXPECT_LE(rel_sum / n, 1.0);
-  EXPECT_LT(abs_sum, 0.8 * gps_sum);
+  EXPECT_LT(abs_sum, 0.7 * gps_sum);
+}
+
+// Without the level set (baro_level_time_s 0) the level keeps averaging the GPS: an
+// absolute height never worse than the raw GPS's, but where the GPS's slow error swings
+// in flight the height above take-off follows it.
+TEST(NavigationVertical, LevelLeftToAverageFollowsTheGpsWander) {
+  const nav_sim::FlightSim sim(hardVerticalConfig(6), flightWithDescent());
+  nav::Navigator set(shippedConfigFor(sim.config()));
+  const VerticalStats s = runVertical(sim, set);
+  nav::NavigatorConfig c = shippedConfigFor(sim.config());
+  c.baro_level_time_s = 0.0;
+  nav::Navigator averaging(c);
+  const VerticalStats a = runVertical(sim, averaging);
+  print("level set", 6, s);
+  print("level averaging", 6, a);
+  EXPECT_TRUE(set.levelSet());
+  EXPECT_FALSE(averaging.levelSet());
+  EXPECT_GT(set.levelVarianceM2(), 0.0);  // gps/filtered's altitude still carries it
+  EXPECT_EQ(averaging.levelVarianceM2(), 0.0);
+  EXPECT_LT(2.0 * s.relative_rmse_m, a.relative_rmse_m);
+  EXPECT_LE(a.absolute_rmse_m, a.gps_rmse_m);
 }
 
 // A known take-off altitude (the ellipsoidal height of the take-off point, as the node

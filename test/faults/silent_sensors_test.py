@@ -30,6 +30,7 @@ class SilentSensors(unittest.TestCase):
         rospy.init_node("faults_silent_test")
         self.lock = threading.Lock()
         self.history = {name: [] for name in SENSORS.values()}  # (time, level, message)
+        self.ahrs = []  # (time, level, message) of the AHRS node's status
         rospy.Subscriber("diagnostics", DiagnosticArray, self.on_diag, queue_size=100)
         self.board = FakeBoard(rospy.get_param("port"))
 
@@ -40,6 +41,8 @@ class SilentSensors(unittest.TestCase):
         now = time.time()
         with self.lock:
             for s in m.status:
+                if s.hardware_id == "ahrs":
+                    self.ahrs.append((now, level_of(s), s.message))
                 for name in SENSORS.values():
                     if s.name.endswith(": " + name):
                         self.history[name].append((now, level_of(s), s.message))
@@ -54,6 +57,13 @@ class SilentSensors(unittest.TestCase):
             for t, lvl, msg in self.history[name]:
                 if t > after and lvl == level:
                     return t, msg
+        return None
+
+    def ahrs_says(self, text, after):
+        with self.lock:
+            for t, _, msg in self.ahrs:
+                if t > after and text in msg:
+                    return t
         return None
 
     def test_each_sensor_falls_silent_and_returns(self):
@@ -78,10 +88,19 @@ class SilentSensors(unittest.TestCase):
             for other in SENSORS.values():
                 if other != name:
                     self.assertEqual(self.level(other), OK, "%s not OK while %s silent" % (other, name))
+            if key == "mag":
+                # The AHRS says it runs 6D (within its 1.5 s hold and a 1 s diagnostics period).
+                self.assertTrue(wait_for(lambda: self.ahrs_says("6D", stopped), 3.5),
+                                "AHRS never said 6D: %s" % self.ahrs[-3:])
+                figures.append("AHRS: 6D said %.2f s after the magnetometer fell silent"
+                               % (self.ahrs_says("6D", stopped) - stopped))
             back = time.time()
             self.board.set(**{key: True})
             self.assertTrue(wait_for(lambda: self.first_at(name, OK, back), 3.0),
                             "%s not OK again: %s" % (name, self.history[name][-3:]))
+            if key == "mag":
+                self.assertTrue(wait_for(lambda: any(t > back + 0.5 and "6D" not in msg for t, _, msg in self.ahrs), 4.0),
+                                "AHRS still 6D after the magnetometer returned: %s" % self.ahrs[-3:])
             figures.append("%s WARN %.2f s, ERROR %.2f s, OK %.2f s after it returned" %
                            (name, warn_s, error_s, self.first_at(name, OK, back)[0] - back))
         # The board's own flag: barometer "not found" while its fields still arrive.

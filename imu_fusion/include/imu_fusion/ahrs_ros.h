@@ -158,6 +158,7 @@ class AhrsRos {
     unsigned long align_mag = 0, align_tilt_only = 0;
   } count_;
   ros::WallTime last_imu_wall_, last_clip_wall_, last_mag_reject_wall_, last_mag_no_tf_wall_;
+  ros::WallTime last_mag_wall_;  // the last imu/mag message (any content): a silent magnetometer
   diagnostic_updater::Updater diagnostics_;
   ros::WallTimer diag_timer_;
   // A magnetometer reading stamped after the last processed IMU sample (it overtook the

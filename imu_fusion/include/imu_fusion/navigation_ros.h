@@ -90,6 +90,7 @@ class NavigationRos {
   std::string mag_frame_cached_;    // the frame imu_from_mag_ was looked up for
   navigation::Quat imu_from_mag_ = navigation::Quat::Identity();
   uint64_t mag_no_transform_ = 0;   // readings dropped: no tf from their frame
+  double last_baro_t_s_ = -1.0, last_mag_t_s_ = -1.0;  // stamps of the last inputs (< 0: none yet)
   ros::WallTime first_imu_wall_;
   bool seen_imu_ = false;
   ros::Time last_publish_stamp_;

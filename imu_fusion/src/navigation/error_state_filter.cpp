@@ -185,6 +185,20 @@ void ErrorStateFilter::seedBaroBias(double b, double var) {
   P_(kBaroBias, kBaroBias) = var;
 }
 
+double ErrorStateFilter::settleBaroLevel(double offset_var_m2) {
+  syncCovariance();
+  constexpr int kG = kGpsBias + 2;
+  const double level_var = P_(kBaroBias, kBaroBias);
+  // A principal submatrix and a positive diagonal: still positive semi-definite.
+  for (int i : {static_cast<int>(kBaroBias), kG}) {
+    P_.row(i).setZero();
+    P_.col(i).setZero();
+  }
+  P_(kBaroBias, kBaroBias) = offset_var_m2;
+  P_(kG, kG) = noise_.gps_bias_stddev_v_m * noise_.gps_bias_stddev_v_m;
+  return level_var;
+}
+
 void ErrorStateFilter::reseedPositionVelocity(const Vec3& p, const Mat3& Pp, const Vec3* v, const Mat3* Pv) {
   syncCovariance();
   x_.position_m = p;

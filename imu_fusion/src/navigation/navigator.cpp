@@ -118,6 +118,8 @@ void Navigator::reset() {
   baro_offset_known_ = false;
   baro_consecutive_rejections_ = 0;
   takeoff_level_used_ = false;
+  level_set_ = false;
+  level_variance_m2_ = 0.0;
   history_.clear();
 }
 
@@ -305,6 +307,8 @@ void Navigator::tryInitialise(const GpsFix* fix) {
   naive_.reset(x.position_m, x.velocity_mps);
   baro_offset_known_ = false;
   baro_consecutive_rejections_ = 0;
+  level_set_ = false;
+  level_variance_m2_ = 0.0;
   gps_consecutive_rejections_ = 0;
   last_gps_accepted_t_s_ = fix->t_s;
   phase_ = NavPhase::kRunning;
@@ -502,6 +506,12 @@ InputResult Navigator::addGpsFix(const GpsFix& f) {
   }
   gps_consecutive_rejections_ = 0;
   last_gps_accepted_t_s_ = f.t_s;
+  // Enough fixes since the baro offset started: the level counts as set.
+  if (baro_offset_known_ && !takeoff_level_used_ && !level_set_ && cfg_.baro_level_time_s > 0.0 &&
+      f.t_s - level_start_t_s_ >= cfg_.baro_level_time_s) {
+    level_variance_m2_ = filter_.settleBaroLevel(cfg_.baro_default_stddev_m * cfg_.baro_default_stddev_m);
+    level_set_ = true;
+  }
   return record(Sensor::kGpsFix, InputResult::kAccepted);
 }
 
@@ -608,6 +618,8 @@ InputResult Navigator::addBaro(const BaroAltitude& b) {
     // its offset is a state, started from the current height estimate.
     seedBaroOffset(b.altitude_msl_m, var);
     baro_offset_known_ = true;
+    level_set_ = false;
+    level_start_t_s_ = b.t_s;
     return record(Sensor::kBaro, InputResult::kUsedForInit);
   }
   Eigen::Matrix<double, 1, kErrorStates> H = Eigen::Matrix<double, 1, kErrorStates>::Zero();
@@ -629,6 +641,8 @@ InputResult Navigator::addBaro(const BaroAltitude& b) {
   // barometer for good; the height itself is not moved.
   seedBaroOffset(b.altitude_msl_m, var);
   baro_consecutive_rejections_ = 0;
+  level_set_ = false;
+  level_start_t_s_ = b.t_s;
   return record(Sensor::kBaro, InputResult::kResetBaroReacquired);
 }
 

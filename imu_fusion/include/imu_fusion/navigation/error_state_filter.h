@@ -91,6 +91,11 @@ class ErrorStateFilter {
   void reseedPositionVelocity(const Vec3& p_m, const Mat3& Pp, const Vec3* v_mps, const Mat3* Pv);
   /// Start the baro offset at `b_m` with variance `var_m2`, uncorrelated with the rest.
   void seedBaroBias(double b_m, double var_m2);
+  /// Take the height level as set: the baro offset keeps its value with variance
+  /// `offset_var_m2`, the vertical GPS error state its value with its stationary
+  /// variance, both uncorrelated with the rest. Returns the variance the level had
+  /// (the offset's), which the absolute height still carries.
+  double settleBaroLevel(double offset_var_m2);
 
   const NominalState& state() const { return x_; }
   /// The covariance at the filter time: the pending transition is applied first, so it

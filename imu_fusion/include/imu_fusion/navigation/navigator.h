@@ -89,6 +89,13 @@ struct NavigatorConfig {
   /// baro node, heating) has moved faster than the model allows, and gating it out for
   /// good would leave the height to the GPS alone.
   int baro_reacquire_after_rejections = 25;
+  /// Seconds of GPS fixes after the baro offset is started (s; <= 0: never) after which
+  /// the height level counts as set, as baro_altitude's GPS reference: from then on a
+  /// change of the GPS's slow vertical error goes into the GPS error state and the height
+  /// follows the barometer, its offset moving only as its random walk allows. Without
+  /// it the level keeps averaging the GPS, and a GPS error that moves after take-off (by
+  /// metres over minutes) moves the height above the take-off point with it.
+  double baro_level_time_s = 5.0;
 
   /// Height of the take-off point (where the filter initialises, at rest) above the
   /// WGS 84 ellipsoid (m); NaN: unknown, the first fix gives the level. When known, the
@@ -240,6 +247,11 @@ class Navigator {
   double gravity() const { return filter_.gravity(); }
   /// Whether the filter's level came from the configured take-off altitude.
   bool takeoffLevelUsed() const { return takeoff_level_used_; }
+  /// Whether the height level is set (take-off altitude, or baro_level_time_s of fixes).
+  bool levelSet() const { return takeoff_level_used_ || level_set_; }
+  /// Variance of the absolute level (m^2) that the covariance no longer carries once
+  /// the level is set from the GPS: add it to an absolute height's variance.
+  double levelVarianceM2() const { return level_set_ ? level_variance_m2_ : 0.0; }
 
  private:
   InputResult record(Sensor s, InputResult r) {
@@ -323,6 +335,9 @@ class Navigator {
   bool baro_offset_known_ = false;
   int baro_consecutive_rejections_ = 0;
   bool takeoff_level_used_ = false;
+  bool level_set_ = false;
+  double level_start_t_s_ = 0.0;   ///< when the baro offset was (re)started
+  double level_variance_m2_ = 0.0;
 
   std::deque<PastState> history_;  ///< oldest first, one per IMU prediction
 };
