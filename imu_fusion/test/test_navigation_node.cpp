@@ -6,7 +6,9 @@
 // flight's body acceleration and starts only once the filter runs, and that ~reset works.
 #include "test_navigation_flight_sim.h"
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/AccelWithCovarianceStamped.h>
+#include <imu_stack_msgs/Altitude.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
@@ -72,6 +74,16 @@ TEST(NavigationNode, PublishesOdometryTfAndFilteredFix) {
         std::lock_guard<std::mutex> lock(accel_mutex);
         rx.accel.push_back(*m);
       });
+  // The navigation filter's own status: it says when the barometer fell silent.
+  std::mutex diag_mutex;
+  std::vector<std::string> nav_status;
+  ros::Subscriber s5 = nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(diag_mutex);
+        for (const auto& s : m->status)
+          if (s.hardware_id == "navigation") nav_status.push_back(s.message);
+      });
+  ros::Publisher alt_pub = nh.advertise<imu_stack_msgs::Altitude>("altitude/baro", 100);
   ros::Publisher imu_pub = nh.advertise<sensor_msgs::Imu>("imu/data_raw", 1000);
   ros::Publisher mag_pub = nh.advertise<sensor_msgs::MagneticField>("imu/mag", 200);
   ros::Publisher fix_pub = nh.advertise<sensor_msgs::NavSatFix>("gps/fix", 10);
@@ -169,12 +181,28 @@ TEST(NavigationNode, PublishesOdometryTfAndFilteredFix) {
         vel_pub.publish(m);
         break;
       }
-      case nav_sim::EventType::kBaro:
-        break;  // the altitude topic is not needed here
+      case nav_sim::EventType::kBaro: {
+        // The barometer for the first 10 s, then silent to the end (5 s).
+        if (e.t_s > 10.0) break;
+        imu_stack_msgs::Altitude m;
+        m.header.stamp = stamp;
+        m.altitude_relative_m = e.baro.altitude_msl_m;
+        m.altitude_msl_m = e.baro.altitude_msl_m;
+        m.altitude_msl_variance_m2 = 0.25;
+        alt_pub.publish(m);
+        break;
+      }
     }
   }
   ros::WallDuration(0.5).sleep();
 
+  {
+    // Said by the last status (diagnostics once a second, from the IMU's stamps).
+    std::lock_guard<std::mutex> lock(diag_mutex);
+    ASSERT_FALSE(nav_status.empty());
+    EXPECT_NE(nav_status.back().find("no barometer"), std::string::npos) << nav_status.back();
+    EXPECT_NE(nav_status.back().find("height from the GPS alone"), std::string::npos) << nav_status.back();
+  }
   EXPECT_GT(rx.n_odom, 100);
   EXPECT_GT(rx.n_naive, 100);
   EXPECT_GT(rx.n_fix, 100);
