@@ -515,7 +515,6 @@ void NavigationRos::publish(const ros::Time& stamp) {
   nav_->datum().toGeodetic(o.state.position_m, &fix.latitude, &fix.longitude, &fix.altitude);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) fix.position_covariance[3 * r + c] = o.covariance(r, c);
-  fix.position_covariance[8] += nav_->levelVarianceM2();  // the absolute level's own uncertainty
   fix.position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_KNOWN;
   fix_pub_.publish(fix_msg);
   diagnostics_.update();

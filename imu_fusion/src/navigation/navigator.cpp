@@ -709,6 +709,8 @@ NavOutput Navigator::output(bool sync_covariance) const {
   o.t_s = last_imu_t_s_;
   o.state = filter_.state();
   o.covariance = sync_covariance ? filter_.covariance() : filter_.propagatedCovariance();
+  // The level's own uncertainty, which the filter no longer carries once it is set.
+  o.covariance(ErrorStateFilter::kPos + 2, ErrorStateFilter::kPos + 2) += levelVarianceM2();
   o.angular_rate_body_rps = filter_.lastAngularRate();
   o.odom_position_m = odom_.position();
   o.odom_orientation = odom_.orientation(o.state.orientation);

@@ -249,8 +249,8 @@ class Navigator {
   bool takeoffLevelUsed() const { return takeoff_level_used_; }
   /// Whether the height level is set (take-off altitude, or baro_level_time_s of fixes).
   bool levelSet() const { return takeoff_level_used_ || level_set_; }
-  /// Variance of the absolute level (m^2) that the covariance no longer carries once
-  /// the level is set from the GPS: add it to an absolute height's variance.
+  /// Variance of the absolute level (m^2) that the filter's covariance no longer carries
+  /// once the level is set from the GPS; output() adds it to the height's variance.
   double levelVarianceM2() const { return level_set_ ? level_variance_m2_ : 0.0; }
 
  private:
