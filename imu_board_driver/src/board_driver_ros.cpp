@@ -399,7 +399,8 @@ ros::Time BoardDriverRos::stampFor(const DataFields& fields, double host_time_s)
   const double ts = fields.get(FieldId::ts);
   if (!(ts >= 0.0 && ts < 4294967296.0)) return ros::Time(host_time_s);
   double stamp = stamp_mapper_.map(static_cast<uint32_t>(ts), host_time_s);
-  if (stamp_mapper_.lastWasReset() && stamp_mapper_.resetCount() > 0 && host_time_s < last_data_host_s_ - 0.5) {
+  const bool restarted = stamp_mapper_.lastWasReset() && stamp_mapper_.resetCount() > 0;
+  if (restarted && host_time_s < last_data_host_s_ - 0.5) {
     // Not the board: the host's receive time went back (a step that the wall/steady
     // check saw a read late or early, as libfaketime can show one): start over on the
     // new host time instead of holding stamps above the old one.
@@ -407,7 +408,7 @@ ros::Time BoardDriverRos::stampFor(const DataFields& fields, double host_time_s)
              last_data_host_s_ - host_time_s);
     stamp_mapper_.reset();
     stamp = stamp_mapper_.map(static_cast<uint32_t>(ts), host_time_s);
-  } else if (stamp_mapper_.lastWasReset() && stamp_mapper_.resetCount() > 0) {
+  } else if (restarted) {
     ROS_WARN("board clock restarted (board reset or reconnect): stamps re-anchored");
     std::lock_guard<std::mutex> lock(stats_mutex_);
     board_resets_ = stamp_mapper_.resetCount();

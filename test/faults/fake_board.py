@@ -99,7 +99,11 @@ class PtyDevice:
             return b""
 
     def close(self):
+        # Stops the subclass's sending thread (self.thread, when it has one) first.
         self.stop.set()
+        thread = getattr(self, "thread", None)
+        if thread is not None:
+            thread.join(2.0)
         self.unplug()
 
 
@@ -193,12 +197,6 @@ class FakeBoard(PtyDevice):
             if not self.write(out):
                 return
 
-    def close(self):
-        self.stop.set()
-        self.thread.join(2.0)
-        self.unplug()
-
-
 class PtyNmea(PtyDevice):
     """A GPS receiver: GGA + RMC at rate_hz, standing still at the board's GGA position."""
 
@@ -226,8 +224,3 @@ class PtyNmea(PtyDevice):
             out += self.sentence("GPRMC,%s,A,5003.68400,N,01956.19600,E,0.0,0.0,%s,,,A" % (hms, dmy))
             if not self.write(out):
                 return
-
-    def close(self):
-        self.stop.set()
-        self.thread.join(2.0)
-        self.unplug()

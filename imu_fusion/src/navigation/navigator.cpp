@@ -616,10 +616,8 @@ InputResult Navigator::addBaro(const BaroAltitude& b) {
   if (!baro_offset_known_) {
     // The baro's zero is arbitrary (MSL vs the datum's ellipsoidal height, weather):
     // its offset is a state, started from the current height estimate.
-    seedBaroOffset(b.altitude_msl_m, var);
+    seedBaroOffset(b.altitude_msl_m, var, b.t_s);
     baro_offset_known_ = true;
-    level_set_ = false;
-    level_start_t_s_ = b.t_s;
     return record(Sensor::kBaro, InputResult::kUsedForInit);
   }
   Eigen::Matrix<double, 1, kErrorStates> H = Eigen::Matrix<double, 1, kErrorStates>::Zero();
@@ -639,19 +637,20 @@ InputResult Navigator::addBaro(const BaroAltitude& b) {
   // A run of gated samples: the offset moved faster than modelled (or the baro's
   // reference stepped). Start it again from the current height instead of losing the
   // barometer for good; the height itself is not moved.
-  seedBaroOffset(b.altitude_msl_m, var);
+  seedBaroOffset(b.altitude_msl_m, var, b.t_s);
   baro_consecutive_rejections_ = 0;
-  level_set_ = false;
-  level_start_t_s_ = b.t_s;
   return record(Sensor::kBaro, InputResult::kResetBaroReacquired);
 }
 
-void Navigator::seedBaroOffset(double baro_altitude_m, double var_m2) {
+void Navigator::seedBaroOffset(double baro_altitude_m, double var_m2, double t_s) {
   // The offset then is baro - up, as uncertain as up plus one sample; uncorrelated with
   // the rest, so the next samples refine the offset and leave the height to the others.
   const double pz = filter_.state().position_m.z();
   filter_.seedBaroBias(baro_altitude_m - pz,
                        filter_.covariance()(ErrorStateFilter::kPos + 2, ErrorStateFilter::kPos + 2) + var_m2);
+  // A new offset: its level is set again after baro_level_time_s of fixes.
+  level_set_ = false;
+  level_start_t_s_ = t_s;
 }
 
 InputResult Navigator::addMag(const MagSample& m) {

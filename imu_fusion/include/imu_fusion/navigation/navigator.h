@@ -267,7 +267,7 @@ class Navigator {
                           const Eigen::Matrix<double, M, M>& R, double gate);
   Vec3 removeLeverArm(const Vec3& f_body, const Vec3& w_body, double dt_s);
   Mat3 gpsCovariance(const GpsFix& f) const;
-  void seedBaroOffset(double baro_altitude_m, double var_m2);
+  void seedBaroOffset(double baro_altitude_m, double var_m2, double t_s);
 
   /// The IMU-propagated state at an earlier instant, for delayed measurements. The
   /// history is corrected together with the state (each update shifts it by the same
